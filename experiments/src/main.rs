@@ -1,0 +1,286 @@
+//! `rig`: runs drill-string rig scenarios and writes Rerun recordings.
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use twin::recording::{partial_path, write_recording};
+use twin::summary::{run_spectra, summarize, RunSummary};
+use twin::{ModelKind, RunSpec, Scenario, TwinError};
+
+/// The built-in default scenario (`rig run` with no file).
+const DEFAULT_SCENARIO: &str = include_str!("../scenarios/default.toml");
+
+#[derive(Parser)]
+#[command(
+    name = "rig",
+    version,
+    about = "Digital twin of a drill-string rig: an imbalanced disc on a vertical shaft that rubs a \
+             casing and a rub screw, turns in a water tank and drills a rock sample.",
+    long_about = None,
+    after_help = "Examples:\n  rig run                                  # built-in default → recordings/default.rrd\n  \
+                  rig run experiments/scenarios/default.toml --model reference\n  \
+                  rig preset bench > my.toml                # every field of a preset, to edit\n  \
+                  rerun recordings/default.rrd              # view (pip install rerun-sdk==0.36.3)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario and write a recording (.rrd) and a JSON summary beside it.
+    Run {
+        /// Scenario file (TOML). Without it, the built-in default: the bench run up to 1600 rpm.
+        scenario: Option<PathBuf>,
+        /// Recording to write [default: recordings/<scenario name>.rrd].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Dynamics to use; overrides the scenario's `simulation.model`.
+        #[arg(long, value_enum)]
+        model: Option<ModelArg>,
+        /// No progress bar and no summary screen.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Check a scenario without running it.
+    Check {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+    },
+    /// Print every field of a preset as a scenario file, with units.
+    Preset {
+        /// `paper` or `bench`.
+        name: String,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ModelArg {
+    /// The rapier3d multibody (the twin).
+    Multibody,
+    /// The independent Lagrange model of the paper's equations (Dormand–Prince 5(4)).
+    Reference,
+}
+
+impl From<ModelArg> for ModelKind {
+    fn from(m: ModelArg) -> Self {
+        match m {
+            ModelArg::Multibody => ModelKind::Multibody,
+            ModelArg::Reference => ModelKind::Reference,
+        }
+    }
+}
+
+/// How a command failed: bad input (exit 2) or a run that failed (exit 1).
+enum Failure {
+    Input(anyhow::Error),
+    Run(anyhow::Error),
+}
+
+fn input<E: Into<anyhow::Error>>(e: E) -> Failure {
+    Failure::Input(e.into())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run {
+            scenario,
+            out,
+            model,
+            quiet,
+        } => run(scenario.as_deref(), out, model.map(Into::into), quiet),
+        Command::Check { scenario } => check(&scenario),
+        Command::Preset { name } => preset(&name),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Input(e)) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Run(e)) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn load(path: Option<&Path>) -> Result<Scenario, TwinError> {
+    match path {
+        Some(p) => Scenario::from_path(p),
+        None => Scenario::from_toml(DEFAULT_SCENARIO, "built-in default scenario", "default"),
+    }
+}
+
+fn check(path: &Path) -> Result<(), Failure> {
+    let scenario = load(Some(path)).map_err(input)?;
+    let spec = RunSpec::new(&scenario, None).map_err(input)?;
+    let nf = spec.rig.natural_frequencies();
+    let hz = |w: f64| w / (2.0 * std::f64::consts::PI);
+    println!(
+        "{}: valid ({} preset, {} model, {} s at dt = {} s)\n  lateral {:.3} Hz, axial {:.3} Hz, torsional {:.3} Hz (motor held) / {:.3} Hz (free)",
+        path.display(),
+        scenario.preset,
+        spec.sim.model.name(),
+        spec.sim.duration,
+        spec.sim.dt,
+        hz(nf.lateral),
+        hz(nf.axial),
+        hz(nf.torsional_locked),
+        hz(nf.torsional_free)
+    );
+    Ok(())
+}
+
+fn preset(name: &str) -> Result<(), Failure> {
+    let params = twin::presets::preset(name).ok_or_else(|| {
+        input(TwinError::UnknownPreset {
+            value: name.to_owned(),
+            allowed: twin::presets::PRESET_NAMES.join(", "),
+        })
+    })?;
+    let body = toml::to_string_pretty(&params)
+        .context("serialising the preset")
+        .map_err(Failure::Run)?;
+    println!(
+        "# Preset `{name}`: every rig field in SI units (m, kg, s, N, rad). Keep the lines you\n\
+         # change; the rest comes from the preset. See README.md, \"Scenario format\".\npreset = \"{name}\"\n\n{body}"
+    );
+    Ok(())
+}
+
+/// Makes sure `path` can be written, without leaving a file behind.
+fn probe_writable(path: &Path) -> Result<()> {
+    let probe = partial_path(path);
+    std::fs::write(&probe, b"")
+        .with_context(|| format!("cannot write the recording {}", path.display()))?;
+    std::fs::remove_file(&probe).with_context(|| format!("cannot remove {}", probe.display()))?;
+    Ok(())
+}
+
+fn run(
+    path: Option<&Path>,
+    out: Option<PathBuf>,
+    model: Option<ModelKind>,
+    quiet: bool,
+) -> Result<(), Failure> {
+    let scenario = load(path).map_err(input)?;
+    let spec = RunSpec::new(&scenario, model).map_err(input)?;
+    let out = match out {
+        Some(p) => p,
+        None => {
+            let dir = PathBuf::from("recordings");
+            std::fs::create_dir_all(&dir)
+                .with_context(|| format!("cannot create {}", dir.display()))
+                .map_err(input)?;
+            dir.join(format!("{}.rrd", spec.name))
+        }
+    };
+    if out.extension().and_then(|e| e.to_str()) != Some("rrd") {
+        return Err(input(anyhow::anyhow!(
+            "--out {}: a recording's name must end in .rrd",
+            out.display()
+        )));
+    }
+    let json = out.with_extension("json");
+    probe_writable(&out).map_err(input)?;
+    probe_writable(&json).map_err(input)?;
+
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        let bar = ProgressBar::new(1000);
+        bar.set_style(
+            ProgressStyle::with_template("{prefix} [{bar:40}] {msg} ({elapsed}, eta {eta})")
+                .map_err(|e| Failure::Run(e.into()))?
+                .progress_chars("=> "),
+        );
+        bar.set_prefix(format!("{} / {}", spec.name, spec.sim.model.name()));
+        bar
+    };
+    let duration = spec.sim.duration;
+    let mut progress = |t: f64| {
+        bar.set_position((1000.0 * t / duration) as u64);
+        bar.set_message(format!("t = {t:.2} s of {duration} s"));
+    };
+    let output = twin::sim::run(&spec, &mut progress).map_err(|e| Failure::Run(e.into()))?;
+    bar.finish_and_clear();
+
+    let spectra = run_spectra(&output).map_err(|e| Failure::Run(e.into()))?;
+    let summary = summarize(&spec, &output, &spectra);
+    write_recording(&out, &spec, &output, &spectra, &summary)
+        .map_err(|e| Failure::Run(e.into()))?;
+    write_json(&json, &summary).map_err(Failure::Run)?;
+    if !quiet {
+        print_summary(&summary, &out, &json);
+    }
+    match output.failure {
+        None => Ok(()),
+        Some(e) => Err(Failure::Run(anyhow::Error::new(e).context(format!(
+            "the run stopped early; the recording {} holds it up to there",
+            out.display()
+        )))),
+    }
+}
+
+fn write_json(path: &Path, summary: &RunSummary) -> Result<()> {
+    let text = serde_json::to_string_pretty(summary).context("serialising the summary")?;
+    let partial = partial_path(path);
+    std::fs::write(&partial, text + "\n")
+        .with_context(|| format!("cannot write {}", partial.display()))?;
+    std::fs::rename(&partial, path).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}
+
+fn print_summary(s: &RunSummary, rrd: &Path, json: &Path) {
+    let lines: Vec<String> = s
+        .dominant_frequencies_hz
+        .iter()
+        .zip(&s.dominant_amplitudes_m)
+        .map(|(f, a)| format!("{f:.3} Hz ({a:.3e} m)"))
+        .collect();
+    println!(
+        "{} — {} model{}",
+        s.scenario,
+        s.model,
+        if s.completed {
+            ""
+        } else {
+            " — STOPPED EARLY"
+        }
+    );
+    println!(
+        "  simulated       {:.3} s in {} steps of {:.1e} s",
+        s.duration_s, s.steps, s.dt_s
+    );
+    println!(
+        "  wall time       {:.3} s  (real-time factor {:.1})",
+        s.wall_s, s.real_time_factor
+    );
+    println!(
+        "  max orbit       {:.4e} m at t = {:.3} s",
+        s.max_orbit_radius_m, s.max_orbit_radius_at_s
+    );
+    println!(
+        "  dominant lines  {} (X, {:.2}–{:.2} s)",
+        lines.join(", "),
+        s.spectrum_window_s[0],
+        s.spectrum_window_s[1]
+    );
+    println!(
+        "  natural freqs   lateral {:.3} Hz, axial {:.3} Hz, torsional {:.3} Hz (motor held)",
+        s.natural_frequencies_hz.lateral,
+        s.natural_frequencies_hz.axial,
+        s.natural_frequencies_hz.torsional_locked
+    );
+    println!(
+        "  energy change   {:.3e} (relative)",
+        s.energy_change_relative
+    );
+    println!("  recording       {}", rrd.display());
+    println!("  summary         {}", json.display());
+}

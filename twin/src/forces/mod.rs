@@ -1,0 +1,125 @@
+//! Force elements: passive-force callbacks in the MuJoCo sense, one per file.
+//!
+//! An element reads the stations' kinematics and the time, adds wrenches at stations, and may carry
+//! states of its own (sloshing modes will) whose rates it writes. Both dynamics call the same
+//! elements through `ForceSet`, so a force is written once.
+
+mod shaft_spring;
+mod torsion_spring;
+
+pub use shaft_spring::ShaftSpring;
+pub use torsion_spring::TorsionSpring;
+
+use crate::model::RigModel;
+use crate::stations::{StationSet, WrenchSet};
+
+/// One force element.
+pub trait ForceElement: Send + Sync {
+    /// Short name (summaries, errors).
+    fn name(&self) -> &'static str;
+
+    /// Number of states the element integrates itself [-].
+    fn state_len(&self) -> usize {
+        0
+    }
+
+    /// Writes the element's initial states.
+    fn init_state(&self, _state: &mut [f64]) {}
+
+    /// Adds the element's wrenches at time `t` [s] to `wrenches` and writes its state rates.
+    fn apply(
+        &self,
+        t: f64,
+        stations: &StationSet,
+        state: &[f64],
+        wrenches: &mut WrenchSet,
+        state_rate: &mut [f64],
+    );
+
+    /// Energy stored in the element [J] (springs; zero for dissipative or driving elements).
+    fn potential_energy(&self, _t: f64, _stations: &StationSet, _state: &[f64]) -> f64 {
+        0.0
+    }
+}
+
+/// The rig's force elements and the layout of their states in one vector.
+pub struct ForceSet {
+    elements: Vec<Box<dyn ForceElement>>,
+    /// Start of each element's states in the concatenated state vector.
+    offsets: Vec<usize>,
+    state_len: usize,
+}
+
+impl ForceSet {
+    /// A set of elements.
+    pub fn new(elements: Vec<Box<dyn ForceElement>>) -> Self {
+        let mut offsets = Vec::with_capacity(elements.len());
+        let mut state_len = 0;
+        for e in &elements {
+            offsets.push(state_len);
+            state_len += e.state_len();
+        }
+        ForceSet {
+            elements,
+            offsets,
+            state_len,
+        }
+    }
+
+    /// The elements of a rig model: the shaft's lateral/axial springs and dampers (eq 2–5) and the
+    /// torsional spring and damper (eq 2, 5).
+    pub fn for_rig(model: &RigModel) -> Self {
+        Self::new(vec![
+            Box::new(ShaftSpring::new(model)),
+            Box::new(TorsionSpring::new(model)),
+        ])
+    }
+
+    /// Total number of element states.
+    pub fn state_len(&self) -> usize {
+        self.state_len
+    }
+
+    /// Names of the elements.
+    pub fn names(&self) -> impl Iterator<Item = &'static str> + '_ {
+        self.elements.iter().map(|e| e.name())
+    }
+
+    /// Initial element states.
+    pub fn init_state(&self, state: &mut [f64]) {
+        for (e, &o) in self.elements.iter().zip(&self.offsets) {
+            e.init_state(&mut state[o..o + e.state_len()]);
+        }
+    }
+
+    /// Clears `wrenches` and sums every element's contribution.
+    pub fn apply(
+        &self,
+        t: f64,
+        stations: &StationSet,
+        state: &[f64],
+        wrenches: &mut WrenchSet,
+        state_rate: &mut [f64],
+    ) {
+        *wrenches = WrenchSet::default();
+        for (e, &o) in self.elements.iter().zip(&self.offsets) {
+            let n = e.state_len();
+            e.apply(
+                t,
+                stations,
+                &state[o..o + n],
+                wrenches,
+                &mut state_rate[o..o + n],
+            );
+        }
+    }
+
+    /// Sum of the elements' stored energies [J].
+    pub fn potential_energy(&self, t: f64, stations: &StationSet, state: &[f64]) -> f64 {
+        self.elements
+            .iter()
+            .zip(&self.offsets)
+            .map(|(e, &o)| e.potential_energy(t, stations, &state[o..o + e.state_len()]))
+            .sum()
+    }
+}

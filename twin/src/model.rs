@@ -1,0 +1,746 @@
+//! The validated, immutable rig model built once from a scenario.
+//!
+//! `RigModel` holds the parameters (checked for range) and the quantities derived from them: the
+//! moving mass M + m_u, the spin inertia J_D + m_u e², the damping coefficients, the stations'
+//! places on the shaft and the linearised natural frequencies. `Drive` and `SimSettings` are the
+//! validated drive and simulation. The dynamics (`multibody`, `reference`) only read them.
+
+use crate::error::{Result, TwinError};
+use crate::params::*;
+use crate::presets::pinned_static_shape;
+use crate::scenario::{DriveSpec, InitialSpec, ModelKind, Scenario};
+use crate::stations::LumpedState;
+use geometry::{RigDimensions, RigGeometry, TankKind};
+use std::f64::consts::PI;
+
+/// Revolutions per minute to radians per second.
+pub const RPM: f64 = 2.0 * PI / 60.0;
+
+/// The largest ω·dt the multibody's symplectic Euler step accepts for the stiffest element.
+///
+/// Symplectic Euler is stable for ω·dt < 2 and its frequency error is ≈ (ω·dt)²/24: 1 % at 0.5.
+pub const MAX_OMEGA_DT: f64 = 0.5;
+
+/// The validated rig.
+#[derive(Clone, Debug)]
+pub struct RigModel {
+    params: RigParams,
+    /// m = M + m_u: the translating mass [kg] (eq 40, 48 without fluid).
+    pub moving_mass: f64,
+    /// J = J_D + m_u e²: the disc's moment of inertia about the shaft axis [kg m²] (eq 42).
+    pub spin_inertia: f64,
+    /// e = (e_x, e_y): the imbalance offset in the disc frame [m] (eq 1).
+    pub imbalance_offset: [f64; 2],
+    /// C_XX = C_YY: lateral damping coefficient [N s/m] (eq 5).
+    pub lateral_damping: f64,
+    /// C_ZZ: axial damping coefficient [N s/m] (eq 5).
+    pub axial_damping: f64,
+    /// C_T: torsional damping coefficient [N m s/rad] (eq 5).
+    pub torsional_damping: f64,
+    /// Lateral shape-function value at the rub screw's height [-].
+    pub rub_screw_shape: f64,
+}
+
+/// Linearised natural frequencies at rest, with no axial load [rad/s].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NaturalFrequencies {
+    /// √(K0/(M + m_u)).
+    pub lateral: f64,
+    /// √(K_ZZ/(M + m_u)).
+    pub axial: f64,
+    /// √(K_T/J): the disc against a motor held at constant speed.
+    pub torsional_locked: f64,
+    /// √(K_T (1/J_M + 1/J)): the two-inertia mode with a free motor.
+    pub torsional_free: f64,
+}
+
+fn positive(field: &str, value: f64, unit: &'static str) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(TwinError::OutOfRange {
+            field: field.to_owned(),
+            value,
+            unit,
+            allowed: "must be finite and > 0".to_owned(),
+        })
+    }
+}
+
+fn non_negative(field: &str, value: f64, unit: &'static str) -> Result<f64> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(TwinError::OutOfRange {
+            field: field.to_owned(),
+            value,
+            unit,
+            allowed: "must be finite and ≥ 0".to_owned(),
+        })
+    }
+}
+
+fn finite(field: &str, value: f64, unit: &'static str) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(TwinError::OutOfRange {
+            field: field.to_owned(),
+            value,
+            unit,
+            allowed: "must be finite".to_owned(),
+        })
+    }
+}
+
+fn within(field: &str, value: f64, unit: &'static str, lo: f64, hi: f64) -> Result<f64> {
+    if value.is_finite() && value >= lo && value <= hi {
+        Ok(value)
+    } else {
+        Err(TwinError::OutOfRange {
+            field: field.to_owned(),
+            value,
+            unit,
+            allowed: format!("allowed range [{lo}, {hi}]"),
+        })
+    }
+}
+
+impl RigModel {
+    /// Validates `params` and derives the model's constants.
+    pub fn new(params: RigParams) -> Result<Self> {
+        let p = &params;
+        let length = positive("shaft.length", p.shaft.length, "m")?;
+        positive("shaft.diameter", p.shaft.diameter, "m")?;
+        let k0 = positive("shaft.lateral_stiffness", p.shaft.lateral_stiffness, "N/m")?;
+        let kz = positive("shaft.axial_stiffness", p.shaft.axial_stiffness, "N/m")?;
+        let kt = positive(
+            "shaft.torsional_stiffness",
+            p.shaft.torsional_stiffness,
+            "N m/rad",
+        )?;
+        let disc_mass = positive("disc.mass", p.disc.mass, "kg")?;
+        positive("disc.polar_inertia", p.disc.polar_inertia, "kg m²")?;
+        let disc_radius = positive("disc.radius", p.disc.radius, "m")?;
+        positive("disc.thickness", p.disc.thickness, "m")?;
+        let disc_height = p.disc.height;
+        if !(disc_height.is_finite() && disc_height > 0.0 && disc_height < length) {
+            return Err(TwinError::OutOfRange {
+                field: "disc.height".into(),
+                value: disc_height,
+                unit: "m",
+                allowed: format!("must lie strictly between the supports, (0, {length})"),
+            });
+        }
+        let m_u = non_negative("imbalance.mass", p.imbalance.mass, "kg")?;
+        let e = within(
+            "imbalance.radius",
+            p.imbalance.radius,
+            "m",
+            0.0,
+            disc_radius,
+        )?;
+        let angle = finite("imbalance.angle", p.imbalance.angle, "rad")?;
+        positive("motor.inertia", p.motor.inertia, "kg m²")?;
+        within(
+            "damping.lateral_ratio",
+            p.damping.lateral_ratio,
+            "",
+            0.0,
+            10.0,
+        )?;
+        within("damping.axial_ratio", p.damping.axial_ratio, "", 0.0, 10.0)?;
+        within(
+            "damping.torsional_ratio",
+            p.damping.torsional_ratio,
+            "",
+            0.0,
+            10.0,
+        )?;
+        if let Some(c) = p.damping.lateral_coefficient {
+            non_negative("damping.lateral_coefficient", c, "N s/m")?;
+        }
+        if let Some(c) = p.damping.torsional_coefficient {
+            non_negative("damping.torsional_coefficient", c, "N m s/rad")?;
+        }
+        finite("axial_load.mean", p.axial_load.mean, "N")?;
+        non_negative("axial_load.amplitude", p.axial_load.amplitude, "N")?;
+        positive("axial_load.bit_factor", p.axial_load.bit_factor, "")?;
+        // The springs must stay positive under the largest compressive load (eq 3).
+        let p_max = p.axial_load.mean + p.axial_load.amplitude;
+        let softening = p_max * PI * PI / (2.0 * length);
+        if k0 - softening <= 0.0 {
+            return Err(TwinError::OutOfRange {
+                field: "axial_load.amplitude".into(),
+                value: p.axial_load.amplitude,
+                unit: "N",
+                allowed: format!(
+                    "P0 + Pf must stay below the buckling load 2 L K0/π² = {:.6e} N",
+                    2.0 * length * k0 / (PI * PI)
+                ),
+            });
+        }
+        if p.axial_load.stiffness_model == AxialStiffnessModel::Paper && kz - softening <= 0.0 {
+            return Err(TwinError::OutOfRange {
+                field: "axial_load.amplitude".into(),
+                value: p.axial_load.amplitude,
+                unit: "N",
+                allowed: format!(
+                    "with stiffness_model = \"paper\", P0 + Pf must stay below 2 L K_ZZ/π² = {:.6e} N",
+                    2.0 * length * kz / (PI * PI)
+                ),
+            });
+        }
+        positive("casing.clearance", p.casing.clearance, "m")?;
+        positive("casing.length", p.casing.length, "m")?;
+        within("rub_screw.height", p.rub_screw.height, "m", 0.0, length)?;
+        positive("rub_screw.clearance", p.rub_screw.clearance, "m")?;
+        finite("rub_screw.angle", p.rub_screw.angle, "rad")?;
+        positive("tank.width", p.tank.width, "m")?;
+        positive("tank.breadth", p.tank.breadth, "m")?;
+        positive("tank.height", p.tank.height, "m")?;
+        finite("tank.floor", p.tank.floor, "m")?;
+        positive("rock.side", p.rock.side, "m")?;
+        positive("rock.height", p.rock.height, "m")?;
+        non_negative("rock.gap", p.rock.gap, "m")?;
+        non_negative("environment.gravity", p.environment.gravity, "m/s²")?;
+
+        let moving_mass = disc_mass + m_u;
+        let spin_inertia = p.disc.polar_inertia + m_u * e * e;
+        let j_m = p.motor.inertia;
+        let j_eff = j_m * spin_inertia / (j_m + spin_inertia);
+        let lateral_damping = p
+            .damping
+            .lateral_coefficient
+            .unwrap_or(2.0 * p.damping.lateral_ratio * (k0 * moving_mass).sqrt());
+        let axial_damping = 2.0 * p.damping.axial_ratio * (kz * moving_mass).sqrt();
+        let torsional_damping = p
+            .damping
+            .torsional_coefficient
+            .unwrap_or(2.0 * p.damping.torsional_ratio * (kt * j_eff).sqrt());
+        let rub_screw_shape = pinned_static_shape(p.rub_screw.height, disc_height, length);
+
+        Ok(RigModel {
+            imbalance_offset: [e * angle.cos(), e * angle.sin()],
+            moving_mass,
+            spin_inertia,
+            lateral_damping,
+            axial_damping,
+            torsional_damping,
+            rub_screw_shape,
+            params,
+        })
+    }
+
+    /// The parameters the model was built from.
+    pub fn params(&self) -> &RigParams {
+        &self.params
+    }
+
+    /// m_u: imbalance mass [kg].
+    pub fn imbalance_mass(&self) -> f64 {
+        self.params.imbalance.mass
+    }
+
+    /// J_M: motor inertia [kg m²].
+    pub fn motor_inertia(&self) -> f64 {
+        self.params.motor.inertia
+    }
+
+    /// g [m/s²].
+    pub fn gravity(&self) -> f64 {
+        self.params.environment.gravity
+    }
+
+    /// ε = m_u e/(M + m_u): the Jeffcott mass eccentricity [m].
+    pub fn mass_eccentricity(&self) -> f64 {
+        self.params.imbalance.mass * self.params.imbalance.radius / self.moving_mass
+    }
+
+    /// P(t): compressive axial load at motor angle θ [N] (eq 4: −P = P0 + Pf sin(nΩt), with the
+    /// phase n θ so that the excitation stays locked to the rotation on a run-up).
+    pub fn axial_load(&self, theta: f64) -> f64 {
+        let a = &self.params.axial_load;
+        a.mean + a.amplitude * (a.bit_factor * theta).sin()
+    }
+
+    /// K_XX = K_YY = K0 − Pπ²/(2L) [N/m] (eq 3).
+    pub fn lateral_stiffness(&self, load: f64) -> f64 {
+        self.params.shaft.lateral_stiffness - load * PI * PI / (2.0 * self.params.shaft.length)
+    }
+
+    /// K_ZZ [N/m]: constant (physical default) or softened like K_XX (the paper's eq 3).
+    pub fn axial_stiffness(&self, load: f64) -> f64 {
+        let kz = self.params.shaft.axial_stiffness;
+        match self.params.axial_load.stiffness_model {
+            AxialStiffnessModel::Lateral => kz,
+            AxialStiffnessModel::Paper => kz - load * PI * PI / (2.0 * self.params.shaft.length),
+        }
+    }
+
+    /// Static axial deflection of the disc under gravity, −(M + m_u) g / K_ZZ(P0) [m].
+    pub fn static_sag(&self) -> f64 {
+        -self.moving_mass * self.gravity() / self.axial_stiffness(self.params.axial_load.mean)
+    }
+
+    /// e rotated by the disc angle φ, a = R(φ) e, and its derivative a′ = da/dφ [m].
+    pub fn imbalance_arm(&self, phi: f64) -> ([f64; 2], [f64; 2]) {
+        let [ex, ey] = self.imbalance_offset;
+        let (s, c) = phi.sin_cos();
+        let a = [ex * c - ey * s, ex * s + ey * c];
+        ([a[0], a[1]], [-a[1], a[0]])
+    }
+
+    /// T: kinetic energy of the lumped rig, eq 1 without the small-angle expansion in ψ [J]:
+    /// ½(M + m_u)|Ẋ|² + ½(J_D + m_u e²)φ̇² + ½J_M θ̇² + m_u φ̇ (Ẋ a′_x + Ẏ a′_y), φ = θ + ψ.
+    pub fn kinetic_energy(&self, q: &LumpedState) -> f64 {
+        let (_, da) = self.imbalance_arm(q.phi);
+        let v = &q.disc_velocity;
+        0.5 * self.moving_mass * v.norm_squared()
+            + 0.5 * self.spin_inertia * q.phi_rate * q.phi_rate
+            + 0.5 * self.params.motor.inertia * q.theta_rate * q.theta_rate
+            + self.params.imbalance.mass * q.phi_rate * (v.x * da[0] + v.y * da[1])
+    }
+
+    /// Gravity's potential (M + m_u) g Z [J].
+    pub fn gravity_potential(&self, q: &LumpedState) -> f64 {
+        self.moving_mass * self.gravity() * q.disc.z
+    }
+
+    /// The linearised natural frequencies at rest with no axial load.
+    pub fn natural_frequencies(&self) -> NaturalFrequencies {
+        let s = &self.params.shaft;
+        let j_m = self.params.motor.inertia;
+        NaturalFrequencies {
+            lateral: (s.lateral_stiffness / self.moving_mass).sqrt(),
+            axial: (s.axial_stiffness / self.moving_mass).sqrt(),
+            torsional_locked: (s.torsional_stiffness / self.spin_inertia).sqrt(),
+            torsional_free: (s.torsional_stiffness * (1.0 / j_m + 1.0 / self.spin_inertia)).sqrt(),
+        }
+    }
+
+    /// The stiffest elements' angular frequencies over the axial-load cycle, named [rad/s].
+    pub fn element_frequencies(&self) -> Vec<(String, f64)> {
+        let p_max = self.params.axial_load.mean + self.params.axial_load.amplitude.abs();
+        let p_min = self.params.axial_load.mean - self.params.axial_load.amplitude.abs();
+        let k_lat = self
+            .lateral_stiffness(p_min)
+            .max(self.lateral_stiffness(p_max));
+        let k_ax = self.axial_stiffness(p_min).max(self.axial_stiffness(p_max));
+        let nf = self.natural_frequencies();
+        vec![
+            (
+                "the lateral shaft spring (shaft.lateral_stiffness)".to_owned(),
+                (k_lat / self.moving_mass).sqrt(),
+            ),
+            (
+                "the axial shaft spring (shaft.axial_stiffness)".to_owned(),
+                (k_ax / self.moving_mass).sqrt(),
+            ),
+            (
+                "the torsional spring (shaft.torsional_stiffness)".to_owned(),
+                nf.torsional_free.max(nf.torsional_locked),
+            ),
+        ]
+    }
+}
+
+/// The rig's dimensions, for the geometry crate.
+pub fn rig_dimensions(rig: &RigModel) -> RigDimensions {
+    let p = rig.params();
+    RigDimensions {
+        shaft_length: p.shaft.length,
+        shaft_radius: 0.5 * p.shaft.diameter,
+        disc_radius: p.disc.radius,
+        disc_thickness: p.disc.thickness,
+        disc_height: p.disc.height,
+        casing_clearance: p.casing.clearance,
+        casing_length: p.casing.length,
+        rub_screw_height: p.rub_screw.height,
+        rub_screw_angle: p.rub_screw.angle,
+        rub_screw_clearance: p.rub_screw.clearance,
+        tank_kind: match p.tank.shape {
+            TankShape::Cylindrical => TankKind::Cylindrical,
+            TankShape::Rectangular => TankKind::Rectangular,
+        },
+        tank_width: p.tank.width,
+        tank_breadth: p.tank.breadth,
+        tank_height: p.tank.height,
+        tank_floor: p.tank.floor,
+        rock_side: p.rock.side,
+        rock_height: p.rock.height,
+        rock_gap: p.rock.gap,
+    }
+}
+
+/// A validated motor drive: the motor angle θ(t), speed θ̇(t) and acceleration θ̈(t).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Drive {
+    /// Prescribed speed: Ω0 before t0, a linear ramp to Ω1 at t1, Ω1 after [rad/s, s].
+    Prescribed {
+        omega0: f64,
+        omega1: f64,
+        t0: f64,
+        t1: f64,
+    },
+    /// No motor torque; the motor starts at `omega` [rad/s].
+    Free { omega: f64 },
+}
+
+impl Drive {
+    /// Validates a drive spec.
+    pub fn new(spec: &DriveSpec) -> Result<Self> {
+        let speed = |field: &str, rpm: f64| -> Result<f64> {
+            within(field, rpm, "rpm", -1.0e5, 1.0e5).map(|v| v * RPM)
+        };
+        Ok(match *spec {
+            DriveSpec::Constant { speed_rpm } => {
+                let omega = speed("drive.speed_rpm", speed_rpm)?;
+                Drive::Prescribed {
+                    omega0: omega,
+                    omega1: omega,
+                    t0: 0.0,
+                    t1: 0.0,
+                }
+            }
+            DriveSpec::Ramp {
+                from_rpm,
+                to_rpm,
+                start,
+                end,
+            } => {
+                let omega0 = speed("drive.from_rpm", from_rpm)?;
+                let omega1 = speed("drive.to_rpm", to_rpm)?;
+                let t0 = non_negative("drive.start", start, "s")?;
+                let t1 = finite("drive.end", end, "s")?;
+                if t1 <= t0 {
+                    return Err(TwinError::OutOfRange {
+                        field: "drive.end".into(),
+                        value: t1,
+                        unit: "s",
+                        allowed: format!("must be after drive.start = {t0} s"),
+                    });
+                }
+                Drive::Prescribed {
+                    omega0,
+                    omega1,
+                    t0,
+                    t1,
+                }
+            }
+            DriveSpec::Free { speed_rpm } => Drive::Free {
+                omega: speed("drive.speed_rpm", speed_rpm)?,
+            },
+        })
+    }
+
+    /// Whether the motor's motion is prescribed (speed-controlled).
+    pub fn is_prescribed(&self) -> bool {
+        matches!(self, Drive::Prescribed { .. })
+    }
+
+    /// (θ, θ̇, θ̈) at time t for a prescribed drive [rad, rad/s, rad/s²]; `None` for a free motor.
+    pub fn motion(&self, t: f64) -> Option<(f64, f64, f64)> {
+        let Drive::Prescribed {
+            omega0,
+            omega1,
+            t0,
+            t1,
+        } = *self
+        else {
+            return None;
+        };
+        if t <= t0 || t1 <= t0 {
+            // Before the ramp, or a constant speed (omega0 = omega1).
+            return Some((omega0 * t, omega0, 0.0));
+        }
+        let alpha = (omega1 - omega0) / (t1 - t0);
+        let theta0 = omega0 * t0;
+        if t < t1 {
+            let s = t - t0;
+            Some((
+                theta0 + omega0 * s + 0.5 * alpha * s * s,
+                omega0 + alpha * s,
+                alpha,
+            ))
+        } else {
+            let d = t1 - t0;
+            let theta1 = theta0 + omega0 * d + 0.5 * alpha * d * d;
+            Some((theta1 + omega1 * (t - t1), omega1, 0.0))
+        }
+    }
+
+    /// Motor speed at t = 0 [rad/s].
+    pub fn initial_speed(&self) -> f64 {
+        match *self {
+            Drive::Prescribed { omega0, .. } => omega0,
+            Drive::Free { omega } => omega,
+        }
+    }
+
+    /// The largest speed the drive reaches [rad/s].
+    pub fn max_speed(&self) -> f64 {
+        match *self {
+            Drive::Prescribed { omega0, omega1, .. } => omega0.abs().max(omega1.abs()),
+            Drive::Free { omega } => omega.abs(),
+        }
+    }
+}
+
+/// Validated simulation settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimSettings {
+    /// Simulated time [s].
+    pub duration: f64,
+    /// Multibody time step [s].
+    pub dt: f64,
+    /// Number of multibody steps between samples [-].
+    pub steps_per_sample: usize,
+    /// Number of samples after the initial one [-].
+    pub samples: usize,
+    /// Model to use.
+    pub model: ModelKind,
+    /// Reference integrator tolerances [-], [state units].
+    pub rtol: f64,
+    pub atol: f64,
+    /// Divergence radius [m].
+    pub max_displacement: f64,
+    /// Start from the static equilibrium.
+    pub start_at_equilibrium: bool,
+    /// Offsets from the starting configuration.
+    pub initial: InitialSpec,
+}
+
+impl SimSettings {
+    /// Sampling interval [s].
+    pub fn sample_dt(&self) -> f64 {
+        self.dt * self.steps_per_sample as f64
+    }
+
+    /// Time of sample k [s], computed from the integer index (no accumulated rounding).
+    pub fn sample_time(&self, k: usize) -> f64 {
+        (k * self.steps_per_sample) as f64 * self.dt
+    }
+
+    /// Number of multibody steps of the whole run.
+    pub fn steps(&self) -> usize {
+        self.samples * self.steps_per_sample
+    }
+}
+
+/// A validated run: the rig, its drive and the simulation settings, built once from a scenario.
+#[derive(Clone, Debug)]
+pub struct RunSpec {
+    /// Scenario name.
+    pub name: String,
+    /// The scenario text.
+    pub scenario_text: String,
+    /// The rig.
+    pub rig: RigModel,
+    /// The drive.
+    pub drive: Drive,
+    /// The simulation.
+    pub sim: SimSettings,
+    /// The rig's shapes.
+    pub geometry: RigGeometry,
+}
+
+impl RunSpec {
+    /// Validates a scenario; `model` overrides the scenario's `simulation.model`.
+    pub fn new(scenario: &Scenario, model: Option<ModelKind>) -> Result<Self> {
+        let rig = RigModel::new(scenario.rig.clone())?;
+        let geometry = RigGeometry::new(rig_dimensions(&rig)).map_err(|e| match e {
+            geometry::GeometryError::DoesNotFit {
+                field,
+                value,
+                allowed,
+            } => TwinError::OutOfRange {
+                field: field.to_owned(),
+                value,
+                unit: "m",
+                allowed,
+            },
+        })?;
+        let drive = Drive::new(&scenario.drive)?;
+        let s = &scenario.simulation;
+        let duration = within("simulation.duration", s.duration, "s", 1.0e-6, 1.0e5)?;
+        let dt = within("simulation.dt", s.dt, "s", 1.0e-9, 1.0e-2)?;
+        let sample_dt = match s.sample_dt {
+            None => dt,
+            Some(v) => within("simulation.sample_dt", v, "s", dt, duration)?,
+        };
+        let ratio = sample_dt / dt;
+        let steps_per_sample = ratio.round() as usize;
+        if (ratio - steps_per_sample as f64).abs() > 1e-9 * ratio {
+            return Err(TwinError::Inconsistent {
+                message: format!(
+                    "`simulation.sample_dt` = {sample_dt} s must be a whole multiple of `simulation.dt` = {dt} s"
+                ),
+            });
+        }
+        let samples = (duration / sample_dt + 1e-9).floor() as usize;
+        if samples == 0 {
+            return Err(TwinError::OutOfRange {
+                field: "simulation.duration".into(),
+                value: duration,
+                unit: "s",
+                allowed: format!("must hold at least one sample of {sample_dt} s"),
+            });
+        }
+        if samples > 50_000_000 {
+            return Err(TwinError::OutOfRange {
+                field: "simulation.duration".into(),
+                value: duration,
+                unit: "s",
+                allowed: format!("at most 5e7 samples of {sample_dt} s"),
+            });
+        }
+        let rtol = within("simulation.rtol", s.rtol, "", 1.0e-14, 1.0e-2)?;
+        let atol = within("simulation.atol", s.atol, "", 1.0e-20, 1.0)?;
+        let max_displacement = positive("simulation.max_displacement", s.max_displacement, "m")?;
+        let i = &s.initial;
+        for (field, value, unit) in [
+            ("simulation.initial.x", i.x, "m"),
+            ("simulation.initial.y", i.y, "m"),
+            ("simulation.initial.z", i.z, "m"),
+            ("simulation.initial.psi", i.psi, "rad"),
+            ("simulation.initial.vx", i.vx, "m/s"),
+            ("simulation.initial.vy", i.vy, "m/s"),
+            ("simulation.initial.vz", i.vz, "m/s"),
+            ("simulation.initial.psi_rate", i.psi_rate, "rad/s"),
+        ] {
+            finite(field, value, unit)?;
+        }
+        let model = model.unwrap_or(s.model);
+        let sim = SimSettings {
+            duration,
+            dt,
+            steps_per_sample,
+            samples,
+            model,
+            rtol,
+            atol,
+            max_displacement,
+            start_at_equilibrium: s.start_at_equilibrium,
+            initial: i.clone(),
+        };
+        let spec = RunSpec {
+            name: scenario.name.clone(),
+            scenario_text: scenario.text.clone(),
+            rig,
+            drive,
+            sim,
+            geometry,
+        };
+        spec.check_time_step()?;
+        Ok(spec)
+    }
+
+    /// Refuses a multibody step too coarse for the stiffest element, and a sampling interval
+    /// too coarse to resolve it (Nyquist) for either model.
+    fn check_time_step(&self) -> Result<()> {
+        let spin = self.drive.max_speed();
+        let mut elements = self.rig.element_frequencies();
+        elements.push(("the spin (drive speed)".to_owned(), spin));
+        let (element, omega) =
+            elements.into_iter().fold(
+                ("".to_owned(), 0.0),
+                |acc, e| if e.1 > acc.1 { e } else { acc },
+            );
+        let dt = match self.sim.model {
+            ModelKind::Multibody => self.sim.dt,
+            // The reference steps adaptively; its samples must still resolve the fastest mode.
+            ModelKind::Reference => self.sim.sample_dt() / 4.0,
+        };
+        let omega_dt = omega * dt;
+        if omega_dt > MAX_OMEGA_DT {
+            let dt_max = MAX_OMEGA_DT / omega;
+            return Err(TwinError::StepTooCoarse {
+                dt: self.sim.dt,
+                element,
+                omega,
+                omega_dt,
+                limit: MAX_OMEGA_DT,
+                dt_max: match self.sim.model {
+                    ModelKind::Multibody => dt_max,
+                    ModelKind::Reference => 4.0 * dt_max,
+                },
+            });
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::presets;
+
+    #[test]
+    fn drive_ramp_is_continuous_and_integrates_its_speed() {
+        let d = Drive::Prescribed {
+            omega0: 10.0,
+            omega1: 110.0,
+            t0: 1.0,
+            t1: 3.0,
+        };
+        let (th1, w1, a1) = d.motion(1.0).unwrap();
+        assert_eq!((th1, w1, a1), (10.0, 10.0, 0.0));
+        let (th2, w2, _) = d.motion(2.0).unwrap();
+        assert!((w2 - 60.0).abs() < 1e-12);
+        assert!((th2 - (10.0 + 10.0 + 25.0)).abs() < 1e-12);
+        let (th3, w3, _) = d.motion(3.0).unwrap();
+        assert!((th3 - (10.0 + 20.0 + 100.0)).abs() < 1e-12 && (w3 - 110.0).abs() < 1e-12);
+        let (th4, _, a4) = d.motion(4.0).unwrap();
+        assert!((th4 - th3 - 110.0).abs() < 1e-9 && a4 == 0.0);
+    }
+
+    #[test]
+    fn negative_mass_is_refused_with_its_field() {
+        let mut p = presets::bench();
+        p.disc.mass = -1.0;
+        let e = RigModel::new(p).unwrap_err().to_string();
+        assert!(
+            e.contains("disc.mass") && e.contains("-1") && e.contains("> 0"),
+            "{e}"
+        );
+        let mut p = presets::bench();
+        p.shaft.lateral_stiffness = f64::NAN;
+        let e = RigModel::new(p).unwrap_err().to_string();
+        assert!(
+            e.contains("shaft.lateral_stiffness") && e.contains("NaN"),
+            "{e}"
+        );
+        let mut p = presets::bench();
+        p.casing.clearance = 0.0;
+        assert!(RigModel::new(p)
+            .unwrap_err()
+            .to_string()
+            .contains("casing.clearance"));
+    }
+
+    #[test]
+    fn paper_natural_frequencies_follow_the_inputs() {
+        // physics-notes §2: f_X = 33.0 Hz (not the stated 53 Hz), f02 = 4.0756 Hz.
+        let m = RigModel::new(presets::paper()).unwrap();
+        let f = m.natural_frequencies();
+        assert!(
+            (f.lateral / (2.0 * PI) - 33.0).abs() < 0.05,
+            "{}",
+            f.lateral / (2.0 * PI)
+        );
+        assert!((f.torsional_free / (2.0 * PI) - 4.0756).abs() < 1e-3);
+    }
+
+    #[test]
+    fn coarse_step_names_the_element() {
+        let s = Scenario::from_toml(
+            "preset = \"paper\"\n[simulation]\ndt = 5e-3\n",
+            "t.toml",
+            "t",
+        )
+        .unwrap();
+        let e = RunSpec::new(&s, None).unwrap_err().to_string();
+        assert!(e.contains("simulation.dt") && e.contains("spring"), "{e}");
+    }
+}

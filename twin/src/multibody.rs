@@ -1,0 +1,260 @@
+//! The rig as a rapier3d-f64 multibody (the twin's dynamics).
+//!
+//! Tree, rooted at a fixed frame on the bottom support:
+//! - `frame` → `motor`: revolute about z (θ), motor inertia J_M; a kinematic joint when the drive
+//!   is prescribed (speed-controlled), a free joint otherwise;
+//! - `frame` → `carrier` → `disc`: the carrier translates in x, y, z (X, Y, Z) without rotating
+//!   and carries the mass M; the disc turns about z on it (φ = θ + ψ) and carries the imbalance
+//!   m_u at e as its centre-of-mass offset with inertia J_D about that centre, so that its inertia
+//!   about the axis is J_D + m_u e² (eq 42) and the imbalance forces come from the engine's
+//!   inertia (centrifugal and Coriolis terms), not from a force element.
+//! Gravity is the engine's, along −z. Springs, dampers and every other force come from the force
+//! elements, applied as external forces on the link bodies before each step with one solver
+//! iteration: rapier then integrates by symplectic Euler (no energy drift, frequency error
+//! ≈ (ω·dt)²/24; see `../shared/docs/rust-stack.md`). The engine's own joint springs are not
+//! used: they are implicit and damp numerically near resonance.
+
+use crate::error::{Result, TwinError};
+use crate::model::{Drive, RigModel};
+use crate::stations::{LumpedForces, LumpedState};
+use nalgebra::Vector3;
+use rapier3d_f64::prelude::*;
+
+/// Mass given to the motor link for its (locked) translations [kg]; it has no effect on the motion.
+const MOTOR_LINK_MASS: f64 = 1.0;
+
+/// Index of the z-rotation coordinate in a joint's spatial coordinates.
+const ANG_Z: usize = 5;
+
+/// The rig multibody and the indices of its degrees of freedom.
+pub struct RigMultibody {
+    world: PhysicsWorld,
+    multibody: MultibodyIndex,
+    motor: RigidBodyHandle,
+    carrier: RigidBodyHandle,
+    disc: RigidBodyHandle,
+    /// Generalized-velocity index of θ̇.
+    motor_dof: usize,
+    /// Generalized-velocity index of Ẋ (Ẏ, Ż follow).
+    carrier_dof: usize,
+    /// Generalized-velocity index of φ̇.
+    disc_dof: usize,
+    link_ids: [usize; 3],
+    prescribed: bool,
+}
+
+fn body(mass_props: MassProperties) -> RigidBody {
+    RigidBodyBuilder::dynamic()
+        .additional_mass_properties(mass_props)
+        .can_sleep(false)
+        .allow_fast_rotation(true)
+        .build()
+}
+
+impl RigMultibody {
+    /// Builds the multibody at rest in the undeflected configuration.
+    pub fn new(model: &RigModel, drive: &Drive, dt: f64) -> Result<Self> {
+        let p = model.params();
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::new(0.0, 0.0, -model.gravity());
+        world.integration_parameters.dt = dt;
+        world.integration_parameters.num_solver_iterations = 1;
+        // Millimetre whirls at a few metres per second: lift the engine's speed cap out of reach.
+        world.integration_parameters.normalized_max_linear_velocity = f64::MAX;
+
+        let frame = world.bodies.insert(RigidBodyBuilder::fixed().build());
+        let j_m = p.motor.inertia;
+        let motor = world.bodies.insert(body(MassProperties::new(
+            Vector::ZERO,
+            MOTOR_LINK_MASS,
+            Vector::new(j_m, j_m, j_m),
+        )));
+        // The carrier's rotations are locked: its inertia only needs to be positive.
+        let m = p.disc.mass;
+        let carrier = world.bodies.insert(body(MassProperties::new(
+            Vector::ZERO,
+            m,
+            Vector::new(1.0, 1.0, 1.0) * p.disc.polar_inertia,
+        )));
+        let [ex, ey] = model.imbalance_offset;
+        let m_u = model.imbalance_mass();
+        // A massless disc link is singular: with no imbalance the disc link still needs mass, so
+        // the polar inertia J_D rides on it and the imbalance mass is at least a trace.
+        let disc_link_mass = if m_u > 0.0 { m_u } else { 1.0e-9 * m };
+        let disc = world.bodies.insert(body(MassProperties::new(
+            Vector::new(ex, ey, 0.0),
+            disc_link_mass,
+            Vector::new(
+                0.5 * p.disc.polar_inertia,
+                0.5 * p.disc.polar_inertia,
+                p.disc.polar_inertia,
+            ),
+        )));
+
+        let spin_z =
+            GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES & !JointAxesMask::ANG_Z)
+                .build();
+        let translate = GenericJointBuilder::new(JointAxesMask::ANG_AXES).build();
+        let joints = &mut world.multibody_joints;
+        let inserted = if drive.is_prescribed() {
+            joints.insert_kinematic(frame, motor, spin_z, true)
+        } else {
+            joints.insert(frame, motor, spin_z, true)
+        };
+        let ok = inserted.is_some()
+            && joints.insert(frame, carrier, translate, true).is_some()
+            && joints.insert(carrier, disc, spin_z, true).is_some();
+        if !ok {
+            return Err(TwinError::Assembly(
+                "rapier refused a joint of the rig tree".into(),
+            ));
+        }
+
+        let link = |h: RigidBodyHandle| {
+            joints
+                .rigid_body_link(h)
+                .copied()
+                .ok_or_else(|| TwinError::Assembly("a rig body is not a multibody link".into()))
+        };
+        let (motor_link, carrier_link, disc_link) = (link(motor)?, link(carrier)?, link(disc)?);
+        let multibody = motor_link.multibody;
+        if carrier_link.multibody != multibody || disc_link.multibody != multibody {
+            return Err(TwinError::Assembly(
+                "the rig links are not one multibody".into(),
+            ));
+        }
+        let mb = world
+            .multibody_joints
+            .get_multibody_mut(multibody)
+            .ok_or_else(|| TwinError::Assembly("multibody index".into()))?;
+        // Until the first forward kinematics the fixed root counts as 6 free DoFs.
+        mb.forward_kinematics(&world.bodies, true);
+        let dof = |id: usize| {
+            mb.link(id)
+                .map(|l| l.assembly_id())
+                .ok_or_else(|| TwinError::Assembly("link index".into()))
+        };
+        let (motor_dof, carrier_dof, disc_dof) = (
+            dof(motor_link.id)?,
+            dof(carrier_link.id)?,
+            dof(disc_link.id)?,
+        );
+        // rapier gives every angular DoF a default damping of 0.1 N m s: the rig's damping is the
+        // force elements' only.
+        mb.damping_mut().fill(0.0);
+        if mb.ndofs() != 5 {
+            return Err(TwinError::Assembly(format!(
+                "expected 5 DoFs, found {}",
+                mb.ndofs()
+            )));
+        }
+
+        Ok(RigMultibody {
+            world,
+            multibody,
+            motor,
+            carrier,
+            disc,
+            motor_dof,
+            carrier_dof,
+            disc_dof,
+            link_ids: [motor_link.id, carrier_link.id, disc_link.id],
+            prescribed: drive.is_prescribed(),
+        })
+    }
+
+    fn mb(&self) -> &Multibody {
+        &self.world.multibody_joints[self.multibody]
+    }
+
+    fn mb_mut(&mut self) -> Result<&mut Multibody> {
+        self.world
+            .multibody_joints
+            .get_multibody_mut(self.multibody)
+            .ok_or_else(|| TwinError::Assembly("multibody index".into()))
+    }
+
+    /// Sets the lumped state (positions by displacement from the current ones, velocities directly).
+    pub fn set_state(&mut self, q: &LumpedState) -> Result<()> {
+        let current = self.state();
+        let (md, cd, dd) = (self.motor_dof, self.carrier_dof, self.disc_dof);
+        let mut disp = [0.0; 5];
+        disp[md] = q.theta - current.theta;
+        disp[cd] = q.disc.x - current.disc.x;
+        disp[cd + 1] = q.disc.y - current.disc.y;
+        disp[cd + 2] = q.disc.z - current.disc.z;
+        disp[dd] = q.phi - current.phi;
+        let mb = self.mb_mut()?;
+        mb.apply_displacements(&disp);
+        let mut v = mb.generalized_velocity_mut();
+        v[md] = q.theta_rate;
+        v[cd] = q.disc_velocity.x;
+        v[cd + 1] = q.disc_velocity.y;
+        v[cd + 2] = q.disc_velocity.z;
+        v[dd] = q.phi_rate;
+        let RigMultibody {
+            world, multibody, ..
+        } = self;
+        if let Some(mb) = world.multibody_joints.get_multibody_mut(*multibody) {
+            mb.forward_kinematics(&world.bodies, true);
+            mb.update_rigid_bodies(&mut world.bodies, false);
+        }
+        Ok(())
+    }
+
+    /// The lumped coordinates read from the multibody's joints.
+    pub fn state(&self) -> LumpedState {
+        let mb = self.mb();
+        let coord = |id: usize, axis: usize| mb.link(id).map_or(0.0, |l| l.joint.coords()[axis]);
+        let [motor_id, carrier_id, disc_id] = self.link_ids;
+        let v = mb.generalized_velocity();
+        let (md, cd, dd) = (self.motor_dof, self.carrier_dof, self.disc_dof);
+        LumpedState {
+            disc: Vector3::new(
+                coord(carrier_id, 0),
+                coord(carrier_id, 1),
+                coord(carrier_id, 2),
+            ),
+            disc_velocity: Vector3::new(v[cd], v[cd + 1], v[cd + 2]),
+            theta: coord(motor_id, ANG_Z),
+            theta_rate: v[md],
+            phi: coord(disc_id, ANG_Z),
+            phi_rate: v[dd],
+        }
+    }
+
+    /// Applies generalized forces for the next step: the disc force on the carrier, the disc
+    /// torque on the disc, the motor torque on the motor. (rapier keeps user forces and torques
+    /// across steps, and `reset_forces` clears only the forces: torques need `reset_torques`.)
+    pub fn apply(&mut self, forces: &LumpedForces) {
+        let f = forces.disc_force;
+        let bodies = &mut self.world.bodies;
+        if let Some(rb) = bodies.get_mut(self.carrier) {
+            rb.reset_forces(false);
+            rb.add_force(Vector::new(f.x, f.y, f.z), false);
+        }
+        if let Some(rb) = bodies.get_mut(self.disc) {
+            rb.reset_torques(false);
+            rb.add_torque(Vector::new(0.0, 0.0, forces.disc_torque), false);
+        }
+        if let Some(rb) = bodies.get_mut(self.motor) {
+            rb.reset_torques(false);
+            rb.add_torque(Vector::new(0.0, 0.0, forces.motor_torque), false);
+        }
+    }
+
+    /// Advances one step of `dt`. With a prescribed drive, the motor's (kinematic) joint velocity is
+    /// set so that θ lands exactly on the drive's θ(t + dt).
+    pub fn step(&mut self, theta_next: Option<f64>, dt: f64) -> Result<()> {
+        if self.prescribed {
+            if let Some(theta_next) = theta_next {
+                let theta = self.state().theta;
+                let md = self.motor_dof;
+                let mb = self.mb_mut()?;
+                mb.generalized_velocity_mut()[md] = (theta_next - theta) / dt;
+            }
+        }
+        self.world.step();
+        Ok(())
+    }
+}

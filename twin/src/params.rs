@@ -1,0 +1,188 @@
+//! The rig's parameters as a scenario writes them: plain data in SI units, one table per part.
+//!
+//! A preset (`presets.rs`) fills every field; a scenario overrides any of them; `RigModel::new`
+//! validates the result. Symbols are the paper's (Table 1, eq 1–15).
+
+use serde::{Deserialize, Serialize};
+
+/// All physical parameters of the rig.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigParams {
+    pub shaft: ShaftParams,
+    pub disc: DiscParams,
+    pub imbalance: ImbalanceParams,
+    pub motor: MotorParams,
+    pub damping: DampingParams,
+    pub axial_load: AxialLoadParams,
+    pub casing: CasingParams,
+    pub rub_screw: RubScrewParams,
+    pub tank: TankParams,
+    pub rock: RockParams,
+    pub environment: EnvironmentParams,
+}
+
+/// The shaft and its lumped (5-DOF) elasticity.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShaftParams {
+    /// L: length between the bottom support (z = 0) and the motor coupling at the top [m].
+    pub length: f64,
+    /// D: diameter [m].
+    pub diameter: f64,
+    /// K0: lateral stiffness at the disc station with no axial load [N/m] (eq 3).
+    pub lateral_stiffness: f64,
+    /// K_ZZ: axial stiffness at the disc station [N/m] (eq 2; the paper sets it to K0, eq 3).
+    pub axial_stiffness: f64,
+    /// K_T (K_ψψ): torsional stiffness between the motor and the disc [N m/rad] (eq 2).
+    pub torsional_stiffness: f64,
+}
+
+/// The disc (the lumped moving mass of the 5-DOF model).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiscParams {
+    /// M: lumped moving mass at the disc station, disc plus the shaft's participating mass [kg] (eq 1).
+    pub mass: f64,
+    /// J_D: polar moment of inertia of the disc about the shaft axis [kg m²] (eq 1).
+    pub polar_inertia: f64,
+    /// R_d: outer radius of the disc [m].
+    pub radius: f64,
+    /// Thickness of the disc along the shaft [m].
+    pub thickness: f64,
+    /// Height of the disc's mid-plane above the bottom support [m].
+    pub height: f64,
+}
+
+/// The imbalance m_u at e, fixed in the disc.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImbalanceParams {
+    /// m_u: imbalance mass [kg] (eq 1).
+    pub mass: f64,
+    /// |e|: radius of the imbalance mass from the shaft axis [m] (eq 1).
+    pub radius: f64,
+    /// Direction of e in the disc frame, from the disc's x axis [rad]: e = |e|(cos, sin).
+    pub angle: f64,
+}
+
+/// The top drive.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotorParams {
+    /// J_M: moment of inertia of the top rotary system about the shaft axis [kg m²] (eq 1).
+    pub inertia: f64,
+}
+
+/// Viscous damping (eq 5). Ratios are the physical default; coefficients, when given, win.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DampingParams {
+    /// ξ_l: lateral damping ratio [-]; C_XX = C_YY = 2ξ_l √(K0 (M + m_u)).
+    pub lateral_ratio: f64,
+    /// Axial damping ratio [-]; C_ZZ = 2ξ √(K_ZZ (M + m_u)).
+    pub axial_ratio: f64,
+    /// ξ_T: torsional damping ratio [-] of the two-inertia torsion mode; C_T = 2ξ_T √(K_T J_eff).
+    pub torsional_ratio: f64,
+    /// C_0: lateral damping coefficient [N s/m]; overrides `lateral_ratio` when set
+    /// (Table 1 prints 100.44 kg/s, which is ξ_l √(K0 m), half of 2ξ_l √(K0 m)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lateral_coefficient: Option<f64>,
+    /// C_T: torsional damping coefficient [N m s/rad]; overrides `torsional_ratio` when set
+    /// (Table 1 prints 90, a damping ratio near 10 with its own inertias and K_T).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torsional_coefficient: Option<f64>,
+}
+
+/// How the axial load changes the springs (eq 3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AxialStiffnessModel {
+    /// Physical default: compression softens the lateral springs only, K_XX = K_YY = K0 − Pπ²/(2L);
+    /// the axial spring keeps K_ZZ.
+    Lateral,
+    /// The paper's eq 3 as printed: K_XX = K_YY = K_ZZ = K0 − Pπ²/(2L) (the axial spring softens too).
+    Paper,
+}
+
+/// The axial compressive load P(t) of eq 4: P(t) = P0 + Pf sin(n θ(t)), θ the motor angle.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxialLoadParams {
+    /// P0: mean compressive load [N] (Table 1: static weight component).
+    pub mean: f64,
+    /// Pf: amplitude of the fluctuating load [N] (Table 1: axial force magnitude).
+    pub amplitude: f64,
+    /// n: bit factor, Ω_f = nΩ [-] (eq 4); the phase is n times the motor angle.
+    pub bit_factor: f64,
+    /// Which springs the load softens (eq 3).
+    pub stiffness_model: AxialStiffnessModel,
+}
+
+/// The casing bore around the disc.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CasingParams {
+    /// δ: radial clearance between the disc rim and the bore at rest [m] (eq 6).
+    pub clearance: f64,
+    /// Axial length of the casing ring, centred on the disc [m].
+    pub length: f64,
+}
+
+/// The rub screw that touches the shaft.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RubScrewParams {
+    /// Height of the screw axis above the bottom support [m] (Section 4.1: 240 mm).
+    pub height: f64,
+    /// Radial clearance between the screw tip and the shaft surface at rest [m].
+    pub clearance: f64,
+    /// Direction of the screw from the shaft axis in the world x–y plane [rad].
+    pub angle: f64,
+}
+
+/// Shape of the water tank.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TankShape {
+    /// Upright cylinder (the paper's model, eq 17–37); `width` is its radius W.
+    Cylindrical,
+    /// Rectangular box (the bench's 84.5 × 25 × 25 cm container).
+    Rectangular,
+}
+
+/// The tank the rig turns in.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TankParams {
+    /// Tank shape.
+    pub shape: TankShape,
+    /// Cylindrical: radius W; rectangular: length along world x [m].
+    pub width: f64,
+    /// Rectangular: length along world y [m]; ignored for a cylinder.
+    pub breadth: f64,
+    /// Inner height of the tank [m].
+    pub height: f64,
+    /// Height of the tank floor above (negative: below) the bottom support [m].
+    pub floor: f64,
+}
+
+/// The rock sample under the bit.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RockParams {
+    /// Side of the square sample [m].
+    pub side: f64,
+    /// Height of the sample [m].
+    pub height: f64,
+    /// Gap between the bit (the shaft's bottom end) and the rock's top face at rest [m].
+    pub gap: f64,
+}
+
+/// Surroundings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvironmentParams {
+    /// g: gravitational acceleration, acting along −z (down the shaft) [m/s²].
+    pub gravity: f64,
+}

@@ -1,0 +1,589 @@
+//! The Rerun recording of a run (.rrd), with a default layout (blueprint).
+//!
+//! Schema (timeline `sim_time`, seconds):
+//! - `/rig/...` — the rig in 3-D, world frame, z up: `tank`, `rock`, `casing`, `rub_screw`, `shaft`
+//!   (a line strip through the bottom support, the rub screw's station, the disc and the motor,
+//!   deflections magnified by the factor in the view's name), `disc` (transform over time: the
+//!   disc centre and its spin angle; `disc/body` the disc, `disc/imbalance` the mass m_u).
+//! - `/orbit/disc` — the disc centre's orbit (X, Y, Z) at true scale [m]: a trail of the last
+//!   `TRAIL_S` seconds and `/orbit/disc/now` the current point.
+//! - `/signals/disc/{x,y,z}` [m], `/signals/disc/spin_speed` and `/signals/motor/speed` [rad/s],
+//!   `/signals/disc/psi` (ψ) [rad], `/signals/disc/orbit_radius` [m], `/signals/energy` [J].
+//! - `/spectra/{x,y}` — single-sided amplitude spectra of X and Y over the run's end [m vs Hz].
+//! - `/scenario` (the scenario text) and `/summary` (the run's figures), as text documents.
+
+use crate::error::{Result, TwinError};
+use crate::model::RunSpec;
+use crate::sim::RunOutput;
+use crate::summary::{RunSpectra, RunSummary};
+use geometry::{RigGeometry, TankKind, RUB_SCREW_LENGTH, RUB_SCREW_TIP_RADIUS};
+use rerun::blueprint::{
+    BarChartView, Blueprint, Horizontal, Spatial3DView, Tabs, TextDocumentView, TimeSeriesView,
+    Vertical,
+};
+use rerun::{RecordingStream, TimeColumn};
+use std::path::{Path, PathBuf};
+
+/// The recordings' application id.
+pub const APP_ID: &str = "drill_string_twin";
+/// The timeline.
+pub const TIMELINE: &str = "sim_time";
+/// Frames per simulated second of the 3-D views.
+pub const FRAME_RATE: f64 = 250.0;
+/// Length of the orbit trail [s].
+pub const TRAIL_S: f64 = 0.2;
+/// Highest frequency kept in the recorded spectra [Hz].
+pub const SPECTRUM_MAX_HZ: f64 = 500.0;
+
+/// A stable 64-bit FNV-1a hash (the recording id must not change between runs or builds).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// The display magnification of deflections in the rig view: a 1-2-5 factor that draws the
+/// largest orbit at about 2 cm.
+pub fn deflection_scale(max_orbit_radius: f64) -> f64 {
+    if !(max_orbit_radius > 0.0) {
+        return 1.0;
+    }
+    let target = 0.02 / max_orbit_radius;
+    if target <= 1.0 {
+        return 1.0;
+    }
+    let decade = 10f64.powf(target.log10().floor());
+    let mantissa = [1.0, 2.0, 5.0]
+        .into_iter()
+        .filter(|m| m * decade <= target)
+        .fold(1.0, f64::max);
+    (mantissa * decade).min(1.0e4)
+}
+
+fn rgb(r: u8, g: u8, b: u8) -> rerun::Color {
+    rerun::Color::from_rgb(r, g, b)
+}
+
+fn output_error(path: &Path, e: impl std::fmt::Display) -> TwinError {
+    TwinError::Output {
+        path: path.to_owned(),
+        message: e.to_string(),
+    }
+}
+
+/// The default layout.
+fn blueprint(scale: f64) -> Blueprint {
+    let rig_name = if scale > 1.0 {
+        format!("Rig (deflections drawn ×{scale})")
+    } else {
+        "Rig".to_owned()
+    };
+    Blueprint::new(Horizontal::new([
+        Vertical::new([
+            Spatial3DView::new(rig_name).with_origin("/rig").into(),
+            Spatial3DView::new("Disc orbit [m]")
+                .with_origin("/orbit")
+                .into(),
+        ])
+        .into(),
+        Vertical::new([
+            TimeSeriesView::new("Disc X, Y [m]")
+                .with_contents(["/signals/disc/x", "/signals/disc/y"])
+                .into(),
+            TimeSeriesView::new("Disc Z [m]")
+                .with_contents(["/signals/disc/z"])
+                .into(),
+            TimeSeriesView::new("Speeds [rad/s]")
+                .with_contents(["/signals/disc/spin_speed", "/signals/motor/speed"])
+                .into(),
+            TimeSeriesView::new("Torsion ψ [rad]")
+                .with_contents(["/signals/disc/psi"])
+                .into(),
+        ])
+        .into(),
+        Vertical::new([
+            BarChartView::new("Spectrum of X [m]")
+                .with_origin("/spectra/x")
+                .into(),
+            BarChartView::new("Spectrum of Y [m]")
+                .with_origin("/spectra/y")
+                .into(),
+            Tabs::new([
+                TextDocumentView::new("Summary")
+                    .with_origin("/summary")
+                    .into(),
+                TextDocumentView::new("Scenario")
+                    .with_origin("/scenario")
+                    .into(),
+                TimeSeriesView::new("Orbit radius and energy")
+                    .with_contents(["/signals/disc/orbit_radius", "/signals/energy"])
+                    .into(),
+            ])
+            .into(),
+        ])
+        .into(),
+    ]))
+}
+
+/// Writes the recording to `path` atomically: to `path.partial`, then renamed once flushed.
+pub fn write_recording(
+    path: &Path,
+    spec: &RunSpec,
+    output: &RunOutput,
+    spectra: &RunSpectra,
+    summary: &RunSummary,
+) -> Result<()> {
+    let partial = partial_path(path);
+    let result = write_to(&partial, spec, output, spectra, summary);
+    match result {
+        Ok(()) => std::fs::rename(&partial, path).map_err(|e| output_error(path, e)),
+        Err(e) => {
+            // Leave nothing half-written behind.
+            let _ = std::fs::remove_file(&partial);
+            Err(e)
+        }
+    }
+}
+
+/// The temporary file a recording is written to before it is complete.
+pub fn partial_path(path: &Path) -> PathBuf {
+    let mut name = path.as_os_str().to_owned();
+    name.push(".partial");
+    PathBuf::from(name)
+}
+
+fn write_to(
+    path: &Path,
+    spec: &RunSpec,
+    output: &RunOutput,
+    spectra: &RunSpectra,
+    summary: &RunSummary,
+) -> Result<()> {
+    let err = |e: &dyn std::fmt::Display| output_error(path, e);
+    let scale = deflection_scale(summary.max_orbit_radius_m);
+    let recording_id = format!(
+        "{:016x}",
+        fnv1a(format!("{}\n{}", output.model.name(), spec.scenario_text).as_bytes())
+    );
+    let rec = rerun::RecordingStreamBuilder::new(APP_ID)
+        .recording_id(recording_id)
+        .with_default_blueprint(blueprint(scale))
+        .save(path)
+        .map_err(|e| err(&e))?;
+    log_all(&rec, spec, output, spectra, summary, &spec.geometry, scale).map_err(|e| err(&e))?;
+    rec.flush_blocking().map_err(|e| err(&e))?;
+    drop(rec);
+    Ok(())
+}
+
+type RecResult = std::result::Result<(), Box<dyn std::error::Error + Send + Sync>>;
+
+fn f32x3(v: [f64; 3]) -> [f32; 3] {
+    [v[0] as f32, v[1] as f32, v[2] as f32]
+}
+
+fn log_all(
+    rec: &RecordingStream,
+    spec: &RunSpec,
+    output: &RunOutput,
+    spectra: &RunSpectra,
+    summary: &RunSummary,
+    geometry: &RigGeometry,
+    scale: f64,
+) -> RecResult {
+    rec.log_static("/", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+    rec.log_static(
+        "/scenario",
+        &rerun::TextDocument::from_markdown(format!("```toml\n{}\n```", spec.scenario_text)),
+    )?;
+    rec.log_static(
+        "/summary",
+        &rerun::TextDocument::from_markdown(summary_markdown(summary)),
+    )?;
+    log_rig_static(rec, spec, geometry)?;
+    log_signals(rec, output)?;
+    log_rig_motion(rec, spec, output, scale)?;
+    log_orbit(rec, output)?;
+    log_spectra(rec, spectra)?;
+    Ok(())
+}
+
+fn summary_markdown(s: &RunSummary) -> String {
+    let lines: Vec<String> = s
+        .dominant_frequencies_hz
+        .iter()
+        .zip(&s.dominant_amplitudes_m)
+        .map(|(f, a)| format!("| {f:.3} | {a:.4e} |"))
+        .collect();
+    let status = match &s.failure {
+        None => "completed".to_owned(),
+        Some(f) => format!("**stopped early**: {f}"),
+    };
+    format!(
+        "# {scenario} ({model})\n\n{status}\n\n\
+         | quantity | value |\n|---|---|\n\
+         | simulated | {dur:.3} s |\n| time step | {dt:.3e} s |\n| steps | {steps} |\n\
+         | wall time | {wall:.3} s |\n| real-time factor | {rtf:.1} |\n\
+         | max orbit radius | {r:.4e} m at {rt:.3} s |\n\
+         | lateral natural frequency | {fl:.3} Hz |\n| axial | {fa:.3} Hz |\n\
+         | torsional (motor held / free) | {ftl:.3} / {ftf:.3} Hz |\n\
+         | energy change | {de:.3e} (relative) |\n\n\
+         Dominant lines of X over {w0:.2}–{w1:.2} s:\n\n| f [Hz] | amplitude [m] |\n|---|---|\n{lines}\n",
+        scenario = s.scenario,
+        model = s.model,
+        dur = s.duration_s,
+        dt = s.dt_s,
+        steps = s.steps,
+        wall = s.wall_s,
+        rtf = s.real_time_factor,
+        r = s.max_orbit_radius_m,
+        rt = s.max_orbit_radius_at_s,
+        fl = s.natural_frequencies_hz.lateral,
+        fa = s.natural_frequencies_hz.axial,
+        ftl = s.natural_frequencies_hz.torsional_locked,
+        ftf = s.natural_frequencies_hz.torsional_free,
+        de = s.energy_change_relative,
+        w0 = s.spectrum_window_s[0],
+        w1 = s.spectrum_window_s[1],
+        lines = lines.join("\n"),
+    )
+}
+
+fn log_rig_static(rec: &RecordingStream, spec: &RunSpec, g: &RigGeometry) -> RecResult {
+    let d = &g.dims;
+    let tank_centre = g.tank_centre_in_world();
+    let water_blue = rgb(90, 150, 220);
+    match d.tank_kind {
+        TankKind::Rectangular => rec.log_static(
+            "/rig/tank",
+            &rerun::Boxes3D::from_centers_and_half_sizes(
+                [f32x3(tank_centre.to_array())],
+                [[
+                    0.5 * d.tank_width as f32,
+                    0.5 * d.tank_breadth as f32,
+                    0.5 * d.tank_height as f32,
+                ]],
+            )
+            .with_colors([water_blue])
+            .with_fill_mode(rerun::FillMode::MajorWireframe),
+        )?,
+        TankKind::Cylindrical => rec.log_static(
+            "/rig/tank",
+            &rerun::Cylinders3D::from_lengths_and_radii(
+                [d.tank_height as f32],
+                [d.tank_width as f32],
+            )
+            .with_centers([f32x3(tank_centre.to_array())])
+            .with_colors([water_blue])
+            .with_fill_mode(rerun::FillMode::MajorWireframe),
+        )?,
+    }
+    let rock = g.rock_in_world();
+    let h = g.rock.half_extents;
+    rec.log_static(
+        "/rig/rock",
+        &rerun::Boxes3D::from_centers_and_half_sizes(
+            [f32x3(rock.to_array())],
+            [f32x3(h.to_array())],
+        )
+        .with_colors([rgb(140, 130, 120)])
+        .with_fill_mode(rerun::FillMode::Solid),
+    )?;
+    rec.log_static(
+        "/rig/casing",
+        &rerun::Cylinders3D::from_lengths_and_radii(
+            [d.casing_length as f32],
+            [g.casing_bore_radius as f32],
+        )
+        .with_centers([[0.0, 0.0, d.disc_height as f32]])
+        .with_colors([rgb(200, 200, 200)])
+        .with_fill_mode(rerun::FillMode::MajorWireframe),
+    )?;
+    // The rub screw: its body along the radial direction behind the tip.
+    let tip = g.rub_screw_tip_in_world();
+    let dir = [d.rub_screw_angle.cos(), d.rub_screw_angle.sin()];
+    let body_centre = [
+        tip.x + dir[0] * (RUB_SCREW_TIP_RADIUS + 0.5 * RUB_SCREW_LENGTH),
+        tip.y + dir[1] * (RUB_SCREW_TIP_RADIUS + 0.5 * RUB_SCREW_LENGTH),
+        tip.z,
+    ];
+    rec.log_static(
+        "/rig/rub_screw",
+        &rerun::Capsules3D::from_lengths_and_radii(
+            [RUB_SCREW_LENGTH as f32],
+            [RUB_SCREW_TIP_RADIUS as f32],
+        )
+        .with_translations([f32x3([
+            body_centre[0] - dir[0] * 0.5 * RUB_SCREW_LENGTH,
+            body_centre[1] - dir[1] * 0.5 * RUB_SCREW_LENGTH,
+            body_centre[2],
+        ])])
+        .with_rotation_axis_angles([rerun::RotationAxisAngle::new(
+            [-(dir[1] as f32), dir[0] as f32, 0.0],
+            rerun::Angle::from_radians(std::f32::consts::FRAC_PI_2),
+        )])
+        .with_colors([rgb(220, 170, 60)]),
+    )?;
+    rec.log_static(
+        "/rig/supports",
+        &rerun::Points3D::new([[0.0, 0.0, 0.0], [0.0, 0.0, d.shaft_length as f32]])
+            .with_radii([0.006])
+            .with_colors([rgb(60, 60, 60)])
+            .with_labels(["bottom support", "motor coupling"]),
+    )?;
+    rec.log_static(
+        "/rig/disc/body",
+        &rerun::Cylinders3D::from_lengths_and_radii(
+            [d.disc_thickness as f32],
+            [d.disc_radius as f32],
+        )
+        .with_colors([rgb(120, 140, 170)])
+        .with_fill_mode(rerun::FillMode::Solid),
+    )?;
+    let [ex, ey] = spec.rig.imbalance_offset;
+    let marker = if ex.hypot(ey) > 0.0 {
+        let r = d.disc_radius * 0.8 / ex.hypot(ey);
+        [ex * r, ey * r, 0.5 * d.disc_thickness]
+    } else {
+        [0.8 * d.disc_radius, 0.0, 0.5 * d.disc_thickness]
+    };
+    rec.log_static(
+        "/rig/disc/imbalance",
+        &rerun::Points3D::new([f32x3(marker)])
+            .with_radii([(0.1 * d.disc_radius) as f32])
+            .with_colors([rgb(220, 50, 50)])
+            .with_labels(["m_u"]),
+    )?;
+    Ok(())
+}
+
+/// Indices of the samples shown as 3-D frames.
+fn frame_indices(output: &RunOutput) -> Vec<usize> {
+    let s = &output.signals;
+    let dt = s.dt();
+    let every = if dt > 0.0 {
+        ((1.0 / FRAME_RATE) / dt).round().max(1.0) as usize
+    } else {
+        1
+    };
+    let mut idx: Vec<usize> = (0..s.len()).step_by(every).collect();
+    if let Some(&last) = idx.last() {
+        if last + 1 != s.len() && !s.is_empty() {
+            idx.push(s.len() - 1);
+        }
+    }
+    idx
+}
+
+fn time_column(times: impl IntoIterator<Item = f64>) -> TimeColumn {
+    TimeColumn::new_duration_secs(TIMELINE, times)
+}
+
+fn log_rig_motion(
+    rec: &RecordingStream,
+    spec: &RunSpec,
+    output: &RunOutput,
+    scale: f64,
+) -> RecResult {
+    let s = &output.signals;
+    let idx = frame_indices(output);
+    let p = spec.rig.params();
+    let zd = p.disc.height;
+    let screw_shape = spec.rig.rub_screw_shape;
+    let times: Vec<f64> = idx.iter().map(|&i| s.time[i]).collect();
+    let translations: Vec<[f32; 3]> = idx
+        .iter()
+        .map(|&i| f32x3([scale * s.x[i], scale * s.y[i], zd + scale * s.z[i]]))
+        .collect();
+    let quaternions: Vec<rerun::Quaternion> = idx
+        .iter()
+        .map(|&i| {
+            let half = 0.5 * s.phi[i];
+            rerun::Quaternion::from_xyzw([0.0, 0.0, half.sin() as f32, half.cos() as f32])
+        })
+        .collect();
+    rec.send_columns(
+        "/rig/disc",
+        [time_column(times.iter().copied())],
+        rerun::Transform3D::update_fields()
+            .with_many_translation(translations)
+            .with_many_quaternion(quaternions)
+            .columns_of_unit_batches()?,
+    )?;
+    let strips: Vec<Vec<[f32; 3]>> = idx
+        .iter()
+        .map(|&i| {
+            let (x, y, z) = (scale * s.x[i], scale * s.y[i], scale * s.z[i]);
+            vec![
+                [0.0, 0.0, (scale * s.z[i]) as f32],
+                f32x3([screw_shape * x, screw_shape * y, p.rub_screw.height + z]),
+                f32x3([x, y, zd + z]),
+                [0.0, 0.0, p.shaft.length as f32],
+            ]
+        })
+        .collect();
+    rec.log_static(
+        "/rig/shaft",
+        &rerun::LineStrips3D::update_fields()
+            .with_radii([(0.5 * p.shaft.diameter) as f32])
+            .with_colors([rgb(80, 80, 90)]),
+    )?;
+    rec.send_columns(
+        "/rig/shaft",
+        [time_column(times.iter().copied())],
+        rerun::LineStrips3D::update_fields()
+            .with_strips(strips)
+            .columns(std::iter::repeat_n(1, idx.len()))?,
+    )?;
+    Ok(())
+}
+
+fn log_orbit(rec: &RecordingStream, output: &RunOutput) -> RecResult {
+    let s = &output.signals;
+    if s.is_empty() {
+        return Ok(());
+    }
+    let idx = frame_indices(output);
+    let dt = s.dt().max(f64::MIN_POSITIVE);
+    // The trail is drawn from at most ~400 points per frame.
+    let trail_samples = ((TRAIL_S / dt).round() as usize).max(1);
+    let stride = (trail_samples / 400).max(1);
+    let z0 = s.z[0];
+    let point = |i: usize| f32x3([s.x[i], s.y[i], s.z[i] - z0]);
+    let times: Vec<f64> = idx.iter().map(|&i| s.time[i]).collect();
+    let trails: Vec<Vec<[f32; 3]>> = idx
+        .iter()
+        .map(|&i| {
+            let first = i.saturating_sub(trail_samples);
+            let mut strip: Vec<[f32; 3]> = (first..=i).step_by(stride).map(point).collect();
+            if (i - first) % stride != 0 {
+                strip.push(point(i));
+            }
+            strip
+        })
+        .collect();
+    rec.log_static(
+        "/orbit/disc",
+        &rerun::LineStrips3D::update_fields()
+            .with_colors([rgb(40, 120, 220)])
+            .with_radii([rerun::Radius::new_ui_points(1.5)]),
+    )?;
+    rec.send_columns(
+        "/orbit/disc",
+        [time_column(times.iter().copied())],
+        rerun::LineStrips3D::update_fields()
+            .with_strips(trails)
+            .columns(std::iter::repeat_n(1, idx.len()))?,
+    )?;
+    rec.log_static(
+        "/orbit/disc/now",
+        &rerun::Points3D::update_fields()
+            .with_colors([rgb(220, 50, 50)])
+            .with_radii([rerun::Radius::new_ui_points(5.0)]),
+    )?;
+    rec.send_columns(
+        "/orbit/disc/now",
+        [time_column(times.iter().copied())],
+        rerun::Points3D::update_fields()
+            .with_positions(idx.iter().map(|&i| point(i)))
+            .columns(std::iter::repeat_n(1, idx.len()))?,
+    )?;
+    // The rest position, for scale.
+    rec.log_static(
+        "/orbit/axis",
+        &rerun::Points3D::new([[0.0f32, 0.0, 0.0]])
+            .with_radii([rerun::Radius::new_ui_points(3.0)])
+            .with_colors([rgb(60, 60, 60)])
+            .with_labels(["rest"]),
+    )?;
+    Ok(())
+}
+
+fn log_series(
+    rec: &RecordingStream,
+    path: &str,
+    name: &str,
+    color: rerun::Color,
+    times: &[f64],
+    values: &[f64],
+) -> RecResult {
+    rec.log_static(
+        path,
+        &rerun::SeriesLines::new()
+            .with_names([name])
+            .with_colors([color]),
+    )?;
+    rec.send_columns(
+        path,
+        [time_column(times.iter().copied())],
+        rerun::Scalars::new(values.iter().copied()).columns_of_unit_batches()?,
+    )?;
+    Ok(())
+}
+
+fn log_signals(rec: &RecordingStream, output: &RunOutput) -> RecResult {
+    let s = &output.signals;
+    let t = &s.time;
+    log_series(rec, "/signals/disc/x", "X [m]", rgb(220, 60, 60), t, &s.x)?;
+    log_series(rec, "/signals/disc/y", "Y [m]", rgb(60, 120, 220), t, &s.y)?;
+    log_series(rec, "/signals/disc/z", "Z [m]", rgb(60, 170, 80), t, &s.z)?;
+    log_series(
+        rec,
+        "/signals/disc/spin_speed",
+        "disc φ̇ [rad/s]",
+        rgb(220, 120, 40),
+        t,
+        &s.phi_rate,
+    )?;
+    log_series(
+        rec,
+        "/signals/motor/speed",
+        "motor θ̇ [rad/s]",
+        rgb(90, 90, 90),
+        t,
+        &s.theta_rate,
+    )?;
+    log_series(
+        rec,
+        "/signals/disc/psi",
+        "ψ [rad]",
+        rgb(150, 70, 200),
+        t,
+        &s.psi(),
+    )?;
+    log_series(
+        rec,
+        "/signals/disc/orbit_radius",
+        "√(X²+Y²) [m]",
+        rgb(40, 40, 160),
+        t,
+        &s.orbit_radius(),
+    )?;
+    log_series(
+        rec,
+        "/signals/energy",
+        "energy [J]",
+        rgb(120, 120, 40),
+        t,
+        &s.energy,
+    )?;
+    Ok(())
+}
+
+fn log_spectra(rec: &RecordingStream, spectra: &RunSpectra) -> RecResult {
+    for (path, spectrum, color) in [
+        ("/spectra/x", &spectra.x, rgb(220, 60, 60)),
+        ("/spectra/y", &spectra.y, rgb(60, 120, 220)),
+    ] {
+        let n = spectrum.freq_hz.partition_point(|&f| f <= SPECTRUM_MAX_HZ);
+        let freqs: Vec<f64> = spectrum.freq_hz[..n].to_vec();
+        let amps: Vec<f64> = spectrum.amplitude[..n].to_vec();
+        rec.log_static(
+            path,
+            &rerun::BarChart::new(amps.as_slice())
+                .with_abscissa(freqs.as_slice())
+                .with_color(color),
+        )?;
+    }
+    Ok(())
+}

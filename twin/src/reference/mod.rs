@@ -1,0 +1,188 @@
+//! The reference model: the paper's 5-DOF equations, derived again by Lagrange and integrated by
+//! an adaptive Dormand–Prince 5(4) with dense output. Independent of rapier; it proves the
+//! multibody right.
+//!
+//! Coordinates q = (X, Y, Z, θ, ψ), φ = θ + ψ, a = R(φ) e, a′ = da/dφ = (−a_y, a_x).
+//! From T of eq 1 taken exactly in ψ, T = ½m|Ẋ|² + ½Jφ̇² + ½J_M θ̇² + m_u φ̇ (Ẋ a′_x + Ẏ a′_y),
+//! with m = M + m_u and J = J_D + m_u e², Lagrange's equations are M(q) q̈ = Q + h with
+//!
+//! ```text
+//!        | m      0      0    −m_u a_y    −m_u a_y |          | m_u φ̇² a_x |
+//!        | 0      m      0     m_u a_x     m_u a_x |          | m_u φ̇² a_y |
+//! M(q) = | 0      0      m     0           0       |,   h =   | 0          |
+//!        | ·      ·      0     J + J_M     J       |          | 0          |
+//!        | ·      ·      0     J           J       |          | 0          |
+//! ```
+//!
+//! (symmetric). Against the paper: (42) m_θψ = m_ψψ = J_D + m_u e² agrees; (44)–(45) m_θX, m_θY
+//! agree to first order in ψ; (46)–(47) m_ψX, m_ψY use θ where φ belongs (they equal m_θX, m_θY);
+//! (43) m_θθ carries m_u e²(1 + ψ²), an artefact of expanding a′ to first order in ψ before
+//! squaring, exactly J_M + J; (48) agrees; (49) K_ψψ = K_T − m_u e² θ and (50) Q_θ = 2m_u e² ψψ̇θ
+//! follow from that artefact and vanish in the exact form; (51)–(52) agree with h to first order
+//! (they drop the ψ̇² part of φ̇²); the printed matrix (41) couples Z to θ, X and Y, which T does not.
+//! Q holds the force elements' generalized forces and gravity −m g on Z.
+
+pub mod dopri5;
+
+use crate::forces::ForceSet;
+use crate::model::{Drive, RigModel};
+use crate::stations::{LumpedShaft, LumpedState, StationSet, WrenchSet};
+use dopri5::OdeSystem;
+use nalgebra::{Matrix4, Matrix5, Vector3, Vector4, Vector5};
+
+/// Number of mechanical states: (X, Y, Z, θ, ψ) and their rates.
+pub const MECH_STATES: usize = 10;
+
+/// The lumped equations of motion as an ODE system.
+pub struct LumpedOde<'a> {
+    rig: &'a RigModel,
+    drive: Drive,
+    shaft: LumpedShaft,
+    forces: &'a ForceSet,
+    stations: StationSet,
+    wrenches: WrenchSet,
+}
+
+impl<'a> LumpedOde<'a> {
+    /// The system of a rig, its drive and its force elements.
+    pub fn new(rig: &'a RigModel, drive: Drive, forces: &'a ForceSet) -> Self {
+        LumpedOde {
+            rig,
+            drive,
+            shaft: LumpedShaft::new(rig),
+            forces,
+            stations: StationSet::default(),
+            wrenches: WrenchSet::default(),
+        }
+    }
+
+    /// Unpacks the state vector at time t (a prescribed drive overrides θ and θ̇).
+    pub fn lumped_state(&self, t: f64, y: &[f64]) -> LumpedState {
+        let (theta, theta_rate) = match self.drive.motion(t) {
+            Some((th, w, _)) => (th, w),
+            None => (y[3], y[8]),
+        };
+        LumpedState {
+            disc: Vector3::new(y[0], y[1], y[2]),
+            disc_velocity: Vector3::new(y[5], y[6], y[7]),
+            theta,
+            theta_rate,
+            phi: theta + y[4],
+            phi_rate: theta_rate + y[9],
+        }
+    }
+
+    /// Packs a lumped state (and the elements' states) into a state vector.
+    pub fn pack(q: &LumpedState, element_state: &[f64], y: &mut [f64]) {
+        y[..MECH_STATES].copy_from_slice(&[
+            q.disc.x,
+            q.disc.y,
+            q.disc.z,
+            q.theta,
+            q.psi(),
+            q.disc_velocity.x,
+            q.disc_velocity.y,
+            q.disc_velocity.z,
+            q.theta_rate,
+            q.psi_rate(),
+        ]);
+        y[MECH_STATES..].copy_from_slice(element_state);
+    }
+
+    /// Total mechanical energy of state y at t [J].
+    pub fn energy(&mut self, t: f64, y: &[f64]) -> f64 {
+        let q = self.lumped_state(t, y);
+        self.shaft.kinematics(&q, &mut self.stations);
+        self.rig.kinetic_energy(&q)
+            + self.rig.gravity_potential(&q)
+            + self
+                .forces
+                .potential_energy(t, &self.stations, &y[MECH_STATES..])
+    }
+}
+
+impl OdeSystem for LumpedOde<'_> {
+    fn dim(&self) -> usize {
+        MECH_STATES + self.forces.state_len()
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        let q = self.lumped_state(t, y);
+        self.shaft.kinematics(&q, &mut self.stations);
+        let (mech_rate, element_rate) = dydt.split_at_mut(MECH_STATES);
+        self.forces.apply(
+            t,
+            &self.stations,
+            &y[MECH_STATES..],
+            &mut self.wrenches,
+            element_rate,
+        );
+        let g = self.shaft.generalized_forces(&self.wrenches);
+
+        let rig = self.rig;
+        let m = rig.moving_mass;
+        let j = rig.spin_inertia;
+        let j_m = rig.motor_inertia();
+        let m_u = rig.imbalance_mass();
+        let (a, _) = rig.imbalance_arm(q.phi);
+        let centrifugal = m_u * q.phi_rate * q.phi_rate;
+        // Generalized forces in (X, Y, Z, θ, ψ): Q_θ = Q_θ|φ + Q_φ, Q_ψ = Q_φ; plus h.
+        let rhs = Vector5::new(
+            g.disc_force.x + centrifugal * a[0],
+            g.disc_force.y + centrifugal * a[1],
+            g.disc_force.z - m * rig.gravity(),
+            g.motor_torque + g.disc_torque,
+            g.disc_torque,
+        );
+        let (mxa, mya) = (-m_u * a[1], m_u * a[0]);
+
+        let acc: Option<(Vector3<f64>, f64, f64)> = match self.drive.motion(t) {
+            Some((_, _, alpha)) => {
+                // θ prescribed: solve for (Ẍ, Ÿ, Z̈, ψ̈) with θ̈ = α moved to the right.
+                #[rustfmt::skip]
+                let mass = Matrix4::new(
+                    m,   0.0, 0.0, mxa,
+                    0.0, m,   0.0, mya,
+                    0.0, 0.0, m,   0.0,
+                    mxa, mya, 0.0, j,
+                );
+                let b = Vector4::new(
+                    rhs[0] - mxa * alpha,
+                    rhs[1] - mya * alpha,
+                    rhs[2],
+                    rhs[4] - j * alpha,
+                );
+                mass.cholesky()
+                    .map(|c| c.solve(&b))
+                    .map(|x| (Vector3::new(x[0], x[1], x[2]), alpha, x[3]))
+            }
+            None => {
+                #[rustfmt::skip]
+                let mass = Matrix5::new(
+                    m,   0.0, 0.0, mxa,     mxa,
+                    0.0, m,   0.0, mya,     mya,
+                    0.0, 0.0, m,   0.0,     0.0,
+                    mxa, mya, 0.0, j + j_m, j,
+                    mxa, mya, 0.0, j,       j,
+                );
+                mass.cholesky()
+                    .map(|c| c.solve(&rhs))
+                    .map(|x| (Vector3::new(x[0], x[1], x[2]), x[3], x[4]))
+            }
+        };
+        // The mass matrix is positive definite for positive masses (validated); a failed
+        // factorisation can only come from a non-finite state, which the integrator reports.
+        let (lin, theta_acc, psi_acc) =
+            acc.unwrap_or((Vector3::repeat(f64::NAN), f64::NAN, f64::NAN));
+        mech_rate[0] = y[5];
+        mech_rate[1] = y[6];
+        mech_rate[2] = y[7];
+        mech_rate[3] = q.theta_rate;
+        mech_rate[4] = y[9];
+        mech_rate[5] = lin.x;
+        mech_rate[6] = lin.y;
+        mech_rate[7] = lin.z;
+        mech_rate[8] = theta_acc;
+        mech_rate[9] = psi_acc;
+    }
+}

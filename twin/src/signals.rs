@@ -1,0 +1,106 @@
+//! Sampled signals of a run: the disc's and the motor's kinematics at a regular interval.
+
+use crate::stations::LumpedState;
+
+/// One channel per quantity, all sampled at `time`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Signals {
+    /// Sample times [s].
+    pub time: Vec<f64>,
+    /// X: disc centre's lateral displacement along world x [m].
+    pub x: Vec<f64>,
+    /// Y: along world y [m].
+    pub y: Vec<f64>,
+    /// Z: axial displacement from the undeflected position [m].
+    pub z: Vec<f64>,
+    /// Ẋ [m/s].
+    pub vx: Vec<f64>,
+    /// Ẏ [m/s].
+    pub vy: Vec<f64>,
+    /// Ż [m/s].
+    pub vz: Vec<f64>,
+    /// θ: motor angle [rad].
+    pub theta: Vec<f64>,
+    /// θ̇: motor speed [rad/s].
+    pub theta_rate: Vec<f64>,
+    /// φ = θ + ψ: disc angle [rad].
+    pub phi: Vec<f64>,
+    /// φ̇: disc spin speed [rad/s].
+    pub phi_rate: Vec<f64>,
+    /// Total mechanical energy: kinetic + springs + gravity [J].
+    pub energy: Vec<f64>,
+}
+
+impl Signals {
+    /// Empty signals with room for `n` samples.
+    pub fn with_capacity(n: usize) -> Self {
+        let v = || Vec::with_capacity(n);
+        Signals {
+            time: v(),
+            x: v(),
+            y: v(),
+            z: v(),
+            vx: v(),
+            vy: v(),
+            vz: v(),
+            theta: v(),
+            theta_rate: v(),
+            phi: v(),
+            phi_rate: v(),
+            energy: v(),
+        }
+    }
+
+    /// Appends one sample.
+    pub fn push(&mut self, t: f64, q: &LumpedState, energy: f64) {
+        self.time.push(t);
+        self.x.push(q.disc.x);
+        self.y.push(q.disc.y);
+        self.z.push(q.disc.z);
+        self.vx.push(q.disc_velocity.x);
+        self.vy.push(q.disc_velocity.y);
+        self.vz.push(q.disc_velocity.z);
+        self.theta.push(q.theta);
+        self.theta_rate.push(q.theta_rate);
+        self.phi.push(q.phi);
+        self.phi_rate.push(q.phi_rate);
+        self.energy.push(energy);
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.time.len()
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.time.is_empty()
+    }
+
+    /// ψ = φ − θ: torsional deflection [rad].
+    pub fn psi(&self) -> Vec<f64> {
+        self.phi
+            .iter()
+            .zip(&self.theta)
+            .map(|(p, t)| p - t)
+            .collect()
+    }
+
+    /// √(X² + Y²): orbit radius [m].
+    pub fn orbit_radius(&self) -> Vec<f64> {
+        self.x
+            .iter()
+            .zip(&self.y)
+            .map(|(x, y)| x.hypot(*y))
+            .collect()
+    }
+
+    /// Sampling interval [s] (from the first two samples; 0 with fewer).
+    pub fn dt(&self) -> f64 {
+        if self.time.len() < 2 {
+            0.0
+        } else {
+            self.time[1] - self.time[0]
+        }
+    }
+}

@@ -1,0 +1,229 @@
+//! Running a validated `RunSpec` in either dynamics and sampling its signals.
+
+use crate::error::{Result, TwinError};
+use crate::forces::ForceSet;
+use crate::model::RunSpec;
+use crate::multibody::RigMultibody;
+use crate::reference::dopri5::{Dopri5, Dopri5Options};
+use crate::reference::{LumpedOde, MECH_STATES};
+use crate::scenario::ModelKind;
+use crate::signals::Signals;
+use crate::stations::{LumpedShaft, LumpedState, StationSet, WrenchSet};
+use nalgebra::Vector3;
+use std::ops::ControlFlow;
+use std::time::Instant;
+
+/// What a run produced. A diverged run keeps its signals up to the failure.
+#[derive(Debug)]
+pub struct RunOutput {
+    /// The sampled signals.
+    pub signals: Signals,
+    /// Which dynamics ran.
+    pub model: ModelKind,
+    /// Integration steps taken (multibody: fixed steps; reference: accepted adaptive steps).
+    pub steps: u64,
+    /// Reference model: rejected steps; multibody: 0.
+    pub rejected_steps: u64,
+    /// Wall-clock time of the integration [s].
+    pub wall_s: f64,
+    /// Why the run stopped early, if it did.
+    pub failure: Option<TwinError>,
+}
+
+impl RunOutput {
+    /// Simulated time covered [s].
+    pub fn simulated_s(&self) -> f64 {
+        self.signals.time.last().copied().unwrap_or(0.0)
+    }
+
+    /// Simulated seconds per wall-clock second.
+    pub fn real_time_factor(&self) -> f64 {
+        if self.wall_s > 0.0 {
+            self.simulated_s() / self.wall_s
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+/// The starting state: the static equilibrium (or the unloaded springs) plus the scenario's offsets.
+pub fn initial_state(spec: &RunSpec) -> LumpedState {
+    let i = &spec.sim.initial;
+    let z0 = if spec.sim.start_at_equilibrium {
+        spec.rig.static_sag()
+    } else {
+        0.0
+    };
+    let omega = spec.drive.initial_speed();
+    LumpedState {
+        disc: Vector3::new(i.x, i.y, z0 + i.z),
+        disc_velocity: Vector3::new(i.vx, i.vy, i.vz),
+        theta: 0.0,
+        theta_rate: omega,
+        phi: i.psi,
+        phi_rate: omega + i.psi_rate,
+    }
+}
+
+/// Checks a sample for divergence: non-finite values or a runaway amplitude.
+fn check_sample(spec: &RunSpec, t: f64, q: &LumpedState) -> Result<()> {
+    let finite = q
+        .disc
+        .iter()
+        .chain(q.disc_velocity.iter())
+        .all(|v| v.is_finite())
+        && [q.theta, q.theta_rate, q.phi, q.phi_rate]
+            .iter()
+            .all(|v| v.is_finite());
+    if !finite {
+        return Err(TwinError::Diverged {
+            t,
+            reason: "the state is not finite (NaN or infinity)".into(),
+        });
+    }
+    let r = q.disc.norm();
+    if r > spec.sim.max_displacement {
+        return Err(TwinError::Diverged {
+            t,
+            reason: format!(
+                "the disc moved {r:.4e} m from its rest position, beyond simulation.max_displacement = {} m",
+                spec.sim.max_displacement
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// Runs the spec's model; `progress` receives the simulated time now and then.
+pub fn run(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<RunOutput> {
+    match spec.sim.model {
+        ModelKind::Multibody => run_multibody(spec, progress),
+        ModelKind::Reference => run_reference(spec, progress),
+    }
+}
+
+/// Progress is reported about this many times per run.
+const PROGRESS_TICKS: usize = 200;
+
+/// Runs the rapier multibody at the fixed step `dt`.
+pub fn run_multibody(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<RunOutput> {
+    let rig = &spec.rig;
+    let sim = &spec.sim;
+    let forces = ForceSet::for_rig(rig);
+    let shaft = LumpedShaft::new(rig);
+    let mut mb = RigMultibody::new(rig, &spec.drive, sim.dt)?;
+    mb.set_state(&initial_state(spec))?;
+    let mut element_state = vec![0.0; forces.state_len()];
+    let mut element_rate = vec![0.0; forces.state_len()];
+    forces.init_state(&mut element_state);
+    let mut stations = StationSet::default();
+    let mut wrenches = WrenchSet::default();
+    let mut signals = Signals::with_capacity(sim.samples + 1);
+    let steps = sim.steps();
+    let tick = (steps / PROGRESS_TICKS).max(1);
+    let mut failure = None;
+    let start = Instant::now();
+    let mut taken = 0u64;
+    for k in 0..=steps {
+        let t = k as f64 * sim.dt;
+        let q = mb.state();
+        shaft.kinematics(&q, &mut stations);
+        if k % sim.steps_per_sample == 0 {
+            let energy = rig.kinetic_energy(&q)
+                + rig.gravity_potential(&q)
+                + forces.potential_energy(t, &stations, &element_state);
+            signals.push(t, &q, energy);
+            if let Err(e) = check_sample(spec, t, &q) {
+                failure = Some(e);
+                break;
+            }
+        }
+        if k == steps {
+            break;
+        }
+        if k % tick == 0 {
+            progress(t);
+        }
+        forces.apply(
+            t,
+            &stations,
+            &element_state,
+            &mut wrenches,
+            &mut element_rate,
+        );
+        for (s, r) in element_state.iter_mut().zip(&element_rate) {
+            *s += sim.dt * r;
+        }
+        mb.apply(&shaft.generalized_forces(&wrenches));
+        let t_next = (k + 1) as f64 * sim.dt;
+        mb.step(spec.drive.motion(t_next).map(|m| m.0), sim.dt)?;
+        taken += 1;
+    }
+    Ok(RunOutput {
+        signals,
+        model: ModelKind::Multibody,
+        steps: taken,
+        rejected_steps: 0,
+        wall_s: start.elapsed().as_secs_f64(),
+        failure,
+    })
+}
+
+/// Runs the reference model with adaptive steps, sampled by dense output.
+pub fn run_reference(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<RunOutput> {
+    let rig = &spec.rig;
+    let sim = &spec.sim;
+    let forces = ForceSet::for_rig(rig);
+    let mut ode = LumpedOde::new(rig, spec.drive, &forces);
+    let dim = MECH_STATES + forces.state_len();
+    let mut element_state = vec![0.0; forces.state_len()];
+    forces.init_state(&mut element_state);
+    let mut y0 = vec![0.0; dim];
+    LumpedOde::pack(&initial_state(spec), &element_state, &mut y0);
+    let options = Dopri5Options {
+        rtol: sim.rtol,
+        atol: sim.atol,
+        ..Dopri5Options::default()
+    };
+    let mut solver = Dopri5::new(dim, options);
+    let mut signals = Signals::with_capacity(sim.samples + 1);
+    let mut failure = None;
+    let tick = (sim.samples / PROGRESS_TICKS).max(1);
+    let t_end = sim.sample_time(sim.samples);
+    let start = Instant::now();
+    // The sampling callback cannot borrow `ode` (the solver holds it): energies are computed from a
+    // second view of the same equations.
+    let mut energy_ode = LumpedOde::new(rig, spec.drive, &forces);
+    let result = solver.integrate_sampled(&mut ode, 0.0, &y0, t_end, sim.sample_dt(), |k, t, y| {
+        let q = energy_ode.lumped_state(t, y);
+        let energy = energy_ode.energy(t, y);
+        signals.push(t, &q, energy);
+        if k % tick == 0 {
+            progress(t);
+        }
+        match check_sample(spec, t, &q) {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => {
+                failure = Some(e);
+                ControlFlow::Break(())
+            }
+        }
+    });
+    let wall_s = start.elapsed().as_secs_f64();
+    let stats = solver.stats();
+    if let Err(e) = result {
+        let t = signals.time.last().copied().unwrap_or(0.0);
+        failure.get_or_insert(TwinError::Diverged {
+            t,
+            reason: format!("the reference integrator stopped: {e}"),
+        });
+    }
+    Ok(RunOutput {
+        signals,
+        model: ModelKind::Reference,
+        steps: stats.accepted,
+        rejected_steps: stats.rejected,
+        wall_s,
+        failure,
+    })
+}

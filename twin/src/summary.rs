@@ -1,0 +1,163 @@
+//! The run's figures: orbit radius, spectra of X and Y and their dominant lines, and the JSON
+//! summary written beside the recording.
+
+use crate::analysis::spectrum::{
+    dominant_frequencies, Detrend, Spectrum, SpectrumAnalyzer, Window,
+};
+use crate::error::{Result, TwinError};
+use crate::model::RunSpec;
+use crate::sim::RunOutput;
+use serde::Serialize;
+
+/// Length of the run's end analysed for spectra [s] (the whole run when shorter than twice this).
+pub const SPECTRUM_WINDOW_S: f64 = 2.0;
+
+/// How many dominant lines the summary lists.
+pub const DOMINANT_LINES: usize = 5;
+
+/// Spectra of a run's end.
+#[derive(Clone, Debug)]
+pub struct RunSpectra {
+    /// Analysed window [s].
+    pub window_s: [f64; 2],
+    /// Amplitude spectrum of X (Hann window, mean removed) [m].
+    pub x: Spectrum,
+    /// Amplitude spectrum of Y [m].
+    pub y: Spectrum,
+}
+
+/// The JSON summary beside a recording.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunSummary {
+    /// Scenario name.
+    pub scenario: String,
+    /// `multibody` or `reference`.
+    pub model: String,
+    /// Simulated time reached [s].
+    pub duration_s: f64,
+    /// Multibody time step; for the reference model, its sampling interval [s].
+    pub dt_s: f64,
+    /// Sampling interval of the signals [s].
+    pub sample_dt_s: f64,
+    /// Integration steps taken.
+    pub steps: u64,
+    /// Rejected adaptive steps (reference model).
+    pub rejected_steps: u64,
+    /// Wall-clock time of the integration [s].
+    pub wall_s: f64,
+    /// Simulated time per wall-clock time [-].
+    pub real_time_factor: f64,
+    /// Largest √(X² + Y²) of the disc centre [m].
+    pub max_orbit_radius_m: f64,
+    /// Time of that largest radius [s].
+    pub max_orbit_radius_at_s: f64,
+    /// Dominant lines of the X spectrum over `spectrum_window_s`, strongest first [Hz].
+    pub dominant_frequencies_hz: Vec<f64>,
+    /// Their amplitudes [m].
+    pub dominant_amplitudes_m: Vec<f64>,
+    /// The analysed window [s].
+    pub spectrum_window_s: [f64; 2],
+    /// Linearised natural frequencies from the inputs [Hz].
+    pub natural_frequencies_hz: NaturalFrequenciesHz,
+    /// Relative change of the total mechanical energy over the run, (E_end − E_0)/|E_0| [-].
+    pub energy_change_relative: f64,
+    /// Whether the run finished; otherwise `failure` says why.
+    pub completed: bool,
+    /// The failure message of a run that stopped early.
+    pub failure: Option<String>,
+}
+
+/// Natural frequencies [Hz].
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct NaturalFrequenciesHz {
+    /// Lateral √(K0/(M + m_u))/2π.
+    pub lateral: f64,
+    /// Axial √(K_ZZ/(M + m_u))/2π.
+    pub axial: f64,
+    /// Torsional, motor held: √(K_T/J)/2π.
+    pub torsional_locked: f64,
+    /// Torsional, free motor (two inertias).
+    pub torsional_free: f64,
+}
+
+/// Spectra of the last `SPECTRUM_WINDOW_S` of the run.
+pub fn run_spectra(output: &RunOutput) -> Result<RunSpectra> {
+    let s = &output.signals;
+    let dt = s.dt();
+    let n = s.len();
+    if n < 16 || dt <= 0.0 {
+        return Err(TwinError::Analysis(format!(
+            "a spectrum needs at least 16 samples; the run has {n}"
+        )));
+    }
+    let t_end = s.time[n - 1];
+    let window = if t_end >= 2.0 * SPECTRUM_WINDOW_S {
+        SPECTRUM_WINDOW_S
+    } else {
+        t_end
+    };
+    let first = s.time.partition_point(|&t| t < t_end - window - 0.5 * dt);
+    let to_err = |e: crate::analysis::AnalysisError| TwinError::Analysis(e.to_string());
+    let mut analyzer = SpectrumAnalyzer::new(n - first).map_err(to_err)?;
+    let mut spectrum = |v: &[f64]| {
+        analyzer
+            .amplitude_spectrum_with(&v[first..], dt, Window::Hann, Detrend::Mean)
+            .map_err(to_err)
+    };
+    Ok(RunSpectra {
+        window_s: [s.time[first], t_end],
+        x: spectrum(&s.x)?,
+        y: spectrum(&s.y)?,
+    })
+}
+
+/// The summary of a run.
+pub fn summarize(spec: &RunSpec, output: &RunOutput, spectra: &RunSpectra) -> RunSummary {
+    let s = &output.signals;
+    let (max_r, at) =
+        s.x.iter()
+            .zip(&s.y)
+            .zip(&s.time)
+            .fold((0.0f64, 0.0), |acc, ((x, y), t)| {
+                let r = x.hypot(*y);
+                if r > acc.0 {
+                    (r, *t)
+                } else {
+                    acc
+                }
+            });
+    // The lines must be at least two bins apart to count as separate.
+    let resolution = 1.0 / (spectra.window_s[1] - spectra.window_s[0]).max(f64::MIN_POSITIVE);
+    let peaks = dominant_frequencies(&spectra.x, DOMINANT_LINES, 2.0 * resolution);
+    let nf = spec.rig.natural_frequencies();
+    let hz = |w: f64| w / (2.0 * std::f64::consts::PI);
+    let energy_change_relative = match (s.energy.first(), s.energy.last()) {
+        (Some(&e0), Some(&e1)) if e0 != 0.0 => (e1 - e0) / e0.abs(),
+        _ => 0.0,
+    };
+    RunSummary {
+        scenario: spec.name.clone(),
+        model: output.model.name().to_owned(),
+        duration_s: output.simulated_s(),
+        dt_s: spec.sim.dt,
+        sample_dt_s: spec.sim.sample_dt(),
+        steps: output.steps,
+        rejected_steps: output.rejected_steps,
+        wall_s: output.wall_s,
+        real_time_factor: output.real_time_factor(),
+        max_orbit_radius_m: max_r,
+        max_orbit_radius_at_s: at,
+        dominant_frequencies_hz: peaks.iter().map(|p| p.freq_hz).collect(),
+        dominant_amplitudes_m: peaks.iter().map(|p| p.amplitude).collect(),
+        spectrum_window_s: spectra.window_s,
+        natural_frequencies_hz: NaturalFrequenciesHz {
+            lateral: hz(nf.lateral),
+            axial: hz(nf.axial),
+            torsional_locked: hz(nf.torsional_locked),
+            torsional_free: hz(nf.torsional_free),
+        },
+        energy_change_relative,
+        completed: output.failure.is_none(),
+        failure: output.failure.as_ref().map(|e| e.to_string()),
+    }
+}
