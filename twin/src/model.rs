@@ -41,12 +41,12 @@ pub struct RigModel {
     pub rub_screw_shape: f64,
 }
 
-/// Linearised natural frequencies at rest, with no axial load [rad/s].
+/// Linearised natural frequencies at rest under the mean axial load P0 [rad/s].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NaturalFrequencies {
-    /// √(K0/(M + m_u)).
+    /// √(K_XX(P0)/(M + m_u)).
     pub lateral: f64,
-    /// √(K_ZZ/(M + m_u)).
+    /// √(K_ZZ(P0)/(M + m_u)).
     pub axial: f64,
     /// √(K_T/J): the disc against a motor held at constant speed.
     pub torsional_locked: f64,
@@ -307,20 +307,22 @@ impl RigModel {
         self.moving_mass * self.gravity() * q.disc.z
     }
 
-    /// The linearised natural frequencies at rest with no axial load.
+    /// The linearised natural frequencies at rest under the mean axial load P0 (eq 3 with P = P0).
     pub fn natural_frequencies(&self) -> NaturalFrequencies {
         let s = &self.params.shaft;
+        let load = self.params.axial_load.mean;
         let j_m = self.params.motor.inertia;
         NaturalFrequencies {
-            lateral: (s.lateral_stiffness / self.moving_mass).sqrt(),
-            axial: (s.axial_stiffness / self.moving_mass).sqrt(),
+            lateral: (self.lateral_stiffness(load) / self.moving_mass).sqrt(),
+            axial: (self.axial_stiffness(load) / self.moving_mass).sqrt(),
             torsional_locked: (s.torsional_stiffness / self.spin_inertia).sqrt(),
             torsional_free: (s.torsional_stiffness * (1.0 / j_m + 1.0 / self.spin_inertia)).sqrt(),
         }
     }
 
-    /// The stiffest elements' angular frequencies over the axial-load cycle, named [rad/s].
-    pub fn element_frequencies(&self) -> Vec<(String, f64)> {
+    /// The stiffest elements' angular frequencies over the axial-load cycle, named [rad/s]; the
+    /// torsion mode is the disc against a held motor when `motor_held`, the two-inertia one if not.
+    pub fn element_frequencies(&self, motor_held: bool) -> Vec<(String, f64)> {
         let p_max = self.params.axial_load.mean + self.params.axial_load.amplitude.abs();
         let p_min = self.params.axial_load.mean - self.params.axial_load.amplitude.abs();
         let k_lat = self
@@ -339,7 +341,11 @@ impl RigModel {
             ),
             (
                 "the torsional spring (shaft.torsional_stiffness)".to_owned(),
-                nf.torsional_free.max(nf.torsional_locked),
+                if motor_held {
+                    nf.torsional_locked
+                } else {
+                    nf.torsional_free
+                },
             ),
         ]
     }
@@ -640,7 +646,7 @@ impl RunSpec {
     /// too coarse to resolve it (Nyquist) for either model.
     fn check_time_step(&self) -> Result<()> {
         let spin = self.drive.max_speed();
-        let mut elements = self.rig.element_frequencies();
+        let mut elements = self.rig.element_frequencies(self.drive.is_prescribed());
         elements.push(("the spin (drive speed)".to_owned(), spin));
         let (element, omega) =
             elements.into_iter().fold(
@@ -721,7 +727,8 @@ mod tests {
 
     #[test]
     fn paper_natural_frequencies_follow_the_inputs() {
-        // physics-notes §2: f_X = 33.0 Hz (not the stated 53 Hz), f02 = 4.0756 Hz.
+        // physics-notes §2: f_X = 33.0 Hz (not the stated 53 Hz), f02 = 4.0756 Hz; P0 = 100 N
+        // lowers f_X by 0.06 %.
         let m = RigModel::new(presets::paper()).unwrap();
         let f = m.natural_frequencies();
         assert!(

@@ -182,9 +182,16 @@ impl Scenario {
             origin: origin.to_owned(),
             message,
         };
-        let mut doc: toml::Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| syntax(format!("not valid TOML: {}", e.message())))?;
+        let mut doc: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            let at = e.span().map(|span| {
+                let before = &text[..span.start.min(text.len())];
+                let line = before.matches('\n').count() + 1;
+                let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+                format!(" at line {line}, column {column}")
+            });
+            let message = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
+            syntax(format!("not valid TOML{}: {message}", at.unwrap_or_default()))
+        })?;
 
         let take_string = |doc: &mut toml::Table, key: &str| -> Result<Option<String>> {
             match doc.remove(key) {
@@ -247,7 +254,9 @@ fn deserialize_at<T: serde::de::DeserializeOwned>(
             (false, true) => prefix.to_owned(),
             (false, false) => format!("{prefix}.{inner}"),
         };
+        // toml appends its own context on further lines ("in `disc`"): the path says it already.
         let message = e.into_inner().to_string();
+        let message = message.lines().next().unwrap_or_default().to_owned();
         if path.is_empty() || path == "." {
             message
         } else {

@@ -1,0 +1,127 @@
+//! The `rig` command end to end: the default run, bad input, divergence.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn rig(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rig"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("rig starts")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn files_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .map(|d| d.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into_owned()).collect())
+        .unwrap_or_default();
+    names.sort();
+    names
+}
+
+#[test]
+fn default_run_writes_recording_and_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = rig(&["run", "--quiet"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rec = dir.path().join("recordings/default.rrd");
+    let json = dir.path().join("recordings/default.json");
+    assert!(std::fs::metadata(&rec).unwrap().len() > 100_000);
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+    for key in [
+        "scenario", "model", "duration_s", "dt_s", "steps", "wall_s", "real_time_factor",
+        "max_orbit_radius_m", "dominant_frequencies_hz",
+    ] {
+        assert!(v.get(key).is_some(), "summary lacks {key}");
+    }
+    assert_eq!(v["scenario"], "default");
+    assert_eq!(v["model"], "multibody");
+    assert_eq!(v["steps"], 80_000);
+    // After the run-up the disc whirls at 1X = 1600 rpm = 26.667 Hz: the strongest line.
+    let f = v["dominant_frequencies_hz"][0].as_f64().unwrap();
+    assert!((f - 1600.0 / 60.0).abs() < 0.05, "dominant line {f} Hz");
+    assert_eq!(files_in(&dir.path().join("recordings")), ["default.json", "default.rrd"]);
+}
+
+/// Each bad input: exit code 2, one clear message naming the field, and no file written.
+#[test]
+fn bad_input_is_refused_with_exit_code_2_and_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: [(&str, &str, &[&str]); 9] = [
+        ("not_toml.toml", "preset = \n", &["not valid TOML"]),
+        ("unknown_key.toml", "preset = \"bench\"\n[disc]\nmas = 1.0\n", &["disc", "mas"]),
+        ("unknown_preset.toml", "preset = \"lab\"\n", &["preset", "lab", "paper, bench"]),
+        ("negative_mass.toml", "preset = \"bench\"\n[disc]\nmass = -1.0\n", &["disc.mass", "-1", "> 0"]),
+        ("nan_stiffness.toml", "preset = \"bench\"\n[shaft]\nlateral_stiffness = nan\n", &["shaft.lateral_stiffness", "NaN"]),
+        ("zero_clearance.toml", "preset = \"paper\"\n[casing]\nclearance = 0.0\n", &["casing.clearance", "> 0"]),
+        ("coarse_dt.toml", "preset = \"bench\"\n[simulation]\ndt = 5e-3\n", &["simulation.dt", "axial shaft spring", "ω·dt"]),
+        ("ramp_backwards.toml", "preset = \"bench\"\n[drive]\nprofile = \"ramp\"\nfrom_rpm = 0.0\nto_rpm = 100.0\nstart = 2.0\nend = 1.0\n", &["drive.end", "drive.start"]),
+        ("bad_drive.toml", "preset = \"bench\"\n[drive]\nprofile = \"warp\"\n", &["drive", "warp"]),
+    ];
+    for (name, text, needles) in cases {
+        std::fs::write(dir.path().join(name), text).unwrap();
+        let out_dir = dir.path().join(format!("out_{name}"));
+        std::fs::create_dir(&out_dir).unwrap();
+        let out = out_dir.join("run.rrd");
+        let o = rig(&["run", name, "--out", out.to_str().unwrap(), "--quiet"], dir.path());
+        let msg = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{name}: {msg}");
+        for needle in needles {
+            assert!(msg.contains(needle), "{name}: «{msg}» lacks «{needle}»");
+        }
+        assert_eq!(msg.trim().lines().count(), 1, "{name}: one line expected: {msg}");
+        assert!(files_in(&out_dir).is_empty(), "{name} left {:?}", files_in(&out_dir));
+    }
+    let o = rig(&["run", "missing.toml"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("missing.toml"), "{}", stderr(&o));
+    let o = rig(&["run", "--out", "/nonexistent-dir/run.rrd", "--quiet"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("/nonexistent-dir/run.rrd"), "{}", stderr(&o));
+    let o = rig(&["run", "--model", "fem"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+}
+
+/// A run that diverges stops with a clear error (exit 1) and still closes its recording.
+#[test]
+fn divergence_stops_and_closes_the_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "preset = \"bench\"\n[drive]\nprofile = \"constant\"\nspeed_rpm = 1330.0\n\
+                [simulation]\nduration = 3.0\nmax_displacement = 1e-4\n";
+    std::fs::write(dir.path().join("runaway.toml"), text).unwrap();
+    let o = rig(&["run", "runaway.toml", "--out", "runaway.rrd", "--quiet"], dir.path());
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("diverged") && stderr(&o).contains("max_displacement"), "{}", stderr(&o));
+    assert_eq!(files_in(dir.path()), ["runaway.json", "runaway.rrd", "runaway.toml"]);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("runaway.json")).unwrap()).unwrap();
+    assert_eq!(v["completed"], false);
+    assert!(v["duration_s"].as_f64().unwrap() < 3.0);
+}
+
+#[test]
+fn preset_prints_a_scenario_that_round_trips() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["paper", "bench"] {
+        let o = rig(&["preset", name], dir.path());
+        assert!(o.status.success());
+        let text = String::from_utf8(o.stdout).unwrap();
+        let s = twin::Scenario::from_toml(&text, "preset output", name).unwrap();
+        assert_eq!(s.rig, twin::presets::preset(name).unwrap());
+    }
+    let o = rig(&["preset", "lab"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn help_names_the_commands() {
+    let o = rig(&["--help"], Path::new("."));
+    let text = String::from_utf8_lossy(&o.stdout);
+    for word in ["run", "check", "preset", "rerun recordings/default.rrd"] {
+        assert!(text.contains(word), "{text}");
+    }
+}

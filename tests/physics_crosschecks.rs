@@ -1,0 +1,145 @@
+//! The foundation's physics cross-checks, in both dynamics (issue: the rig twin end to end, item 5):
+//! (a) linearised natural frequencies against the closed forms, (b) the steady unbalance response
+//! against the Jeffcott closed form, (c) the multibody against the reference model, (d) energy
+//! conservation with damping off. Run with `--nocapture` to see the measured errors.
+
+use rig_tests::*;
+use std::f64::consts::PI;
+use twin::ModelKind;
+
+const MODELS: [ModelKind; 2] = [ModelKind::Multibody, ModelKind::Reference];
+
+const UNDAMPED: &str = "[damping]\nlateral_ratio = 0.0\naxial_ratio = 0.0\ntorsional_ratio = 0.0\n";
+
+fn free_vibration(preset: &str, drive: &str, initial: &str, duration: f64) -> String {
+    format!(
+        "preset = \"{preset}\"\n{UNDAMPED}[imbalance]\nmass = 0.0\n[drive]\n{drive}\n\
+         [simulation]\nduration = {duration}\ndt = 1e-4\nrtol = 1e-10\n[simulation.initial]\n{initial}\n"
+    )
+}
+
+/// (a) Free vibration in each direction, measured from zero crossings, against √(k/m).
+/// Tolerance 0.5 % (the issue's); symplectic Euler's own frequency error is (ω·dt)²/24 < 0.02 %.
+#[test]
+fn natural_frequencies_match_the_closed_forms() {
+    let held = "profile = \"constant\"\nspeed_rpm = 0.0";
+    let free = "profile = \"free\"\nspeed_rpm = 0.0";
+    let cases = [
+        ("bench", "lateral", held, "x = 1e-4", 1.0),
+        ("bench", "axial", held, "z = 1e-6", 0.3),
+        ("bench", "torsional (motor held)", held, "psi = 1e-3", 0.3),
+        ("bench", "torsional (free motor)", free, "psi = 1e-3", 0.3),
+        ("paper", "lateral", held, "x = 1e-4", 1.0),
+        ("paper", "torsional (free motor)", free, "psi = 1e-3", 3.0),
+    ];
+    for model in MODELS {
+        for (preset, what, drive, initial, duration) in cases {
+            let (spec, out) = run_toml(&free_vibration(preset, drive, initial, duration), model);
+            let nf = spec.rig.natural_frequencies();
+            let s = &out.signals;
+            let (signal, centre, omega) = match what {
+                "lateral" => (s.x.clone(), 0.0, nf.lateral),
+                "axial" => (s.z.clone(), spec.rig.static_sag(), nf.axial),
+                "torsional (motor held)" => (s.psi(), 0.0, nf.torsional_locked),
+                _ => (s.psi(), 0.0, nf.torsional_free),
+            };
+            let f = zero_crossing_frequency(&s.time, &signal, centre);
+            let expected = omega / (2.0 * PI);
+            let err = (f - expected) / expected;
+            println!("{model:?} {preset} {what}: {f:.5} Hz vs {expected:.5} Hz, error {err:+.2e}");
+            assert!(err.abs() < 5e-3, "{model:?} {preset} {what}: {f} Hz vs {expected} Hz");
+        }
+    }
+}
+
+/// (b) Steady unbalance response at r = Ω/ω_n against |A|/ε = r²/√((1 − r²)² + (2ζr)²),
+/// lag = atan2(2ζr, 1 − r²). ζ = 0.05 so that transients decay to e^{−ζω_n t} < 1e-4 before the
+/// fit window; tolerance 1 % on the amplitude and on the lag.
+#[test]
+fn unbalance_response_matches_jeffcott() {
+    let zeta = 0.05;
+    let base = twin::RigModel::new(twin::presets::bench()).unwrap();
+    let omega_n = base.natural_frequencies().lateral;
+    let eps = base.mass_eccentricity();
+    for model in MODELS {
+        for r in [0.5, 0.9, 1.1, 2.0] {
+            let rpm = r * omega_n / twin::model::RPM;
+            let text = format!(
+                "preset = \"bench\"\n[damping]\nlateral_ratio = {zeta}\n[drive]\nprofile = \"constant\"\n\
+                 speed_rpm = {rpm}\n[simulation]\nduration = 2.0\ndt = 1e-4\n"
+            );
+            let (_, out) = run_toml(&text, model);
+            let n = out.signals.len();
+            let (amp, lag) = synchronous_amplitude(&out, n / 2..n);
+            let amp_expected = eps * r * r / ((1.0 - r * r).powi(2) + (2.0 * zeta * r).powi(2)).sqrt();
+            let lag_expected = (2.0 * zeta * r).atan2(1.0 - r * r);
+            let (ea, el) = ((amp - amp_expected) / amp_expected, (lag - lag_expected) / lag_expected);
+            println!(
+                "{model:?} r = {r}: |A| = {amp:.6e} m vs {amp_expected:.6e} ({ea:+.2e}), lag {lag:.5} vs {lag_expected:.5} rad ({el:+.2e})"
+            );
+            assert!(ea.abs() < 0.01 && el.abs() < 0.01, "{model:?} r = {r}");
+        }
+    }
+}
+
+/// (c) The multibody against the reference model: X, Y, Z, ψ over 1 s at 1600 rpm from rest at
+/// equilibrium (bench, Table 1 damping); relative RMS difference < 1 %.
+#[test]
+fn multibody_agrees_with_the_reference_model() {
+    let text = "preset = \"bench\"\n[drive]\nprofile = \"constant\"\nspeed_rpm = 1600.0\n\
+                [simulation]\nduration = 1.0\ndt = 1e-4\nrtol = 1e-10\n";
+    let (_, mb) = run_toml(text, ModelKind::Multibody);
+    let (_, rf) = run_toml(text, ModelKind::Reference);
+    let (a, b) = (&mb.signals, &rf.signals);
+    for (name, x, y) in [
+        ("X", a.x.clone(), b.x.clone()),
+        ("Y", a.y.clone(), b.y.clone()),
+        ("Z", a.z.clone(), b.z.clone()),
+        ("psi", a.psi(), b.psi()),
+    ] {
+        let d = relative_rms_difference(&x, &y);
+        println!("multibody vs reference, {name}: relative RMS difference {d:.2e}");
+        assert!(d < 0.01, "{name}: {d}");
+    }
+}
+
+/// (d) With damping, axial load and drive torque off, the total energy stays constant: the
+/// reference model to < 1e-6 relative over 1 s; the multibody's symplectic Euler oscillates
+/// about it without drift (its sampled velocities lag half a step, so the measured energy of a
+/// mode of frequency ω swings by ≈ ω·dt/2 of that mode's energy: < 10 % of the vibration energy
+/// here, the torsion mode having ω·dt = 0.11; and no larger in the second half than the first).
+#[test]
+fn energy_is_conserved_with_damping_off() {
+    let text = format!(
+        "preset = \"bench\"\n{UNDAMPED}[drive]\nprofile = \"free\"\nspeed_rpm = 1600.0\n\
+         [simulation]\nduration = 1.0\ndt = 1e-4\nrtol = 1e-11\natol = 1e-14\n\
+         [simulation.initial]\nx = 2e-4\npsi = 1e-3\n"
+    );
+    for model in MODELS {
+        let (spec, out) = run_toml(&text, model);
+        let e = &out.signals.energy;
+        let e0 = e[0];
+        let max_dev = |part: &[f64]| part.iter().map(|v| (v - e0).abs()).fold(0.0, f64::max);
+        let drift = max_dev(e) / e0.abs();
+        // Bounded, not drifting: the second half deviates no more than the first.
+        let (first, second) = e.split_at(e.len() / 2);
+        let growth = max_dev(second) / max_dev(first).max(f64::MIN_POSITIVE);
+        // The vibration's share: the energy less the rigid spin ½(J + J_M)Ω̄² is what the springs
+        // exchange; the drift relative to it is the stricter figure.
+        let omega = spec.drive.initial_speed();
+        let spin = 0.5 * (spec.rig.spin_inertia + spec.rig.motor_inertia()) * omega * omega;
+        let vib = (e0 - spin).abs();
+        let drift_vib = drift * e0.abs() / vib;
+        println!(
+            "{model:?}: max |E − E0|/E0 = {drift:.2e}; relative to the vibration energy {drift_vib:.2e}; \
+             second half / first half {growth:.2}"
+        );
+        match model {
+            ModelKind::Reference => assert!(drift < 1e-6, "reference drift {drift}"),
+            ModelKind::Multibody => assert!(
+                drift < 1e-4 && drift_vib < 0.1 && growth < 1.5,
+                "multibody drift {drift}, growth {growth}"
+            ),
+        }
+    }
+}
