@@ -27,7 +27,10 @@ fn run_up_agrees_between_models() {
     let (_, rf) = run_toml(RUN_UP, ModelKind::Reference);
     let peak = |o: &twin::sim::RunOutput| {
         let r = o.signals.orbit_radius();
-        let (i, v) = r.iter().enumerate().fold((0, 0.0), |a, (i, &v)| if v > a.1 { (i, v) } else { a });
+        let (i, v) = r
+            .iter()
+            .enumerate()
+            .fold((0, 0.0), |a, (i, &v)| if v > a.1 { (i, v) } else { a });
         (v, o.signals.time[i])
     };
     let ((rm, tm), (rr, tr)) = (peak(&mb), peak(&rf));

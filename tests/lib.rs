@@ -24,7 +24,11 @@ pub fn zero_crossing_frequency(t: &[f64], v: &[f64], centre: f64) -> f64 {
             crossings.push(t[i - 1] + (t[i] - t[i - 1]) * (-a) / (b - a));
         }
     }
-    assert!(crossings.len() >= 3, "too few zero crossings: {}", crossings.len());
+    assert!(
+        crossings.len() >= 3,
+        "too few zero crossings: {}",
+        crossings.len()
+    );
     let n = crossings.len() - 1;
     n as f64 / (crossings[n] - crossings[0])
 }

@@ -47,7 +47,10 @@ fn natural_frequencies_match_the_closed_forms() {
             let expected = omega / (2.0 * PI);
             let err = (f - expected) / expected;
             println!("{model:?} {preset} {what}: {f:.5} Hz vs {expected:.5} Hz, error {err:+.2e}");
-            assert!(err.abs() < 5e-3, "{model:?} {preset} {what}: {f} Hz vs {expected} Hz");
+            assert!(
+                err.abs() < 5e-3,
+                "{model:?} {preset} {what}: {f} Hz vs {expected} Hz"
+            );
         }
     }
 }
@@ -71,9 +74,13 @@ fn unbalance_response_matches_jeffcott() {
             let (_, out) = run_toml(&text, model);
             let n = out.signals.len();
             let (amp, lag) = synchronous_amplitude(&out, n / 2..n);
-            let amp_expected = eps * r * r / ((1.0 - r * r).powi(2) + (2.0 * zeta * r).powi(2)).sqrt();
+            let amp_expected =
+                eps * r * r / ((1.0 - r * r).powi(2) + (2.0 * zeta * r).powi(2)).sqrt();
             let lag_expected = (2.0 * zeta * r).atan2(1.0 - r * r);
-            let (ea, el) = ((amp - amp_expected) / amp_expected, (lag - lag_expected) / lag_expected);
+            let (ea, el) = (
+                (amp - amp_expected) / amp_expected,
+                (lag - lag_expected) / lag_expected,
+            );
             println!(
                 "{model:?} r = {r}: |A| = {amp:.6e} m vs {amp_expected:.6e} ({ea:+.2e}), lag {lag:.5} vs {lag_expected:.5} rad ({el:+.2e})"
             );

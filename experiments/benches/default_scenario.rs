@@ -8,7 +8,8 @@ use twin::{ModelKind, RunSpec, Scenario};
 
 fn default_spec(model: ModelKind) -> RunSpec {
     let text = include_str!("../scenarios/default.toml");
-    let scenario = Scenario::from_toml(text, "default", "default").expect("default scenario parses");
+    let scenario =
+        Scenario::from_toml(text, "default", "default").expect("default scenario parses");
     RunSpec::new(&scenario, Some(model)).expect("default scenario validates")
 }
 

@@ -17,7 +17,11 @@ fn stderr(o: &Output) -> String {
 
 fn files_in(dir: &Path) -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir(dir)
-        .map(|d| d.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into_owned()).collect())
+        .map(|d| {
+            d.filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        })
         .unwrap_or_default();
     names.sort();
     names
@@ -31,10 +35,18 @@ fn default_run_writes_recording_and_summary() {
     let rec = dir.path().join("recordings/default.rrd");
     let json = dir.path().join("recordings/default.json");
     assert!(std::fs::metadata(&rec).unwrap().len() > 100_000);
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
     for key in [
-        "scenario", "model", "duration_s", "dt_s", "steps", "wall_s", "real_time_factor",
-        "max_orbit_radius_m", "dominant_frequencies_hz",
+        "scenario",
+        "model",
+        "duration_s",
+        "dt_s",
+        "steps",
+        "wall_s",
+        "real_time_factor",
+        "max_orbit_radius_m",
+        "dominant_frequencies_hz",
     ] {
         assert!(v.get(key).is_some(), "summary lacks {key}");
     }
@@ -44,7 +56,10 @@ fn default_run_writes_recording_and_summary() {
     // After the run-up the disc whirls at 1X = 1600 rpm = 26.667 Hz: the strongest line.
     let f = v["dominant_frequencies_hz"][0].as_f64().unwrap();
     assert!((f - 1600.0 / 60.0).abs() < 0.05, "dominant line {f} Hz");
-    assert_eq!(files_in(&dir.path().join("recordings")), ["default.json", "default.rrd"]);
+    assert_eq!(
+        files_in(&dir.path().join("recordings")),
+        ["default.json", "default.rrd"]
+    );
 }
 
 /// Each bad input: exit code 2, one clear message naming the field, and no file written.
@@ -67,21 +82,39 @@ fn bad_input_is_refused_with_exit_code_2_and_no_file() {
         let out_dir = dir.path().join(format!("out_{name}"));
         std::fs::create_dir(&out_dir).unwrap();
         let out = out_dir.join("run.rrd");
-        let o = rig(&["run", name, "--out", out.to_str().unwrap(), "--quiet"], dir.path());
+        let o = rig(
+            &["run", name, "--out", out.to_str().unwrap(), "--quiet"],
+            dir.path(),
+        );
         let msg = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{name}: {msg}");
         for needle in needles {
             assert!(msg.contains(needle), "{name}: «{msg}» lacks «{needle}»");
         }
-        assert_eq!(msg.trim().lines().count(), 1, "{name}: one line expected: {msg}");
-        assert!(files_in(&out_dir).is_empty(), "{name} left {:?}", files_in(&out_dir));
+        assert_eq!(
+            msg.trim().lines().count(),
+            1,
+            "{name}: one line expected: {msg}"
+        );
+        assert!(
+            files_in(&out_dir).is_empty(),
+            "{name} left {:?}",
+            files_in(&out_dir)
+        );
     }
     let o = rig(&["run", "missing.toml"], dir.path());
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("missing.toml"), "{}", stderr(&o));
-    let o = rig(&["run", "--out", "/nonexistent-dir/run.rrd", "--quiet"], dir.path());
+    let o = rig(
+        &["run", "--out", "/nonexistent-dir/run.rrd", "--quiet"],
+        dir.path(),
+    );
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("/nonexistent-dir/run.rrd"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("/nonexistent-dir/run.rrd"),
+        "{}",
+        stderr(&o)
+    );
     let o = rig(&["run", "--model", "fem"], dir.path());
     assert_eq!(o.status.code(), Some(2));
 }
@@ -93,12 +126,23 @@ fn divergence_stops_and_closes_the_recording() {
     let text = "preset = \"bench\"\n[drive]\nprofile = \"constant\"\nspeed_rpm = 1330.0\n\
                 [simulation]\nduration = 3.0\nmax_displacement = 1e-4\n";
     std::fs::write(dir.path().join("runaway.toml"), text).unwrap();
-    let o = rig(&["run", "runaway.toml", "--out", "runaway.rrd", "--quiet"], dir.path());
+    let o = rig(
+        &["run", "runaway.toml", "--out", "runaway.rrd", "--quiet"],
+        dir.path(),
+    );
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert!(stderr(&o).contains("diverged") && stderr(&o).contains("max_displacement"), "{}", stderr(&o));
-    assert_eq!(files_in(dir.path()), ["runaway.json", "runaway.rrd", "runaway.toml"]);
+    assert!(
+        stderr(&o).contains("diverged") && stderr(&o).contains("max_displacement"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        files_in(dir.path()),
+        ["runaway.json", "runaway.rrd", "runaway.toml"]
+    );
     let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("runaway.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("runaway.json")).unwrap())
+            .unwrap();
     assert_eq!(v["completed"], false);
     assert!(v["duration_s"].as_f64().unwrap() < 3.0);
 }

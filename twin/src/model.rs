@@ -261,6 +261,9 @@ impl RigModel {
     /// phase n θ so that the excitation stays locked to the rotation on a run-up).
     pub fn axial_load(&self, theta: f64) -> f64 {
         let a = &self.params.axial_load;
+        if a.amplitude == 0.0 {
+            return a.mean;
+        }
         a.mean + a.amplitude * (a.bit_factor * theta).sin()
     }
 

@@ -8,6 +8,7 @@
 //!   m_u at e as its centre-of-mass offset with inertia J_D about that centre, so that its inertia
 //!   about the axis is J_D + m_u e² (eq 42) and the imbalance forces come from the engine's
 //!   inertia (centrifugal and Coriolis terms), not from a force element.
+//!
 //! Gravity is the engine's, along −z. Springs, dampers and every other force come from the force
 //! elements, applied as external forces on the link bodies before each step with one solver
 //! iteration: rapier then integrates by symplectic Euler (no energy drift, frequency error

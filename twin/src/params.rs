@@ -186,3 +186,101 @@ pub struct EnvironmentParams {
     /// g: gravitational acceleration, acting along −z (down the shaft) [m/s²].
     pub gravity: f64,
 }
+
+/// Unit and meaning of each rig field, by its scenario path (for annotated output and docs).
+pub const FIELD_UNITS: &[(&str, &str)] = &[
+    ("shaft.length", "m — L, bottom support to motor coupling"),
+    ("shaft.diameter", "m — D"),
+    ("shaft.lateral_stiffness", "N/m — K0 at the disc (eq 3)"),
+    ("shaft.axial_stiffness", "N/m — K_ZZ (eq 2)"),
+    ("shaft.torsional_stiffness", "N m/rad — K_T (eq 2)"),
+    (
+        "disc.mass",
+        "kg — M, lumped moving mass (disc + shaft's participating mass)",
+    ),
+    ("disc.polar_inertia", "kg m² — J_D"),
+    ("disc.radius", "m — R_d"),
+    ("disc.thickness", "m"),
+    ("disc.height", "m — disc mid-plane above the bottom support"),
+    ("imbalance.mass", "kg — m_u"),
+    ("imbalance.radius", "m — |e|"),
+    ("imbalance.angle", "rad — direction of e in the disc frame"),
+    ("motor.inertia", "kg m² — J_M"),
+    (
+        "damping.lateral_ratio",
+        "- — ξ_l: C_XX = 2ξ_l √(K0 (M + m_u))",
+    ),
+    ("damping.axial_ratio", "- — C_ZZ = 2ξ √(K_ZZ (M + m_u))"),
+    (
+        "damping.torsional_ratio",
+        "- — ξ_T: C_T = 2ξ_T √(K_T J_eff)",
+    ),
+    (
+        "damping.lateral_coefficient",
+        "N s/m — C_0, overrides lateral_ratio (optional)",
+    ),
+    (
+        "damping.torsional_coefficient",
+        "N m s/rad — C_T, overrides torsional_ratio (optional)",
+    ),
+    ("axial_load.mean", "N — P0, compressive (eq 4)"),
+    ("axial_load.amplitude", "N — Pf (eq 4)"),
+    ("axial_load.bit_factor", "- — n, Ω_f = nΩ (eq 4)"),
+    (
+        "axial_load.stiffness_model",
+        "\"lateral\" (default) or \"paper\" (eq 3 as printed)",
+    ),
+    (
+        "casing.clearance",
+        "m — δ, radial clearance disc–bore (eq 6)",
+    ),
+    ("casing.length", "m — axial length of the casing ring"),
+    ("rub_screw.height", "m — above the bottom support"),
+    ("rub_screw.clearance", "m — tip to shaft surface at rest"),
+    ("rub_screw.angle", "rad — direction from the shaft axis"),
+    ("tank.shape", "\"cylindrical\" or \"rectangular\""),
+    ("tank.width", "m — cylinder radius W, or box length along x"),
+    ("tank.breadth", "m — box length along y"),
+    ("tank.height", "m — inner height"),
+    (
+        "tank.floor",
+        "m — floor height relative to the bottom support",
+    ),
+    ("rock.side", "m — square sample's side"),
+    ("rock.height", "m"),
+    ("rock.gap", "m — bit to rock top face at rest"),
+    ("environment.gravity", "m/s² — g, along −z"),
+];
+
+/// The unit and meaning of a rig field, `section.key`.
+pub fn field_unit(path: &str) -> Option<&'static str> {
+    FIELD_UNITS
+        .iter()
+        .find(|(p, _)| *p == path)
+        .map(|(_, u)| *u)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every field of a preset has its unit listed.
+    #[test]
+    fn every_field_has_a_unit() {
+        let mut p = crate::presets::paper();
+        p.damping.lateral_coefficient = Some(1.0);
+        p.damping.torsional_coefficient = Some(1.0);
+        let table = toml::Table::try_from(&p).unwrap();
+        let mut count = 0;
+        for (section, fields) in &table {
+            for key in fields.as_table().unwrap().keys() {
+                assert!(
+                    field_unit(&format!("{section}.{key}")).is_some(),
+                    "{section}.{key}"
+                );
+                count += 1;
+            }
+        }
+        assert_eq!(count, FIELD_UNITS.len());
+    }
+}

@@ -45,7 +45,7 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 /// The display magnification of deflections in the rig view: a 1-2-5 factor that draws the
 /// largest orbit at about 2 cm.
 pub fn deflection_scale(max_orbit_radius: f64) -> f64 {
-    if !(max_orbit_radius > 0.0) {
+    if max_orbit_radius.is_nan() || max_orbit_radius <= 0.0 {
         return 1.0;
     }
     let target = 0.02 / max_orbit_radius;

@@ -131,8 +131,8 @@ impl Default for SimulationSpec {
             dt: 1.0e-4,
             sample_dt: None,
             model: ModelKind::Multibody,
-            rtol: 1.0e-9,
-            atol: 1.0e-13,
+            rtol: 1.0e-8,
+            atol: 1.0e-12,
             max_displacement: 0.05,
             start_at_equilibrium: true,
             initial: InitialSpec::default(),
@@ -190,7 +190,10 @@ impl Scenario {
                 format!(" at line {line}, column {column}")
             });
             let message = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
-            syntax(format!("not valid TOML{}: {message}", at.unwrap_or_default()))
+            syntax(format!(
+                "not valid TOML{}: {message}",
+                at.unwrap_or_default()
+            ))
         })?;
 
         let take_string = |doc: &mut toml::Table, key: &str| -> Result<Option<String>> {

@@ -28,7 +28,7 @@ use crate::forces::ForceSet;
 use crate::model::{Drive, RigModel};
 use crate::stations::{LumpedShaft, LumpedState, StationSet, WrenchSet};
 use dopri5::OdeSystem;
-use nalgebra::{Matrix4, Matrix5, Vector3, Vector4, Vector5};
+use nalgebra::{Vector3, Vector5};
 
 /// Number of mechanical states: (X, Y, Z, θ, ψ) and their rates.
 pub const MECH_STATES: usize = 10;
@@ -134,46 +134,35 @@ impl OdeSystem for LumpedOde<'_> {
             g.motor_torque + g.disc_torque,
             g.disc_torque,
         );
-        let (mxa, mya) = (-m_u * a[1], m_u * a[0]);
-
-        let acc: Option<(Vector3<f64>, f64, f64)> = match self.drive.motion(t) {
+        // M has the bordered form [m·I₃, B; Bᵀ, A] with B's columns (b, b) for θ and ψ,
+        // b = m_u a′ = (−m_u a_y, m_u a_x, 0): eliminate the translations (Schur complement
+        // S = A − bᵀb/m) and back-substitute. Exact, and no factorisation per call.
+        let b = [-m_u * a[1], m_u * a[0]];
+        let bb_m = (b[0] * b[0] + b[1] * b[1]) / m;
+        let b_r_m = (b[0] * rhs[0] + b[1] * rhs[1]) / m;
+        let (theta_acc, psi_acc) = match self.drive.motion(t) {
+            // θ prescribed: θ̈ = α is known; one equation (the ψ row) remains.
             Some((_, _, alpha)) => {
-                // θ prescribed: solve for (Ẍ, Ÿ, Z̈, ψ̈) with θ̈ = α moved to the right.
-                #[rustfmt::skip]
-                let mass = Matrix4::new(
-                    m,   0.0, 0.0, mxa,
-                    0.0, m,   0.0, mya,
-                    0.0, 0.0, m,   0.0,
-                    mxa, mya, 0.0, j,
-                );
-                let b = Vector4::new(
-                    rhs[0] - mxa * alpha,
-                    rhs[1] - mya * alpha,
-                    rhs[2],
-                    rhs[4] - j * alpha,
-                );
-                mass.cholesky()
-                    .map(|c| c.solve(&b))
-                    .map(|x| (Vector3::new(x[0], x[1], x[2]), alpha, x[3]))
+                let s_psi = j - bb_m;
+                let psi_acc = (rhs[4] - j * alpha - b_r_m + bb_m * alpha) / s_psi;
+                (alpha, psi_acc)
             }
             None => {
-                #[rustfmt::skip]
-                let mass = Matrix5::new(
-                    m,   0.0, 0.0, mxa,     mxa,
-                    0.0, m,   0.0, mya,     mya,
-                    0.0, 0.0, m,   0.0,     0.0,
-                    mxa, mya, 0.0, j + j_m, j,
-                    mxa, mya, 0.0, j,       j,
-                );
-                mass.cholesky()
-                    .map(|c| c.solve(&rhs))
-                    .map(|x| (Vector3::new(x[0], x[1], x[2]), x[3], x[4]))
+                // S = [[J + J_M − bb/m, J − bb/m], [J − bb/m, J − bb/m]], det = J_M (J − bb/m).
+                let (s11, s12) = (j + j_m - bb_m, j - bb_m);
+                let (r_theta, r_psi) = (rhs[3] - b_r_m, rhs[4] - b_r_m);
+                let det = s11 * s12 - s12 * s12;
+                let theta_acc = (s12 * r_theta - s12 * r_psi) / det;
+                let psi_acc = (s11 * r_psi - s12 * r_theta) / det;
+                (theta_acc, psi_acc)
             }
         };
-        // The mass matrix is positive definite for positive masses (validated); a failed
-        // factorisation can only come from a non-finite state, which the integrator reports.
-        let (lin, theta_acc, psi_acc) =
-            acc.unwrap_or((Vector3::repeat(f64::NAN), f64::NAN, f64::NAN));
+        let phi_acc = theta_acc + psi_acc;
+        let lin = Vector3::new(
+            (rhs[0] - b[0] * phi_acc) / m,
+            (rhs[1] - b[1] * phi_acc) / m,
+            rhs[2] / m,
+        );
         mech_rate[0] = y[5];
         mech_rate[1] = y[6];
         mech_rate[2] = y[7];
