@@ -29,7 +29,8 @@ fn natural_frequencies_match_the_closed_forms() {
         ("bench", "axial", held, "z = 1e-6", 0.3),
         ("bench", "torsional (motor held)", held, "psi = 1e-3", 0.3),
         ("bench", "torsional (free motor)", free, "psi = 1e-3", 0.3),
-        ("paper", "lateral", held, "x = 1e-4", 1.0),
+        // Table 1's casing clearance is 20 µm: stay inside it.
+        ("paper", "lateral", held, "x = 1e-5", 1.0),
         ("paper", "torsional (free motor)", free, "psi = 1e-3", 3.0),
     ];
     for model in MODELS {

@@ -236,14 +236,25 @@ fn write_json(path: &Path, summary: &RunSummary) -> Result<()> {
     Ok(())
 }
 
+/// Prints the summary screen; a closed stdout (`rig run | head`) is not an error.
 fn print_summary(s: &RunSummary, rrd: &Path, json: &Path) {
+    let _ = write_summary(&mut std::io::stdout().lock(), s, rrd, json);
+}
+
+fn write_summary(
+    out: &mut impl std::io::Write,
+    s: &RunSummary,
+    rrd: &Path,
+    json: &Path,
+) -> std::io::Result<()> {
     let lines: Vec<String> = s
         .dominant_frequencies_hz
         .iter()
         .zip(&s.dominant_amplitudes_m)
         .map(|(f, a)| format!("{f:.3} Hz ({a:.3e} m)"))
         .collect();
-    println!(
+    writeln!(
+        out,
         "{} — {} model{}",
         s.scenario,
         s.model,
@@ -252,35 +263,50 @@ fn print_summary(s: &RunSummary, rrd: &Path, json: &Path) {
         } else {
             " — STOPPED EARLY"
         }
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "  simulated       {:.3} s in {} steps of {:.1e} s",
         s.duration_s, s.steps, s.dt_s
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "  wall time       {:.3} s  (real-time factor {:.1})",
         s.wall_s, s.real_time_factor
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "  max orbit       {:.4e} m at t = {:.3} s",
         s.max_orbit_radius_m, s.max_orbit_radius_at_s
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "  dominant lines  {} (X, {:.2}–{:.2} s)",
         lines.join(", "),
         s.spectrum_window_s[0],
         s.spectrum_window_s[1]
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "  natural freqs   lateral {:.3} Hz, axial {:.3} Hz, torsional {:.3} Hz (motor held)",
         s.natural_frequencies_hz.lateral,
         s.natural_frequencies_hz.axial,
         s.natural_frequencies_hz.torsional_locked
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "  energy change   {:.3e} (relative)",
         s.energy_change_relative
-    );
-    println!("  recording       {}", rrd.display());
-    println!("  summary         {}", json.display());
+    )?;
+    writeln!(
+        out,
+        "  contact         {:.2} % of the time (casing {:.2} %, rub screw {:.2} %), max F_N {:.3e} N",
+        100.0 * s.contact_fraction,
+        100.0 * s.contact_fraction_by_pair.casing,
+        100.0 * s.contact_fraction_by_pair.rub_screw,
+        s.max_normal_force_n
+    )?;
+    writeln!(out, "  recording       {}", rrd.display())?;
+    writeln!(out, "  summary         {}", json.display())?;
+    Ok(())
 }

@@ -8,6 +8,9 @@
 //! This crate knows nothing of dynamics: the twin hands it dimensions and poses and reads shapes
 //! (for drawing and, with the contact issue, for contact queries).
 
+pub mod contact;
+pub use contact::{BodyState, Contact};
+
 use parry3d_f64::math::{Pose, Rotation, Vector};
 use parry3d_f64::shape::{Ball, Cuboid, Cylinder};
 use std::f64::consts::FRAC_PI_2;

@@ -192,6 +192,28 @@ impl RigModel {
             });
         }
         positive("casing.clearance", p.casing.clearance, "m")?;
+        let preload = non_negative("casing.preload", p.casing.preload, "m")?;
+        if preload >= p.casing.clearance {
+            return Err(TwinError::OutOfRange {
+                field: "casing.preload".into(),
+                value: preload,
+                unit: "m",
+                allowed: format!(
+                    "must stay below casing.clearance = {} m: a ring prestressed all around (δ_ax ≥ δ) \
+                     makes the point-contact law of eq 9 singular at Δ = 0 and is not modelled",
+                    p.casing.clearance
+                ),
+            });
+        }
+        for (prefix, c) in [
+            ("casing.contact", &p.casing.contact),
+            ("rub_screw.contact", &p.rub_screw.contact),
+        ] {
+            positive(&format!("{prefix}.stiffness"), c.stiffness, "N/m")?;
+            within(&format!("{prefix}.friction"), c.friction, "", 0.0, 10.0)?;
+            non_negative(&format!("{prefix}.damping"), c.damping, "N s/m")?;
+            positive(&format!("{prefix}.slip_velocity"), c.slip_velocity, "m/s")?;
+        }
         positive("casing.length", p.casing.length, "m")?;
         within("rub_screw.height", p.rub_screw.height, "m", 0.0, length)?;
         positive("rub_screw.clearance", p.rub_screw.clearance, "m")?;
@@ -333,7 +355,17 @@ impl RigModel {
             .max(self.lateral_stiffness(p_max));
         let k_ax = self.axial_stiffness(p_min).max(self.axial_stiffness(p_max));
         let nf = self.natural_frequencies();
+        let p = &self.params;
+        let screw = self.rub_screw_shape;
         vec![
+            (
+                "the casing contact (casing.contact.stiffness)".to_owned(),
+                ((k_lat + p.casing.contact.stiffness) / self.moving_mass).sqrt(),
+            ),
+            (
+                "the rub-screw contact (rub_screw.contact.stiffness)".to_owned(),
+                ((k_lat + screw * screw * p.rub_screw.contact.stiffness) / self.moving_mass).sqrt(),
+            ),
             (
                 "the lateral shaft spring (shaft.lateral_stiffness)".to_owned(),
                 (k_lat / self.moving_mass).sqrt(),
@@ -751,6 +783,9 @@ mod tests {
         )
         .unwrap();
         let e = RunSpec::new(&s, None).unwrap_err().to_string();
-        assert!(e.contains("simulation.dt") && e.contains("spring"), "{e}");
+        assert!(
+            e.contains("simulation.dt") && e.contains("casing contact"),
+            "{e}"
+        );
     }
 }

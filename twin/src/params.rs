@@ -119,14 +119,46 @@ pub struct AxialLoadParams {
     pub stiffness_model: AxialStiffnessModel,
 }
 
+/// How friction splits at a contact.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrictionModel {
+    /// Physical default: one Coulomb force μF_N opposing the sliding velocity in the contact's
+    /// tangent plane (circumferential and axial together).
+    Coulomb,
+    /// The paper's eq 9 as printed: μF_N against the circumferential sliding and another μF_N
+    /// against the axial sliding (up to √2 μF_N in all).
+    Paper,
+}
+
+/// The contact law of one pair (eq 6–11).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactParams {
+    /// K_s: contact stiffness along the normal [N/m] (eq 6).
+    pub stiffness: f64,
+    /// μ: Coulomb friction coefficient [-] (eq 6).
+    pub friction: f64,
+    /// Contact damping along the normal [N s/m] (off in the paper's model).
+    pub damping: f64,
+    /// Sliding speed below which friction is smoothed, F = μF_N v/√(v² + v_s²) [m/s].
+    pub slip_velocity: f64,
+    /// How friction splits between the circumferential and axial directions.
+    pub friction_model: FrictionModel,
+}
+
 /// The casing bore around the disc.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CasingParams {
     /// δ: radial clearance between the disc rim and the bore at rest [m] (eq 6).
     pub clearance: f64,
+    /// δ_ax: preload, the reduction of the clearance (eq 9–11): contact when Δ > δ − δ_ax [m].
+    pub preload: f64,
     /// Axial length of the casing ring, centred on the disc [m].
     pub length: f64,
+    /// The contact law.
+    pub contact: ContactParams,
 }
 
 /// The rub screw that touches the shaft.
@@ -139,6 +171,8 @@ pub struct RubScrewParams {
     pub clearance: f64,
     /// Direction of the screw from the shaft axis in the world x–y plane [rad].
     pub angle: f64,
+    /// The contact law.
+    pub contact: ContactParams,
 }
 
 /// Shape of the water tank.
@@ -234,7 +268,36 @@ pub const FIELD_UNITS: &[(&str, &str)] = &[
         "casing.clearance",
         "m — δ, radial clearance disc–bore (eq 6)",
     ),
+    (
+        "casing.preload",
+        "m — δ_ax: contact when Δ > δ − δ_ax (eq 9–11)",
+    ),
     ("casing.length", "m — axial length of the casing ring"),
+    ("casing.contact.stiffness", "N/m — K_s (eq 6)"),
+    ("casing.contact.friction", "- — μ (eq 6)"),
+    ("casing.contact.damping", "N s/m — normal contact damping"),
+    (
+        "casing.contact.slip_velocity",
+        "m/s — friction smoothing scale v_s",
+    ),
+    (
+        "casing.contact.friction_model",
+        "\"coulomb\" (default) or \"paper\" (eq 9 as printed)",
+    ),
+    ("rub_screw.contact.stiffness", "N/m — K_s at the screw tip"),
+    ("rub_screw.contact.friction", "- — μ"),
+    (
+        "rub_screw.contact.damping",
+        "N s/m — normal contact damping",
+    ),
+    (
+        "rub_screw.contact.slip_velocity",
+        "m/s — friction smoothing scale v_s",
+    ),
+    (
+        "rub_screw.contact.friction_model",
+        "\"coulomb\" (default) or \"paper\"",
+    ),
     ("rub_screw.height", "m — above the bottom support"),
     ("rub_screw.clearance", "m — tip to shaft surface at rest"),
     ("rub_screw.angle", "rad — direction from the shaft axis"),
@@ -271,16 +334,24 @@ mod tests {
         p.damping.lateral_coefficient = Some(1.0);
         p.damping.torsional_coefficient = Some(1.0);
         let table = toml::Table::try_from(&p).unwrap();
-        let mut count = 0;
-        for (section, fields) in &table {
-            for key in fields.as_table().unwrap().keys() {
-                assert!(
-                    field_unit(&format!("{section}.{key}")).is_some(),
-                    "{section}.{key}"
-                );
-                count += 1;
+        fn walk(prefix: &str, table: &toml::Table, count: &mut usize) {
+            for (key, value) in table {
+                let path = if prefix.is_empty() {
+                    key.clone()
+                } else {
+                    format!("{prefix}.{key}")
+                };
+                match value.as_table() {
+                    Some(t) => walk(&path, t, count),
+                    None => {
+                        assert!(field_unit(&path).is_some(), "{path}");
+                        *count += 1;
+                    }
+                }
             }
         }
+        let mut count = 0;
+        walk("", &table, &mut count);
         assert_eq!(count, FIELD_UNITS.len());
     }
 }

@@ -74,12 +74,15 @@ pub fn paper() -> RigParams {
         },
         casing: CasingParams {
             clearance: 20.0e-6,
+            preload: 0.0,
             length: 0.05,
+            contact: paper_contact(),
         },
         rub_screw: RubScrewParams {
             height: 0.240,
             clearance: 1.0e-3,
             angle: 0.0,
+            contact: paper_contact(),
         },
         tank: TankParams {
             shape: TankShape::Cylindrical,
@@ -94,6 +97,36 @@ pub fn paper() -> RigParams {
             gap: 0.002,
         },
         environment: EnvironmentParams { gravity: GRAVITY },
+    }
+}
+
+/// Table 1's contact: K_s = 6.9e7 N/m, μ = 0.2, no contact damping (the paper's model has none).
+fn paper_contact() -> ContactParams {
+    ContactParams {
+        stiffness: 6.9e7,
+        friction: 0.2,
+        damping: 0.0,
+        slip_velocity: SLIP_VELOCITY,
+        friction_model: FrictionModel::Coulomb,
+    }
+}
+
+/// Friction smoothing scale [m/s]: 1 mm/s, three decades below the disc's surface speed at
+/// 1600 rpm (6 m/s), so friction is at its Coulomb value in any rub of the rig.
+pub const SLIP_VELOCITY: f64 = 1.0e-3;
+
+/// Contact stiffness assumed for the bench's rub screw and guard [N/m]: the order of a Hertz
+/// contact of a rounded M6 tip on the 10 mm shaft at ~100 N (not measured); softer than Table 1's
+/// 6.9e7 N/m so that dt = 1e-4 resolves it (ω·dt = 0.38).
+pub const BENCH_CONTACT_STIFFNESS: f64 = 2.0e7;
+
+fn bench_contact() -> ContactParams {
+    ContactParams {
+        stiffness: BENCH_CONTACT_STIFFNESS,
+        friction: 0.2,
+        damping: 0.0,
+        slip_velocity: SLIP_VELOCITY,
+        friction_model: FrictionModel::Coulomb,
     }
 }
 
@@ -224,12 +257,15 @@ pub fn bench() -> RigParams {
         },
         casing: CasingParams {
             clearance: 5.0e-3,
+            preload: 0.0,
             length: 0.045,
+            contact: bench_contact(),
         },
         rub_screw: RubScrewParams {
             height: 0.240,
-            clearance: 1.0e-3,
+            clearance: 1.5e-3,
             angle: 0.0,
+            contact: bench_contact(),
         },
         tank: TankParams {
             shape: TankShape::Rectangular,

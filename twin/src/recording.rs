@@ -5,11 +5,14 @@
 //!   (a line strip through the bottom support, the rub screw's station, the disc and the motor,
 //!   deflections magnified by the factor in the view's name), `disc` (transform over time: the
 //!   disc centre and its spin angle; `disc/body` the disc, `disc/imbalance` the mass m_u).
-//! - `/orbit/disc` — the disc centre's orbit (X, Y, Z) at true scale [m]: a trail of the last
+//! - `/orbit/disc` — the disc centre's orbit (X, Y, Z − Z₀) at true scale, drawn in mm: a trail of the last
 //!   `TRAIL_S` seconds and `/orbit/disc/now` the current point.
 //! - `/signals/disc/{x,y,z}` [m], `/signals/disc/spin_speed` and `/signals/motor/speed` [rad/s],
 //!   `/signals/disc/psi` (ψ) [rad], `/signals/disc/orbit_radius` [m], `/signals/energy` [J].
 //! - `/spectra/{x,y}` — single-sided amplitude spectra of X and Y over the run's end [m vs Hz].
+//! - `/contacts/{casing,rub_screw}/{normal_force,friction_force}` [N], `.../state` (1 in contact),
+//!   and at the contact instants `.../point` (world [m]) and `.../arrow` (the contact force on the
+//!   moving body, drawn `ARROW_LENGTH` long for the run's largest force).
 //! - `/scenario` (the scenario text) and `/summary` (the run's figures), as text documents.
 
 use crate::error::{Result, TwinError};
@@ -17,9 +20,10 @@ use crate::model::RunSpec;
 use crate::sim::RunOutput;
 use crate::summary::{RunSpectra, RunSummary};
 use geometry::{RigGeometry, TankKind, RUB_SCREW_LENGTH, RUB_SCREW_TIP_RADIUS};
+use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
-    BarChartView, Blueprint, Horizontal, Spatial3DView, Tabs, TextDocumentView, TimeSeriesView,
-    Vertical,
+    BarChartView, Blueprint, BlueprintPanel, Horizontal, SelectionPanel, Spatial3DView, Tabs,
+    TextDocumentView, TimeSeriesView, Vertical,
 };
 use rerun::{RecordingStream, TimeColumn};
 use std::path::{Path, PathBuf};
@@ -80,8 +84,11 @@ fn blueprint(scale: f64) -> Blueprint {
     };
     Blueprint::new(Horizontal::new([
         Vertical::new([
-            Spatial3DView::new(rig_name).with_origin("/rig").into(),
-            Spatial3DView::new("Disc orbit [m]")
+            Spatial3DView::new(rig_name)
+                .with_origin("/")
+                .with_contents(["/rig/**", "/contacts/**"])
+                .into(),
+            Spatial3DView::new("Disc orbit [mm]")
                 .with_origin("/orbit")
                 .into(),
         ])
@@ -123,6 +130,8 @@ fn blueprint(scale: f64) -> Blueprint {
         ])
         .into(),
     ]))
+    .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
+    .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
 }
 
 /// Writes the recording to `path` atomically: to `path.partial`, then renamed once flushed.
@@ -160,13 +169,19 @@ fn write_to(
     summary: &RunSummary,
 ) -> Result<()> {
     let err = |e: &dyn std::fmt::Display| output_error(path, e);
-    let scale = deflection_scale(summary.max_orbit_radius_m);
+    // Deflections are magnified only when nothing touched: contacts are drawn at true scale.
+    let scale = if summary.contact_fraction > 0.0 {
+        1.0
+    } else {
+        deflection_scale(summary.max_orbit_radius_m)
+    };
     let recording_id = format!(
         "{:016x}",
         fnv1a(format!("{}\n{}", output.model.name(), spec.scenario_text).as_bytes())
     );
     let rec = rerun::RecordingStreamBuilder::new(APP_ID)
         .recording_id(recording_id)
+        .recording_name(format!("{} ({})", spec.name, output.model.name()))
         .with_default_blueprint(blueprint(scale))
         .save(path)
         .map_err(|e| err(&e))?;
@@ -205,6 +220,108 @@ fn log_all(
     log_rig_motion(rec, spec, output, scale)?;
     log_orbit(rec, output)?;
     log_spectra(rec, spectra)?;
+    log_contacts(rec, output)?;
+    Ok(())
+}
+
+/// Longest contact-force arrow drawn [m]; arrows scale with the run's largest force.
+pub const ARROW_LENGTH: f64 = 0.05;
+
+fn log_contacts(rec: &RecordingStream, output: &RunOutput) -> RecResult {
+    let s = &output.signals;
+    for (name, rub, color) in [
+        ("casing", &s.casing, rgb(230, 80, 40)),
+        ("rub_screw", &s.rub_screw, rgb(240, 180, 30)),
+    ] {
+        if rub.normal_force.len() != s.len() {
+            continue;
+        }
+        let base = format!("/contacts/{name}");
+        let state: Vec<f64> = rub
+            .normal_force
+            .iter()
+            .map(|f| if *f > 0.0 { 1.0 } else { 0.0 })
+            .collect();
+        let t = &s.time;
+        log_series(
+            rec,
+            &format!("{base}/normal_force"),
+            &format!("{name} F_N [N]"),
+            color,
+            t,
+            &rub.normal_force,
+        )?;
+        log_series(
+            rec,
+            &format!("{base}/friction_force"),
+            &format!("{name} |F_T| [N]"),
+            rgb(120, 120, 120),
+            t,
+            &rub.friction_force,
+        )?;
+        log_series(
+            rec,
+            &format!("{base}/state"),
+            &format!("{name} in contact [0/1]"),
+            color,
+            t,
+            &state,
+        )?;
+        let contact: Vec<usize> = (0..s.len())
+            .filter(|&i| rub.normal_force[i] > 0.0)
+            .collect();
+        if contact.is_empty() {
+            continue;
+        }
+        let f_max = contact
+            .iter()
+            .map(|&i| {
+                (rub.force[0][i].powi(2) + rub.force[1][i].powi(2) + rub.force[2][i].powi(2)).sqrt()
+            })
+            .fold(0.0f64, f64::max)
+            .max(f64::MIN_POSITIVE);
+        let k = ARROW_LENGTH / f_max;
+        // At most one arrow per displayed frame.
+        let frames = frame_indices(output);
+        let shown: Vec<usize> = frames
+            .into_iter()
+            .filter(|&i| rub.normal_force[i] > 0.0)
+            .collect();
+        let times: Vec<f64> = shown.iter().map(|&i| t[i]).collect();
+        let origins: Vec<[f32; 3]> = shown
+            .iter()
+            .map(|&i| f32x3([rub.point[0][i], rub.point[1][i], rub.point[2][i]]))
+            .collect();
+        let vectors: Vec<[f32; 3]> = shown
+            .iter()
+            .map(|&i| {
+                f32x3([
+                    k * rub.force[0][i],
+                    k * rub.force[1][i],
+                    k * rub.force[2][i],
+                ])
+            })
+            .collect();
+        rec.log_static(
+            format!("{base}/arrow"),
+            &rerun::Arrows3D::update_fields().with_colors([color]),
+        )?;
+        rec.send_columns(
+            format!("{base}/arrow"),
+            [time_column(times.iter().copied())],
+            rerun::Arrows3D::update_fields()
+                .with_vectors(vectors)
+                .with_origins(origins.clone())
+                .columns(std::iter::repeat_n(1, shown.len()))?,
+        )?;
+        rec.send_columns(
+            format!("{base}/point"),
+            [time_column(times.iter().copied())],
+            rerun::Points3D::update_fields()
+                .with_positions(origins)
+                .columns(std::iter::repeat_n(1, shown.len()))?,
+        )?;
+    }
     Ok(())
 }
 
@@ -449,7 +566,10 @@ fn log_orbit(rec: &RecordingStream, output: &RunOutput) -> RecResult {
     let trail_samples = ((TRAIL_S / dt).round() as usize).max(1);
     let stride = (trail_samples / 400).max(1);
     let z0 = s.z[0];
-    let point = |i: usize| f32x3([s.x[i], s.y[i], s.z[i] - z0]);
+    // Drawn in millimetres (the view says so): a 3-D view frames a metre-scale scene better than
+    // a micrometre one. The signals stay in metres.
+    let mm = 1.0e3;
+    let point = |i: usize| f32x3([mm * s.x[i], mm * s.y[i], mm * (s.z[i] - z0)]);
     let times: Vec<f64> = idx.iter().map(|&i| s.time[i]).collect();
     let trails: Vec<Vec<[f32; 3]>> = idx
         .iter()

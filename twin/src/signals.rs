@@ -1,6 +1,43 @@
 //! Sampled signals of a run: the disc's and the motor's kinematics at a regular interval.
 
+use crate::forces::{RubForce, RubPair};
 use crate::stations::LumpedState;
+
+/// One rub pair's contact signals, sampled with the rest.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RubSignals {
+    /// Signed gap [m] (infinite when out of reach).
+    pub gap: Vec<f64>,
+    /// Normal force F_N [N].
+    pub normal_force: Vec<f64>,
+    /// Friction force magnitude |F_T| [N].
+    pub friction_force: Vec<f64>,
+    /// Total contact force on the moving body, world (x, y, z) [N].
+    pub force: [Vec<f64>; 3],
+    /// Contact point, world (x, y, z) [m].
+    pub point: [Vec<f64>; 3],
+}
+
+impl RubSignals {
+    /// Fraction of samples in contact [-].
+    pub fn contact_fraction(&self) -> f64 {
+        if self.normal_force.is_empty() {
+            return 0.0;
+        }
+        self.normal_force.iter().filter(|f| **f > 0.0).count() as f64
+            / self.normal_force.len() as f64
+    }
+
+    fn push(&mut self, f: &RubForce) {
+        self.gap.push(f.gap);
+        self.normal_force.push(f.normal_force);
+        self.friction_force.push(f.friction.norm());
+        for i in 0..3 {
+            self.force[i].push(f.force[i]);
+            self.point[i].push(f.point[i]);
+        }
+    }
+}
 
 /// One channel per quantity, all sampled at `time`.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -29,6 +66,10 @@ pub struct Signals {
     pub phi_rate: Vec<f64>,
     /// Total mechanical energy: kinetic + springs + gravity [J].
     pub energy: Vec<f64>,
+    /// The disc–casing contact.
+    pub casing: RubSignals,
+    /// The shaft–rub-screw contact.
+    pub rub_screw: RubSignals,
 }
 
 impl Signals {
@@ -48,6 +89,18 @@ impl Signals {
             phi: v(),
             phi_rate: v(),
             energy: v(),
+            casing: RubSignals::default(),
+            rub_screw: RubSignals::default(),
+        }
+    }
+
+    /// Appends the rub pairs' contact forces of the latest sample.
+    pub fn push_rubs(&mut self, rubs: impl IntoIterator<Item = (RubPair, RubForce)>) {
+        for (pair, f) in rubs {
+            match pair {
+                RubPair::Casing => self.casing.push(&f),
+                RubPair::RubScrew => self.rub_screw.push(&f),
+            }
         }
     }
 

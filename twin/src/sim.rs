@@ -109,7 +109,7 @@ const PROGRESS_TICKS: usize = 200;
 pub fn run_multibody(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<RunOutput> {
     let rig = &spec.rig;
     let sim = &spec.sim;
-    let forces = ForceSet::for_rig(rig);
+    let forces = ForceSet::for_rig(rig, &spec.geometry);
     let shaft = LumpedShaft::new(rig);
     let mut mb = RigMultibody::new(rig, &spec.drive, sim.dt)?;
     mb.set_state(&initial_state(spec))?;
@@ -133,6 +133,7 @@ pub fn run_multibody(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
                 + rig.gravity_potential(&q)
                 + forces.potential_energy(t, &stations, &element_state);
             signals.push(t, &q, energy);
+            signals.push_rubs(forces.rubs(&stations));
             if let Err(e) = check_sample(spec, t, &q) {
                 failure = Some(e);
                 break;
@@ -173,7 +174,7 @@ pub fn run_multibody(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
 pub fn run_reference(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<RunOutput> {
     let rig = &spec.rig;
     let sim = &spec.sim;
-    let forces = ForceSet::for_rig(rig);
+    let forces = ForceSet::for_rig(rig, &spec.geometry);
     let mut ode = LumpedOde::new(rig, spec.drive, &forces);
     let dim = MECH_STATES + forces.state_len();
     let mut element_state = vec![0.0; forces.state_len()];
@@ -198,6 +199,7 @@ pub fn run_reference(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
         let q = energy_ode.lumped_state(t, y);
         let energy = energy_ode.energy(t, y);
         signals.push(t, &q, energy);
+        signals.push_rubs(forces.rubs(energy_ode.stations_at(t, y)));
         if k % tick == 0 {
             progress(t);
         }

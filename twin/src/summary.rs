@@ -59,12 +59,27 @@ pub struct RunSummary {
     pub spectrum_window_s: [f64; 2],
     /// Linearised natural frequencies from the inputs [Hz].
     pub natural_frequencies_hz: NaturalFrequenciesHz,
+    /// Fraction of the samples with any contact (casing or rub screw) [-].
+    pub contact_fraction: f64,
+    /// The same per pair [-].
+    pub contact_fraction_by_pair: ContactFractions,
+    /// Largest normal contact force of the run [N].
+    pub max_normal_force_n: f64,
     /// Relative change of the total mechanical energy over the run, (E_end − E_0)/|E_0| [-].
     pub energy_change_relative: f64,
     /// Whether the run finished; otherwise `failure` says why.
     pub completed: bool,
     /// The failure message of a run that stopped early.
     pub failure: Option<String>,
+}
+
+/// Contact duty per pair [-].
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct ContactFractions {
+    /// Disc on the casing.
+    pub casing: f64,
+    /// Shaft on the rub screw.
+    pub rub_screw: f64,
 }
 
 /// Natural frequencies [Hz].
@@ -135,7 +150,30 @@ pub fn summarize(spec: &RunSpec, output: &RunOutput, spectra: &RunSpectra) -> Ru
         (Some(&e0), Some(&e1)) if e0 != 0.0 => (e1 - e0) / e0.abs(),
         _ => 0.0,
     };
+    let (casing, screw) = (&s.casing, &s.rub_screw);
+    let any_contact = casing
+        .normal_force
+        .iter()
+        .zip(&screw.normal_force)
+        .filter(|(a, b)| **a > 0.0 || **b > 0.0)
+        .count();
+    let contact_fraction = if s.is_empty() {
+        0.0
+    } else {
+        any_contact as f64 / s.len() as f64
+    };
+    let max_normal_force_n = casing
+        .normal_force
+        .iter()
+        .chain(&screw.normal_force)
+        .fold(0.0f64, |a, &b| a.max(b));
     RunSummary {
+        contact_fraction,
+        contact_fraction_by_pair: ContactFractions {
+            casing: casing.contact_fraction(),
+            rub_screw: screw.contact_fraction(),
+        },
+        max_normal_force_n,
         scenario: spec.name.clone(),
         model: output.model.name().to_owned(),
         duration_s: output.simulated_s(),

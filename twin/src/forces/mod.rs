@@ -4,14 +4,17 @@
 //! states of its own (sloshing modes will) whose rates it writes. Both dynamics call the same
 //! elements through `ForceSet`, so a force is written once.
 
+mod rub;
 mod shaft_spring;
 mod torsion_spring;
 
+pub use rub::{contact_force, Rub, RubForce, RubPair};
 pub use shaft_spring::ShaftSpring;
 pub use torsion_spring::TorsionSpring;
 
 use crate::model::RigModel;
 use crate::stations::{StationSet, WrenchSet};
+use geometry::RigGeometry;
 
 /// One force element.
 pub trait ForceElement: Send + Sync {
@@ -40,6 +43,11 @@ pub trait ForceElement: Send + Sync {
     fn potential_energy(&self, _t: f64, _stations: &StationSet, _state: &[f64]) -> f64 {
         0.0
     }
+
+    /// A rub element's contact forces, for the recording (other elements: `None`).
+    fn rub(&self, _stations: &StationSet) -> Option<(RubPair, RubForce)> {
+        None
+    }
 }
 
 /// The rig's force elements and the layout of their states in one vector.
@@ -66,13 +74,24 @@ impl ForceSet {
         }
     }
 
-    /// The elements of a rig model: the shaft's lateral/axial springs and dampers (eq 2–5) and the
-    /// torsional spring and damper (eq 2, 5).
-    pub fn for_rig(model: &RigModel) -> Self {
+    /// The elements of a rig model: the shaft's lateral/axial springs and dampers (eq 2–5), the
+    /// torsional spring and damper (eq 2, 5), and the rub of the disc on the casing and of the
+    /// shaft on the rub screw (eq 6–11).
+    pub fn for_rig(model: &RigModel, geometry: &RigGeometry) -> Self {
         Self::new(vec![
             Box::new(ShaftSpring::new(model)),
             Box::new(TorsionSpring::new(model)),
+            Box::new(Rub::new(model, geometry, RubPair::Casing)),
+            Box::new(Rub::new(model, geometry, RubPair::RubScrew)),
         ])
+    }
+
+    /// The rub elements' contact forces at the stations' kinematics.
+    pub fn rubs<'a>(
+        &'a self,
+        stations: &'a StationSet,
+    ) -> impl Iterator<Item = (RubPair, RubForce)> + 'a {
+        self.elements.iter().filter_map(move |e| e.rub(stations))
     }
 
     /// Total number of element states.

@@ -89,6 +89,13 @@ impl<'a> LumpedOde<'a> {
         y[MECH_STATES..].copy_from_slice(element_state);
     }
 
+    /// The stations' kinematics at state y and time t.
+    pub fn stations_at(&mut self, t: f64, y: &[f64]) -> &StationSet {
+        let q = self.lumped_state(t, y);
+        self.shaft.kinematics(&q, &mut self.stations);
+        &self.stations
+    }
+
     /// Total mechanical energy of state y at t [J].
     pub fn energy(&mut self, t: f64, y: &[f64]) -> f64 {
         let q = self.lumped_state(t, y);

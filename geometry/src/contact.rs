@@ -1,0 +1,256 @@
+//! Contact queries of the rig's pairs: disc–casing bore, shaft–rub-screw tip, bit–rock.
+//!
+//! In: the moving body's pose and velocities in the world frame. Out: a `Contact` with the signed
+//! gap, the contact point on the moving body, the unit normal (from the moving body toward the
+//! fixed one) and the moving body's material velocity at that point (the stators are fixed). No
+//! allocation.
+//!
+//! Representations:
+//! - Casing bore: parry has no hollow cylinder, and a TriMesh of one is slow (the disc's bounding
+//!   box holds the whole ring) and faceted (0.47 µm depth error at 1024 segments, more than a 20 µm
+//!   clearance allows). The query is exact instead: the disc's farthest point from the bore axis
+//!   (the maximum of its `Cylinder`'s support function over horizontal directions: the direction
+//!   of its centre's offset when untilted), against the bore radius R_d + δ. The tests validate it
+//!   against a fine parry TriMesh of the bore.
+//! - Rub screw and rock: convex pairs through parry's `query::contact` (shaft section as a short
+//!   capsule against the screw's ball tip; the bit's rounded end, a ball of the shaft radius,
+//!   against the rock cuboid): exact for convex shapes.
+
+use crate::RigGeometry;
+use parry3d_f64::math::{Pose, Rotation, Vector};
+use parry3d_f64::query;
+use parry3d_f64::shape::{Ball, Capsule};
+
+/// Pose and velocities of a moving body at a station, in the world frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyState {
+    /// Reference point: the shaft axis at the station [m].
+    pub position: Vector,
+    /// Orientation: spin about z, and tilt for a flexible shaft.
+    pub rotation: Rotation,
+    /// Velocity of the reference point [m/s].
+    pub velocity: Vector,
+    /// Angular velocity [rad/s].
+    pub angular_velocity: Vector,
+}
+
+impl BodyState {
+    /// A body turned by `angle` about z, spinning at `spin_rate` [rad, rad/s].
+    pub fn spinning(position: Vector, velocity: Vector, angle: f64, spin_rate: f64) -> Self {
+        BodyState {
+            position,
+            rotation: Rotation::from_rotation_z(angle),
+            velocity,
+            angular_velocity: Vector::new(0.0, 0.0, spin_rate),
+        }
+    }
+
+    /// Velocity of the body's material point at `point` [m/s].
+    pub fn velocity_at(&self, point: Vector) -> Vector {
+        self.velocity + self.angular_velocity.cross(point - self.position)
+    }
+}
+
+/// One contact pair's geometry.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact {
+    /// Signed gap [m]: positive apart, negative in penetration.
+    pub gap: f64,
+    /// Contact point on the moving body's surface, world [m].
+    pub point: Vector,
+    /// Unit normal, world, from the moving body toward the fixed one; the normal force on the
+    /// moving body is along −normal.
+    pub normal: Vector,
+    /// Velocity of the moving body's material point at `point`, relative to the fixed body [m/s].
+    pub relative_velocity: Vector,
+}
+
+/// Half-length of the shaft section tested against the rub screw, in tip radii.
+const SHAFT_SECTION_HALF_LENGTH: f64 = 2.0;
+
+/// Distance beyond which the convex queries report no contact [m].
+const PREDICTION: f64 = 1.0;
+
+/// Horizontal component of a body's axis below which it counts as untilted [-]: the closed forms
+/// then err by at most this times the body's half-length (< 1e-16 m here).
+const UNTILTED: f64 = 1e-14;
+
+/// Grid of the rim-reach maximisation [-].
+const RIM_GRID: usize = 36;
+
+/// The maximum over horizontal directions u(ψ) = (cos ψ, sin ψ, 0) of the radial reach of the rim
+/// circle at `t` along the axis `a` from the centre `c` (radius `radius`):
+/// f(ψ) = c·u + radius·√(1 − k²) + t·k, k = u·a (smooth). Returns (f, ψ) at the maximum.
+fn maximise_rim_reach(c: Vector, a: Vector, radius: f64, t: f64) -> (f64, f64) {
+    let value = |psi: f64| {
+        let u = Vector::new(psi.cos(), psi.sin(), 0.0);
+        let k = u.dot(a);
+        c.dot(u) + radius * (1.0 - k * k).max(0.0).sqrt() + t * k
+    };
+    let slope = |psi: f64| {
+        let (sin, cos) = psi.sin_cos();
+        let u = Vector::new(cos, sin, 0.0);
+        let du = Vector::new(-sin, cos, 0.0);
+        let k = u.dot(a);
+        let dk = du.dot(a);
+        c.dot(du) - radius * k * dk / (1.0 - k * k).max(f64::MIN_POSITIVE).sqrt() + t * dk
+    };
+    let step = std::f64::consts::TAU / RIM_GRID as f64;
+    let mut best = (f64::NEG_INFINITY, 0.0);
+    for i in 0..RIM_GRID {
+        let psi = i as f64 * step;
+        let f = value(psi);
+        if f > best.0 {
+            best = (f, psi);
+        }
+    }
+    let (mut lo, mut hi) = (best.1 - step, best.1 + step);
+    if slope(lo) > 0.0 && slope(hi) < 0.0 {
+        // Bisection on the derivative: converges to a local maximum inside the bracket.
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if slope(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let psi = 0.5 * (lo + hi);
+        let f = value(psi);
+        if f > best.0 {
+            best = (f, psi);
+        }
+    }
+    best
+}
+
+impl RigGeometry {
+    /// Disc against the casing bore (exact). `None` when the disc's contact point lies axially
+    /// outside the casing ring.
+    ///
+    /// The disc's farthest point from the bore axis is the maximum over horizontal directions u of
+    /// its support function c·u + R√(1 − (u·a)²) + H|u·a| (c its centre, a its axis, R its radius,
+    /// H its half-thickness). An untilted disc reaches R beyond its centre in the direction of its
+    /// offset, all along its rim line: the contact point is taken in its mid-plane. A tilted disc is
+    /// maximised on each rim circle (u·a ≥ 0 and ≤ 0) by a grid and bisection on the derivative.
+    pub fn casing_contact(&self, disc: &BodyState) -> Option<Contact> {
+        let d = &self.dims;
+        let centre = disc.position;
+        let offset = Vector::new(centre.x, centre.y, 0.0);
+        let r = offset.length();
+        // The direction of the offset; a centred disc touches all around: take +x by convention.
+        let dir = if r > 0.0 { offset / r } else { Vector::X };
+        let axis = disc.rotation * Vector::Z;
+        let radius = self.disc.radius;
+        let tilt = Vector::new(axis.x, axis.y, 0.0).length();
+        let support = if tilt < UNTILTED {
+            let radial = dir - axis * dir.dot(axis);
+            centre + radial.normalize() * radius
+        } else {
+            let half = self.disc.half_height;
+            let mut best = (f64::NEG_INFINITY, 0.0, 1.0);
+            for side in [1.0, -1.0] {
+                let (value, psi) = maximise_rim_reach(centre, axis, radius, side * half);
+                if value > best.0 {
+                    best = (value, psi, side);
+                }
+            }
+            let (_, psi, side) = best;
+            let u = Vector::new(psi.cos(), psi.sin(), 0.0);
+            let radial = u - axis * u.dot(axis);
+            centre + radial.normalize() * radius + axis * (side * half)
+        };
+        let half_ring = 0.5 * d.casing_length;
+        if (support.z - d.disc_height).abs() > half_ring {
+            return None;
+        }
+        let radial = Vector::new(support.x, support.y, 0.0);
+        let reach = radial.length();
+        let normal = if reach > 0.0 { radial / reach } else { dir };
+        Some(Contact {
+            gap: self.casing_bore_radius - reach,
+            point: support,
+            normal,
+            relative_velocity: disc.velocity_at(support),
+        })
+    }
+
+    /// Shaft section at the rub screw's station against the screw's ball tip. A shaft section
+    /// along world z (no tilt) has the closed form below; a tilted one goes through parry.
+    pub fn rub_screw_contact(&self, shaft: &BodyState) -> Option<Contact> {
+        let axis = shaft.rotation * Vector::Z;
+        if Vector::new(axis.x, axis.y, 0.0).length() < UNTILTED {
+            let tip = self.rub_screw_tip_in_world();
+            let half = SHAFT_SECTION_HALF_LENGTH * crate::RUB_SCREW_TIP_RADIUS;
+            if (tip.z - shaft.position.z).abs() > half {
+                return None;
+            }
+            let radial = Vector::new(tip.x - shaft.position.x, tip.y - shaft.position.y, 0.0);
+            let distance = radial.length();
+            let normal = if distance > 0.0 {
+                radial / distance
+            } else {
+                Vector::X
+            };
+            let point = Vector::new(shaft.position.x, shaft.position.y, tip.z)
+                + normal * self.dims.shaft_radius;
+            return Some(Contact {
+                gap: distance - self.dims.shaft_radius - crate::RUB_SCREW_TIP_RADIUS,
+                point,
+                normal,
+                relative_velocity: shaft.velocity_at(point),
+            });
+        }
+        self.rub_screw_contact_parry(shaft)
+    }
+
+    /// The same pair through parry's convex contact query (a short capsule against the ball).
+    pub fn rub_screw_contact_parry(&self, shaft: &BodyState) -> Option<Contact> {
+        let half = SHAFT_SECTION_HALF_LENGTH * crate::RUB_SCREW_TIP_RADIUS;
+        let tip = self.rub_screw_tip_in_world();
+        // As the closed form: no contact when the tip lies axially beyond the section (the
+        // capsule's caps are not the shaft).
+        if (tip - shaft.position).dot(shaft.rotation * Vector::Z).abs() > half {
+            return None;
+        }
+        let section = Capsule::new_z(half, self.dims.shaft_radius);
+        let pose_section = Pose::from_parts(shaft.position, shaft.rotation);
+        let pose_tip = Pose::from_translation(tip);
+        let c = query::contact(
+            &pose_section,
+            &section,
+            &pose_tip,
+            &self.rub_screw_tip,
+            PREDICTION,
+        )
+        .ok()
+        .flatten()?;
+        Some(Contact {
+            gap: c.dist,
+            point: c.point1,
+            normal: c.normal1,
+            relative_velocity: shaft.velocity_at(c.point1),
+        })
+    }
+
+    /// The bit's rounded end (a ball of the shaft radius at the shaft's bottom end) against the
+    /// rock's top (parry, exact).
+    pub fn rock_contact(&self, bit: &BodyState) -> Option<Contact> {
+        let tip = Ball::new(self.dims.shaft_radius);
+        let centre = bit.position + Vector::new(0.0, 0.0, self.dims.shaft_radius);
+        let pose_tip = Pose::from_parts(centre, bit.rotation);
+        let pose_rock = Pose::from_translation(self.rock_in_world());
+        let c = query::contact(&pose_tip, &tip, &pose_rock, &self.rock, PREDICTION)
+            .ok()
+            .flatten()?;
+        Some(Contact {
+            gap: c.dist,
+            point: c.point1,
+            normal: c.normal1,
+            relative_velocity: bit.velocity_at(c.point1),
+        })
+    }
+}

@@ -1,0 +1,212 @@
+//! Rub: the penalty contact of the disc with the casing bore and of the shaft with the rub screw
+//! (eq 6–11), with Coulomb friction against the sliding velocity at the contact point.
+//!
+//! Normal force F_N = max(0, K_s·p + c·v_n), p = δ_ax − gap the penetration (eq 6, 9, 10: contact
+//! when Δ > δ − δ_ax), v_n the approach speed along the normal (contact damping c, zero in the
+//! paper's model). Friction opposes the sliding velocity v of the body's material point at the
+//! contact point (the disc's surface speed from spin plus its whirl and axial motion), smoothed as
+//! μF_N v/√(|v|² + v_s²) with v_s the `slip_velocity` scale: it never does positive work. The
+//! force acts at the contact point; its moment about the station gives the friction torque on the
+//! spin (the physical form of eq 14, R × μF_N).
+
+use super::ForceElement;
+use crate::model::RigModel;
+use crate::params::{ContactParams, FrictionModel};
+use crate::stations::{Station, StationKinematics, StationSet, WrenchSet};
+use geometry::{BodyState, Contact, RigGeometry};
+use nalgebra::Vector3;
+use parry3d_f64::math::Vector as GVector;
+
+/// Which pair a rub element handles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RubPair {
+    /// The disc against the casing bore.
+    Casing,
+    /// The shaft at the rub screw's station against the screw tip.
+    RubScrew,
+}
+
+impl RubPair {
+    /// The station the pair acts at.
+    pub fn station(self) -> Station {
+        match self {
+            RubPair::Casing => Station::Disc,
+            RubPair::RubScrew => Station::RubScrew,
+        }
+    }
+
+    /// Lower-case name (entity paths, summaries).
+    pub fn name(self) -> &'static str {
+        match self {
+            RubPair::Casing => "casing",
+            RubPair::RubScrew => "rub_screw",
+        }
+    }
+}
+
+/// One contact's forces, in the world frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RubForce {
+    /// Signed gap [m].
+    pub gap: f64,
+    /// Penetration p = δ_ax − gap, zero when apart [m].
+    pub penetration: f64,
+    /// F_N ≥ 0 [N].
+    pub normal_force: f64,
+    /// Friction force vector on the moving body [N].
+    pub friction: Vector3<f64>,
+    /// Total force on the moving body (−F_N n + friction) [N].
+    pub force: Vector3<f64>,
+    /// Contact point [m].
+    pub point: Vector3<f64>,
+    /// Sliding velocity at the contact point [m/s].
+    pub slip: Vector3<f64>,
+}
+
+impl RubForce {
+    /// Whether the bodies touch.
+    pub fn in_contact(&self) -> bool {
+        self.normal_force > 0.0
+    }
+}
+
+fn to_na(v: GVector) -> Vector3<f64> {
+    Vector3::new(v.x, v.y, v.z)
+}
+
+fn to_glam(v: &Vector3<f64>) -> GVector {
+    GVector::new(v.x, v.y, v.z)
+}
+
+/// The contact law of eq 6–11 on a contact's geometry. `preload` is δ_ax [m].
+pub fn contact_force(law: &ContactParams, preload: f64, c: &Contact) -> RubForce {
+    let n = to_na(c.normal);
+    let v = to_na(c.relative_velocity);
+    let point = to_na(c.point);
+    let penetration = (preload - c.gap).max(0.0);
+    let approach = v.dot(&n);
+    let normal_force = if penetration > 0.0 {
+        (law.stiffness * penetration + law.damping * approach).max(0.0)
+    } else {
+        0.0
+    };
+    let slip = v - n * approach;
+    let friction = if normal_force > 0.0 && law.friction > 0.0 {
+        let mu_fn = law.friction * normal_force;
+        let vs2 = law.slip_velocity * law.slip_velocity;
+        match law.friction_model {
+            FrictionModel::Coulomb => -slip * (mu_fn / (slip.norm_squared() + vs2).sqrt()),
+            FrictionModel::Paper => {
+                // Circumferential and axial components each opposed with μF_N (eq 9).
+                let axial = Vector3::new(0.0, 0.0, slip.z);
+                let circumferential = slip - axial;
+                -circumferential * (mu_fn / (circumferential.norm_squared() + vs2).sqrt())
+                    - axial * (mu_fn / (axial.norm_squared() + vs2).sqrt())
+            }
+        }
+    } else {
+        Vector3::zeros()
+    };
+    RubForce {
+        gap: c.gap,
+        penetration,
+        normal_force,
+        friction,
+        force: -n * normal_force + friction,
+        point,
+        slip,
+    }
+}
+
+/// The rub of one pair as a force element.
+pub struct Rub {
+    pair: RubPair,
+    geometry: RigGeometry,
+    law: ContactParams,
+    preload: f64,
+}
+
+impl Rub {
+    /// The rub element of a pair of a rig.
+    pub fn new(model: &RigModel, geometry: &RigGeometry, pair: RubPair) -> Self {
+        let p = model.params();
+        let (law, preload) = match pair {
+            RubPair::Casing => (p.casing.contact.clone(), p.casing.preload),
+            RubPair::RubScrew => (p.rub_screw.contact.clone(), 0.0),
+        };
+        Rub {
+            pair,
+            geometry: geometry.clone(),
+            law,
+            preload,
+        }
+    }
+
+    /// The pair.
+    pub fn pair(&self) -> RubPair {
+        self.pair
+    }
+
+    fn body(k: &StationKinematics) -> BodyState {
+        BodyState::spinning(
+            to_glam(&k.position),
+            to_glam(&k.velocity),
+            k.angle,
+            k.spin_rate,
+        )
+    }
+
+    /// The contact's forces for the stations' kinematics (zero force when apart or out of reach).
+    pub fn evaluate(&self, stations: &StationSet) -> RubForce {
+        let k = &stations[self.pair.station() as usize];
+        let body = Self::body(k);
+        let contact = match self.pair {
+            RubPair::Casing => self.geometry.casing_contact(&body),
+            RubPair::RubScrew => self.geometry.rub_screw_contact(&body),
+        };
+        match contact {
+            Some(c) => contact_force(&self.law, self.preload, &c),
+            None => RubForce {
+                gap: f64::INFINITY,
+                ..RubForce::default()
+            },
+        }
+    }
+}
+
+impl ForceElement for Rub {
+    fn name(&self) -> &'static str {
+        match self.pair {
+            RubPair::Casing => "rub_casing",
+            RubPair::RubScrew => "rub_screw",
+        }
+    }
+
+    fn apply(
+        &self,
+        _t: f64,
+        stations: &StationSet,
+        _: &[f64],
+        wrenches: &mut WrenchSet,
+        _: &mut [f64],
+    ) {
+        let f = self.evaluate(stations);
+        if !f.in_contact() {
+            return;
+        }
+        let station = self.pair.station() as usize;
+        let arm = f.point - stations[station].position;
+        let w = &mut wrenches[station];
+        w.force += f.force;
+        w.torque += arm.cross(&f.force);
+    }
+
+    fn potential_energy(&self, _t: f64, stations: &StationSet, _: &[f64]) -> f64 {
+        let f = self.evaluate(stations);
+        0.5 * self.law.stiffness * f.penetration * f.penetration
+    }
+
+    fn rub(&self, stations: &StationSet) -> Option<(RubPair, RubForce)> {
+        Some((self.pair, self.evaluate(stations)))
+    }
+}
