@@ -1,9 +1,10 @@
 //! Rub: the penalty contact of the disc with the casing bore and of the shaft with the rub screw
 //! (eq 6–11), with Coulomb friction against the sliding velocity at the contact point.
 //!
-//! Normal force F_N = max(0, K_s·p + c·v_n), p = δ_ax − gap the penetration (eq 6, 9, 10: contact
-//! when Δ > δ − δ_ax), v_n the approach speed along the normal (contact damping c, zero in the
-//! paper's model). Friction opposes the sliding velocity v of the body's material point at the
+//! Normal force F_N = K_s·p + clamp(c·v_n, −K_s·p, K_s·p), p = δ_ax − gap the penetration
+//! (eq 6, 9, 10: contact when Δ > δ − δ_ax), v_n the approach speed along the normal (contact
+//! damping c, zero in the paper's model; capped by the elastic force so that F_N is continuous at
+//! onset and never pulls). Friction opposes the sliding velocity v of the body's material point at the
 //! contact point (the disc's surface speed from spin plus its whirl and axial motion), smoothed as
 //! μF_N v/√(|v|² + v_s²) with v_s the `slip_velocity` scale: it never does positive work. The
 //! force acts at the contact point; its moment about the station gives the friction torque on the
@@ -85,8 +86,11 @@ pub fn contact_force(law: &ContactParams, preload: f64, c: &Contact) -> RubForce
     let point = to_na(c.point);
     let penetration = (preload - c.gap).max(0.0);
     let approach = v.dot(&n);
+    // The damping force is capped by the elastic one: the normal force then starts from zero at
+    // onset (continuous), never pulls (F_N ≥ 0), and the damper only dissipates.
     let normal_force = if penetration > 0.0 {
-        (law.stiffness * penetration + law.damping * approach).max(0.0)
+        let elastic = law.stiffness * penetration;
+        elastic + (law.damping * approach).clamp(-elastic, elastic)
     } else {
         0.0
     };
@@ -97,8 +101,15 @@ pub fn contact_force(law: &ContactParams, preload: f64, c: &Contact) -> RubForce
         match law.friction_model {
             FrictionModel::Coulomb => -slip * (mu_fn / (slip.norm_squared() + vs2).sqrt()),
             FrictionModel::Paper => {
-                // Circumferential and axial components each opposed with μF_N (eq 9).
-                let axial = Vector3::new(0.0, 0.0, slip.z);
+                // Circumferential and axial components each opposed with μF_N (eq 9). The axial
+                // direction is the shaft axis projected on the tangent plane, so that both parts
+                // stay in it and friction never does positive work.
+                let ez = Vector3::z();
+                let t_axial = ez - n * ez.dot(&n);
+                let axial = match t_axial.try_normalize(1e-12) {
+                    Some(t) => t * slip.dot(&t),
+                    None => Vector3::zeros(),
+                };
                 let circumferential = slip - axial;
                 -circumferential * (mu_fn / (circumferential.norm_squared() + vs2).sqrt())
                     - axial * (mu_fn / (axial.norm_squared() + vs2).sqrt())
