@@ -264,11 +264,19 @@ fn write_summary(
             " — STOPPED EARLY"
         }
     )?;
-    writeln!(
-        out,
-        "  simulated       {:.3} s in {} steps of {:.1e} s",
-        s.duration_s, s.steps, s.dt_s
-    )?;
+    if s.model == "reference" {
+        writeln!(
+            out,
+            "  simulated       {:.3} s in {} adaptive steps ({} rejected), sampled every {:.1e} s",
+            s.duration_s, s.steps, s.rejected_steps, s.sample_dt_s
+        )?;
+    } else {
+        writeln!(
+            out,
+            "  simulated       {:.3} s in {} steps of {:.1e} s",
+            s.duration_s, s.steps, s.dt_s
+        )?;
+    }
     writeln!(
         out,
         "  wall time       {:.3} s  (real-time factor {:.1})",

@@ -267,40 +267,33 @@ fn log_contacts(rec: &RecordingStream, output: &RunOutput) -> RecResult {
             t,
             &state,
         )?;
-        let contact: Vec<usize> = (0..s.len())
-            .filter(|&i| rub.normal_force[i] > 0.0)
-            .collect();
-        if contact.is_empty() {
+        if rub.events.is_empty() {
             continue;
         }
-        let f_max = contact
+        let norm = |f: &[f64; 3]| (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+        let f_max = rub
+            .events
             .iter()
-            .map(|&i| {
-                (rub.force[0][i].powi(2) + rub.force[1][i].powi(2) + rub.force[2][i].powi(2)).sqrt()
-            })
+            .map(|e| norm(&e.force))
             .fold(0.0f64, f64::max)
             .max(f64::MIN_POSITIVE);
         let k = ARROW_LENGTH / f_max;
-        // At most one arrow per displayed frame.
-        let frames = frame_indices(output);
-        let shown: Vec<usize> = frames
-            .into_iter()
-            .filter(|&i| rub.normal_force[i] > 0.0)
-            .collect();
-        let times: Vec<f64> = shown.iter().map(|&i| t[i]).collect();
-        let origins: Vec<[f32; 3]> = shown
-            .iter()
-            .map(|&i| f32x3([rub.point[0][i], rub.point[1][i], rub.point[2][i]]))
-            .collect();
+        // At most one arrow per displayed frame: the first contact sample of each frame's span.
+        let frame_span = frame_indices(output).get(1).copied().unwrap_or(1).max(1);
+        let mut shown = Vec::new();
+        let mut last_frame = usize::MAX;
+        for e in &rub.events {
+            let frame = e.sample / frame_span;
+            if frame != last_frame {
+                shown.push(*e);
+                last_frame = frame;
+            }
+        }
+        let times: Vec<f64> = shown.iter().map(|e| t[e.sample]).collect();
+        let origins: Vec<[f32; 3]> = shown.iter().map(|e| f32x3(e.point)).collect();
         let vectors: Vec<[f32; 3]> = shown
             .iter()
-            .map(|&i| {
-                f32x3([
-                    k * rub.force[0][i],
-                    k * rub.force[1][i],
-                    k * rub.force[2][i],
-                ])
-            })
+            .map(|e| f32x3([k * e.force[0], k * e.force[1], k * e.force[2]]))
             .collect();
         rec.log_static(
             format!("{base}/arrow"),

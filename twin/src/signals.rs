@@ -3,38 +3,61 @@
 use crate::forces::{RubForce, RubPair};
 use crate::stations::LumpedState;
 
+/// A sample in contact: where, and the force on the moving body.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactEvent {
+    /// Index of the sample.
+    pub sample: usize,
+    /// Contact point, world [m].
+    pub point: [f64; 3],
+    /// Total contact force on the moving body, world [N].
+    pub force: [f64; 3],
+}
+
 /// One rub pair's contact signals, sampled with the rest.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RubSignals {
-    /// Signed gap [m] (infinite when out of reach).
+    /// Signed gap [m].
     pub gap: Vec<f64>,
     /// Normal force F_N [N].
     pub normal_force: Vec<f64>,
     /// Friction force magnitude |F_T| [N].
     pub friction_force: Vec<f64>,
-    /// Total contact force on the moving body, world (x, y, z) [N].
-    pub force: [Vec<f64>; 3],
-    /// Contact point, world (x, y, z) [m].
-    pub point: [Vec<f64>; 3],
+    /// The samples in contact, with their points and forces.
+    pub events: Vec<ContactEvent>,
 }
 
 impl RubSignals {
+    fn with_capacity(n: usize) -> Self {
+        RubSignals {
+            gap: Vec::with_capacity(n),
+            normal_force: Vec::with_capacity(n),
+            friction_force: Vec::with_capacity(n),
+            events: Vec::new(),
+        }
+    }
+
     /// Fraction of samples in contact [-].
     pub fn contact_fraction(&self) -> f64 {
         if self.normal_force.is_empty() {
             return 0.0;
         }
-        self.normal_force.iter().filter(|f| **f > 0.0).count() as f64
-            / self.normal_force.len() as f64
+        self.events.len() as f64 / self.normal_force.len() as f64
     }
 
     fn push(&mut self, f: &RubForce) {
+        let sample = self.gap.len();
         self.gap.push(f.gap);
         self.normal_force.push(f.normal_force);
-        self.friction_force.push(f.friction.norm());
-        for i in 0..3 {
-            self.force[i].push(f.force[i]);
-            self.point[i].push(f.point[i]);
+        if f.in_contact() {
+            self.friction_force.push(f.friction.norm());
+            self.events.push(ContactEvent {
+                sample,
+                point: f.point.into(),
+                force: f.force.into(),
+            });
+        } else {
+            self.friction_force.push(0.0);
         }
     }
 }
@@ -89,8 +112,8 @@ impl Signals {
             phi: v(),
             phi_rate: v(),
             energy: v(),
-            casing: RubSignals::default(),
-            rub_screw: RubSignals::default(),
+            casing: RubSignals::with_capacity(n),
+            rub_screw: RubSignals::with_capacity(n),
         }
     }
 

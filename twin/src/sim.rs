@@ -192,14 +192,16 @@ pub fn run_reference(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
     let tick = (sim.samples / PROGRESS_TICKS).max(1);
     let t_end = sim.sample_time(sim.samples);
     let start = Instant::now();
-    // The sampling callback cannot borrow `ode` (the solver holds it): energies are computed from a
+    // The sampling callback cannot borrow `ode` (the solver holds it): the stations come from a
     // second view of the same equations.
     let mut energy_ode = LumpedOde::new(rig, spec.drive, &forces);
     let result = solver.integrate_sampled(&mut ode, 0.0, &y0, t_end, sim.sample_dt(), |k, t, y| {
-        let q = energy_ode.lumped_state(t, y);
-        let energy = energy_ode.energy(t, y);
+        let (q, stations) = energy_ode.stations_at(t, y);
+        let energy = rig.kinetic_energy(&q)
+            + rig.gravity_potential(&q)
+            + forces.potential_energy(t, stations, &y[MECH_STATES..]);
         signals.push(t, &q, energy);
-        signals.push_rubs(forces.rubs(energy_ode.stations_at(t, y)));
+        signals.push_rubs(forces.rubs(stations));
         if k % tick == 0 {
             progress(t);
         }

@@ -18,6 +18,9 @@ use geometry::{BodyState, Contact, RigGeometry};
 use nalgebra::Vector3;
 use parry3d_f64::math::Vector as GVector;
 
+/// Margin of the quick separation test [m]: far below any clearance, far above rounding.
+const APART_MARGIN: f64 = 1.0e-9;
+
 /// Which pair a rub element handles.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RubPair {
@@ -135,6 +138,12 @@ pub struct Rub {
     geometry: RigGeometry,
     law: ContactParams,
     preload: f64,
+    /// Reference point of the quick separation test in the x–y plane: the bore axis (casing) or
+    /// the screw tip's centre (rub screw) [m].
+    centre: [f64; 2],
+    /// Horizontal distance of the station from `centre` at which contact becomes possible, less
+    /// (casing) or more (rub screw) the margin [m].
+    touch: f64,
 }
 
 impl Rub {
@@ -145,11 +154,27 @@ impl Rub {
             RubPair::Casing => (p.casing.contact.clone(), p.casing.preload),
             RubPair::RubScrew => (p.rub_screw.contact.clone(), 0.0),
         };
+        let d = &geometry.dims;
+        let (centre, touch) = match pair {
+            RubPair::Casing => (
+                [0.0, 0.0],
+                geometry.casing_bore_radius - preload - d.disc_radius - APART_MARGIN,
+            ),
+            RubPair::RubScrew => {
+                let tip = geometry.rub_screw_tip_in_world();
+                (
+                    [tip.x, tip.y],
+                    d.shaft_radius + geometry::RUB_SCREW_TIP_RADIUS + APART_MARGIN,
+                )
+            }
+        };
         Rub {
             pair,
             geometry: geometry.clone(),
             law,
             preload,
+            centre,
+            touch,
         }
     }
 
@@ -167,9 +192,35 @@ impl Rub {
         )
     }
 
+    /// The gap when the pair surely cannot touch, from the station's horizontal offset alone (the
+    /// stations spin about z without tilt, so this is exact); `None` when they may touch.
+    fn gap_if_apart(&self, k: &StationKinematics) -> Option<f64> {
+        // Contact needs the (untilted) reach past `touch` from the reference point `centre`.
+        let (dx, dy) = (k.position.x - self.centre[0], k.position.y - self.centre[1]);
+        let r2 = dx * dx + dy * dy;
+        let apart = match self.pair {
+            RubPair::Casing => r2 < self.touch * self.touch,
+            RubPair::RubScrew => r2 > self.touch * self.touch,
+        };
+        if !apart {
+            return None;
+        }
+        let r = r2.sqrt();
+        Some(match self.pair {
+            RubPair::Casing => self.touch - r + self.preload + APART_MARGIN,
+            RubPair::RubScrew => r - self.touch + APART_MARGIN,
+        })
+    }
+
     /// The contact's forces for the stations' kinematics (zero force when apart or out of reach).
     pub fn evaluate(&self, stations: &StationSet) -> RubForce {
         let k = &stations[self.pair.station() as usize];
+        if let Some(gap) = self.gap_if_apart(k) {
+            return RubForce {
+                gap,
+                ..RubForce::default()
+            };
+        }
         let body = Self::body(k);
         let contact = match self.pair {
             RubPair::Casing => self.geometry.casing_contact(&body),

@@ -58,7 +58,11 @@ impl<'a> LumpedOde<'a> {
 
     /// Unpacks the state vector at time t (a prescribed drive overrides θ and θ̇).
     pub fn lumped_state(&self, t: f64, y: &[f64]) -> LumpedState {
-        let (theta, theta_rate) = match self.drive.motion(t) {
+        Self::unpack(self.drive.motion(t), y)
+    }
+
+    fn unpack(motion: Option<(f64, f64, f64)>, y: &[f64]) -> LumpedState {
+        let (theta, theta_rate) = match motion {
             Some((th, w, _)) => (th, w),
             None => (y[3], y[8]),
         };
@@ -89,11 +93,11 @@ impl<'a> LumpedOde<'a> {
         y[MECH_STATES..].copy_from_slice(element_state);
     }
 
-    /// The stations' kinematics at state y and time t.
-    pub fn stations_at(&mut self, t: f64, y: &[f64]) -> &StationSet {
+    /// The lumped state and the stations' kinematics at state y and time t.
+    pub fn stations_at(&mut self, t: f64, y: &[f64]) -> (LumpedState, &StationSet) {
         let q = self.lumped_state(t, y);
         self.shaft.kinematics(&q, &mut self.stations);
-        &self.stations
+        (q, &self.stations)
     }
 
     /// Total mechanical energy of state y at t [J].
@@ -114,7 +118,8 @@ impl OdeSystem for LumpedOde<'_> {
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
-        let q = self.lumped_state(t, y);
+        let motion = self.drive.motion(t);
+        let q = Self::unpack(motion, y);
         self.shaft.kinematics(&q, &mut self.stations);
         let (mech_rate, element_rate) = dydt.split_at_mut(MECH_STATES);
         self.forces.apply(
@@ -147,7 +152,7 @@ impl OdeSystem for LumpedOde<'_> {
         let b = [-m_u * a[1], m_u * a[0]];
         let bb_m = (b[0] * b[0] + b[1] * b[1]) / m;
         let b_r_m = (b[0] * rhs[0] + b[1] * rhs[1]) / m;
-        let (theta_acc, psi_acc) = match self.drive.motion(t) {
+        let (theta_acc, psi_acc) = match motion {
             // θ prescribed: θ̈ = α is known; one equation (the ψ row) remains.
             Some((_, _, alpha)) => {
                 let s_psi = j - bb_m;
