@@ -116,3 +116,102 @@ fn full_annular_rub_radius() {
         }
     }
 }
+
+/// (x ẏ − y ẋ) averaged over the last quarter: > 0 forward whirl, < 0 backward.
+fn whirl(out: &twin::sim::RunOutput) -> f64 {
+    let s = &out.signals;
+    let n = s.len();
+    (3 * n / 4..n)
+        .map(|i| s.x[i] * s.vy[i] - s.y[i] * s.vx[i])
+        .sum::<f64>()
+        / (n / 4) as f64
+}
+
+/// Dry-friction backward whirl (massless stator, friction against the sliding velocity at the
+/// contact point): sustained when f > 2ξ√(1 + β)/β, here 0.028 with β = 5. Started in contact and
+/// whirling backward at the slipping-whirl speed λω_n, λ = (ξ + √(ξ² + f²))/f, with no imbalance:
+/// at f = 0.1 the rotor keeps rubbing and whirls backward against its spin; at f = 0.01 it leaves
+/// the casing and the whirl dies out.
+#[test]
+fn dry_friction_backward_whirl_threshold() {
+    let base = twin::RigModel::new(twin::presets::bench()).unwrap();
+    let k = base.params().shaft.lateral_stiffness;
+    let xi = base.params().damping.lateral_ratio;
+    let beta: f64 = 5.0;
+    let threshold = 2.0 * xi * (1.0 + beta).sqrt() / beta;
+    let delta = 1e-4;
+    let m = base.params().disc.mass;
+    let omega_n = (k / m).sqrt();
+    for (f, sustained) in [(3.5 * threshold, true), (0.35 * threshold, false)] {
+        let lambda = (xi + (xi * xi + f * f).sqrt()) / f;
+        let x0 = 1.2 * delta;
+        let text = format!(
+            "preset = \"bench\"\n[imbalance]\nmass = 0.0\n[casing]\nclearance = {delta}\n\
+             [casing.contact]\nstiffness = {}\nfriction = {f}\n[rub_screw]\nclearance = 0.01\n\
+             [drive]\nprofile = \"constant\"\nspeed_rpm = 1600.0\n[simulation]\nduration = 1.0\n\
+             [simulation.initial]\nx = {x0}\nvy = {}\n",
+            beta * k,
+            -lambda * omega_n * x0
+        );
+        for model in MODELS {
+            let (_, out) = run_toml(&text, model);
+            let n = out.signals.len();
+            let late_contact = out.signals.casing.normal_force[3 * n / 4..]
+                .iter()
+                .filter(|v| **v > 0.0)
+                .count() as f64
+                / (n - 3 * n / 4) as f64;
+            let w = whirl(&out);
+            println!(
+                "{model:?} f = {f:.4} (threshold {threshold:.4}): contact {:.1} % of the last 0.25 s, whirl {w:+.3e} m²/s",
+                100.0 * late_contact
+            );
+            if sustained {
+                assert!(
+                    late_contact > 0.9 && w < 0.0,
+                    "{model:?}: backward whirl must be sustained"
+                );
+            } else {
+                assert!(
+                    late_contact == 0.0,
+                    "{model:?}: the rotor must leave the casing"
+                );
+            }
+        }
+    }
+}
+
+/// Stable at the paper's K_s = 6.9e7 N/m with the default step dt = 1e-4 s (ω·dt = 0.2 for the
+/// contact): Table 1's rig at 1600 rpm rubs its 20 µm casing (its free 1X orbit would be 28 µm).
+/// With μ = 0.2 far above its backward-whirl threshold 2ξ√(1 + β)/β = 0.006 (β = 94) it falls into
+/// dry-friction backward whirl, which grows until it also strikes the rub screw. That is the
+/// model's physics, not the integrator's: both dynamics finish (no divergence) and agree on the
+/// contact duty (within 0.01) and the largest orbit (within 15 %), and the whirl is backward.
+#[test]
+fn stable_at_the_papers_casing_stiffness() {
+    // Table 1's axial force (Pf = 50 kN, ±59 % of K0 at the spin frequency) is off to isolate the
+    // contact.
+    let text =
+        "preset = \"paper\"\n[axial_load]\namplitude = 0.0\n[drive]\nprofile = \"constant\"\n\
+                speed_rpm = 1600.0\n[simulation]\nduration = 1.0\ndt = 1e-4\n";
+    let mut figures = Vec::new();
+    for model in MODELS {
+        let (spec, out) = run_toml(text, model);
+        let delta = spec.rig.params().casing.clearance;
+        let r_max = out
+            .signals
+            .orbit_radius()
+            .iter()
+            .fold(0.0f64, |a, r| a.max(*r));
+        let duty = out.signals.casing.contact_fraction();
+        let w = whirl(&out);
+        println!(
+            "{model:?}: max orbit {r_max:.3e} m (δ = {delta:.1e} m), casing contact duty {duty:.4}, whirl {w:+.3e} m²/s"
+        );
+        assert!(duty > 0.05 && w < 0.0, "{model:?}");
+        figures.push((r_max, duty));
+    }
+    let ((r0, d0), (r1, d1)) = (figures[0], figures[1]);
+    assert!((d0 - d1).abs() < 0.01, "duties {d0} vs {d1}");
+    assert!((r0 - r1).abs() / r1 < 0.15, "orbits {r0} vs {r1}");
+}
