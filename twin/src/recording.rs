@@ -185,6 +185,8 @@ fn write_to(
         .with_default_blueprint(blueprint(scale))
         .save(path)
         .map_err(|e| err(&e))?;
+    // The layout first, then the data: a viewer that sees data before a layout may build its own.
+    rec.flush_blocking().map_err(|e| err(&e))?;
     log_all(&rec, spec, output, spectra, summary, &spec.geometry, scale).map_err(|e| err(&e))?;
     rec.flush_blocking().map_err(|e| err(&e))?;
     drop(rec);
