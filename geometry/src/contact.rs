@@ -65,6 +65,18 @@ pub struct Contact {
     pub relative_velocity: Vector,
 }
 
+impl Contact {
+    /// From parry's contact of the moving body (shape 1) with a fixed one (shape 2).
+    fn from_parry(c: &query::Contact, body: &BodyState) -> Self {
+        Contact {
+            gap: c.dist,
+            point: c.point1,
+            normal: c.normal1,
+            relative_velocity: body.velocity_at(c.point1),
+        }
+    }
+}
+
 /// Half-length of the shaft section tested against the rub screw, in tip radii.
 const SHAFT_SECTION_HALF_LENGTH: f64 = 2.0;
 
@@ -228,12 +240,7 @@ impl RigGeometry {
         )
         .ok()
         .flatten()?;
-        Some(Contact {
-            gap: c.dist,
-            point: c.point1,
-            normal: c.normal1,
-            relative_velocity: shaft.velocity_at(c.point1),
-        })
+        Some(Contact::from_parry(&c, shaft))
     }
 
     /// The bit's rounded end (a ball of the shaft radius at the shaft's bottom end) against the
@@ -246,11 +253,6 @@ impl RigGeometry {
         let c = query::contact(&pose_tip, &tip, &pose_rock, &self.rock, PREDICTION)
             .ok()
             .flatten()?;
-        Some(Contact {
-            gap: c.dist,
-            point: c.point1,
-            normal: c.normal1,
-            relative_velocity: bit.velocity_at(c.point1),
-        })
+        Some(Contact::from_parry(&c, bit))
     }
 }
