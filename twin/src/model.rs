@@ -193,14 +193,15 @@ impl RigModel {
         }
         positive("casing.clearance", p.casing.clearance, "m")?;
         let preload = non_negative("casing.preload", p.casing.preload, "m")?;
-        if preload >= p.casing.clearance {
+        if preload > p.casing.clearance {
             return Err(TwinError::OutOfRange {
                 field: "casing.preload".into(),
                 value: preload,
                 unit: "m",
                 allowed: format!(
-                    "must stay below casing.clearance = {} m: a ring prestressed all around (δ_ax ≥ δ) \
-                     makes the point-contact law of eq 9 singular at Δ = 0 and is not modelled",
+                    "must not exceed casing.clearance = {} m: a ring prestressed all around (δ_ax > δ, \
+                     eq 11's third case) makes the point-contact law of eq 9 singular at Δ = 0 and is \
+                     not modelled",
                     p.casing.clearance
                 ),
             });
@@ -758,6 +759,32 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("casing.clearance"));
+    }
+
+    #[test]
+    fn contact_fields_are_checked() {
+        let mut p = presets::paper();
+        p.casing.preload = 6.0e-5; // Table 1's δ_ax, above its δ = 20 µm: a prestressed ring
+        let e = RigModel::new(p).unwrap_err().to_string();
+        assert!(
+            e.contains("casing.preload") && e.contains("casing.clearance"),
+            "{e}"
+        );
+        let mut p = presets::paper();
+        p.casing.preload = p.casing.clearance; // eq 11's flush case is allowed
+        assert!(RigModel::new(p).is_ok());
+        let mut p = presets::bench();
+        p.rub_screw.contact.friction = -0.1;
+        assert!(RigModel::new(p)
+            .unwrap_err()
+            .to_string()
+            .contains("rub_screw.contact.friction"));
+        let mut p = presets::bench();
+        p.casing.contact.stiffness = 0.0;
+        assert!(RigModel::new(p)
+            .unwrap_err()
+            .to_string()
+            .contains("casing.contact.stiffness"));
     }
 
     #[test]

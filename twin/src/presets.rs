@@ -30,7 +30,10 @@ pub const PAPER_TORSION_FREQUENCY_HZ: f64 = 4.0756;
 /// midspan. The bit factor n is not given: n = 1. The axial-damping ratio is not given: ξ_l.
 /// Table 1's damping coefficients C_0 = 100.44 kg/s and C_T = 90 N m s/rad contradict its ratios
 /// ξ_l = 0.0287 and ξ_T = 0.03; the ratios are used (set `damping.lateral_coefficient` /
-/// `damping.torsional_coefficient` to use the printed coefficients).
+/// `damping.torsional_coefficient` to use the printed coefficients). Table 1's δ_ax = 60 µm
+/// ("radial clearance") exceeds its δ = 20 µm: by eq 11 the ring would be prestressed all around,
+/// where eq 9's point law is singular at Δ = 0; the preset uses δ_ax = 0 (a prestressed ring is
+/// refused until a ring model exists). The rub screw's clearance is not given: 1 mm.
 pub fn paper() -> RigParams {
     let j_m = 10.36;
     let j_d = 0.1861;
