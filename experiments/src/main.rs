@@ -303,8 +303,8 @@ fn write_summary(
     )?;
     writeln!(
         out,
-        "  energy change   {:.3e} (relative)",
-        s.energy_change_relative
+        "  energy change   {:.4e} J (drive work less dissipation)",
+        s.energy_change_j
     )?;
     writeln!(
         out,

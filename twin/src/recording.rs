@@ -339,7 +339,7 @@ fn summary_markdown(s: &RunSummary) -> String {
          | max orbit radius | {r:.4e} m at {rt:.3} s |\n\
          | lateral natural frequency | {fl:.3} Hz |\n| axial | {fa:.3} Hz |\n\
          | torsional (motor held / free) | {ftl:.3} / {ftf:.3} Hz |\n\
-         | energy change | {de:.3e} (relative) |\n\n\
+         | energy change | {de:.4e} J |\n\n\
          Dominant lines of X over {w0:.2}–{w1:.2} s:\n\n| f [Hz] | amplitude [m] |\n|---|---|\n{lines}\n",
         scenario = s.scenario,
         model = s.model,
@@ -354,7 +354,7 @@ fn summary_markdown(s: &RunSummary) -> String {
         fa = s.natural_frequencies_hz.axial,
         ftl = s.natural_frequencies_hz.torsional_locked,
         ftf = s.natural_frequencies_hz.torsional_free,
-        de = s.energy_change_relative,
+        de = s.energy_change_j,
         w0 = s.spectrum_window_s[0],
         w1 = s.spectrum_window_s[1],
         lines = lines.join("\n"),

@@ -65,8 +65,9 @@ pub struct RunSummary {
     pub contact_fraction_by_pair: ContactFractions,
     /// Largest normal contact force of the run [N].
     pub max_normal_force_n: f64,
-    /// Relative change of the total mechanical energy over the run, (E_end − E_0)/|E_0| [-].
-    pub energy_change_relative: f64,
+    /// Change of the total mechanical energy over the run, E_end − E_0 (the drive's work less the
+    /// dissipated energy) [J].
+    pub energy_change_j: f64,
     /// Whether the run finished; otherwise `failure` says why.
     pub completed: bool,
     /// The failure message of a run that stopped early.
@@ -146,8 +147,8 @@ pub fn summarize(spec: &RunSpec, output: &RunOutput, spectra: &RunSpectra) -> Ru
     let peaks = dominant_frequencies(&spectra.x, DOMINANT_LINES, 2.0 * resolution);
     let nf = spec.rig.natural_frequencies();
     let hz = |w: f64| w / (2.0 * std::f64::consts::PI);
-    let energy_change_relative = match (s.energy.first(), s.energy.last()) {
-        (Some(&e0), Some(&e1)) if e0 != 0.0 => (e1 - e0) / e0.abs(),
+    let energy_change_j = match (s.energy.first(), s.energy.last()) {
+        (Some(&e0), Some(&e1)) => e1 - e0,
         _ => 0.0,
     };
     let (casing, screw) = (&s.casing, &s.rub_screw);
@@ -194,7 +195,7 @@ pub fn summarize(spec: &RunSpec, output: &RunOutput, spectra: &RunSpectra) -> Ru
             torsional_locked: hz(nf.torsional_locked),
             torsional_free: hz(nf.torsional_free),
         },
-        energy_change_relative,
+        energy_change_j,
         completed: output.failure.is_none(),
         failure: output.failure.as_ref().map(|e| e.to_string()),
     }
