@@ -38,12 +38,14 @@ pub fn noise_sigma(detail: &[f64], abs_work: &mut Vec<f64>) -> f64 {
     if abs_work.is_empty() {
         return 0.0;
     }
-    abs_work.sort_by(|a, b| a.total_cmp(b));
+    // Selection instead of a full sort: O(n), same median.
     let n = abs_work.len();
+    let (lower, &mut upper_mid, _) = abs_work.select_nth_unstable_by(n / 2, |a, b| a.total_cmp(b));
     let median = if n % 2 == 1 {
-        abs_work[n / 2]
+        upper_mid
     } else {
-        (abs_work[n / 2 - 1] + abs_work[n / 2]) / 2.0
+        let lower_mid = lower.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        (lower_mid + upper_mid) / 2.0
     };
     median / 0.6745
 }

@@ -1,5 +1,8 @@
 //! Signal analysis of the rig's probe signals: spectra, order analysis,
-//! orbits, discrete wavelet transform and wavelet denoising.
+//! orbits, discrete wavelet transform and wavelet denoising (part 1);
+//! continuous wavelet transform, synchrosqueezing (1st and 2nd order) and its
+//! inverse, ridge extraction with instantaneous frequency, rub indicators and
+//! the NWSST pipeline (part 2: `cwt`, `ssq`, `ridge`, `indicators`).
 //!
 //! Units are SI throughout: time in seconds (s), displacement in metres (m),
 //! frequency in hertz (Hz), shaft speed in radians per second (rad/s),
@@ -10,11 +13,15 @@
 
 #![warn(missing_docs)]
 
+pub mod cwt;
 pub mod denoise;
 pub mod dwt;
 pub mod error;
+pub mod indicators;
 pub mod orbit;
+pub mod ridge;
 pub mod spectrum;
+pub mod ssq;
 
 #[cfg(test)]
 mod pywt_vectors;
