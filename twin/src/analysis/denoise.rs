@@ -154,19 +154,7 @@ mod tests {
     use super::*;
     use std::f64::consts::PI;
 
-    /// Deterministic standard-normal samples (xorshift64* + Box–Muller).
-    fn gaussian(n: usize, seed: u64) -> Vec<f64> {
-        let mut state = seed.max(1);
-        let mut uniform = || {
-            state ^= state >> 12;
-            state ^= state << 25;
-            state ^= state >> 27;
-            ((state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-        };
-        (0..n)
-            .map(|_| (-2.0 * uniform().ln()).sqrt() * (2.0 * PI * uniform()).cos())
-            .collect()
-    }
+    use crate::analysis::ridge::tests::gaussian;
 
     fn rms(a: &[f64], b: &[f64]) -> f64 {
         (a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / a.len() as f64).sqrt()

@@ -100,6 +100,18 @@ pub(crate) fn check_dt(dt: f64) -> AnalysisResult<()> {
 }
 
 /// Check that `data.len() >= min_len`.
+/// Checks a segment length against the signal it cuts: 2 ≤ `segment_len` ≤ `signal_len`.
+pub(crate) fn check_segment_len(segment_len: usize, signal_len: usize) -> AnalysisResult<()> {
+    if segment_len < 2 || segment_len > signal_len {
+        return Err(AnalysisError::CountOutOfRange {
+            field: "segment_len",
+            value: segment_len,
+            allowed: format!("2..={signal_len} (signal length)"),
+        });
+    }
+    Ok(())
+}
+
 pub(crate) fn check_min_len(
     field: &'static str,
     data: &[f64],

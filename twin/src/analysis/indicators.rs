@@ -3,7 +3,7 @@
 
 use super::denoise::{Denoised, Denoiser, ThresholdMode};
 use super::dwt::{ExtensionMode, Wavelet};
-use super::error::{check_dt, check_finite, AnalysisError, AnalysisResult};
+use super::error::{check_dt, check_finite, check_segment_len, AnalysisError, AnalysisResult};
 use super::ridge::{Ridge, RidgeConfig, RidgeTracker};
 use super::spectrum::{order_amplitudes, OrderLine};
 use super::ssq::{Synchrosqueezer, Wsst, WsstConfig};
@@ -107,13 +107,7 @@ pub fn vibration_level_trend(
 ) -> AnalysisResult<LevelTrend> {
     check_dt(dt)?;
     check_finite("signal", signal)?;
-    if segment_len < 2 || segment_len > signal.len() {
-        return Err(AnalysisError::CountOutOfRange {
-            field: "segment_len",
-            value: segment_len,
-            allowed: format!("2..={} (signal length)", signal.len()),
-        });
-    }
+    check_segment_len(segment_len, signal.len())?;
     let segments = signal.len() / segment_len;
     let mut time_s = Vec::with_capacity(segments);
     let mut std_dev = Vec::with_capacity(segments);

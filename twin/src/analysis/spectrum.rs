@@ -22,7 +22,8 @@ use rustfft::num_complex::Complex;
 use rustfft::{Fft, FftPlanner};
 
 use super::error::{
-    check_dt, check_finite, check_min_len, check_same_len, AnalysisError, AnalysisResult,
+    check_dt, check_finite, check_min_len, check_same_len, check_segment_len, AnalysisError,
+    AnalysisResult,
 };
 
 // ---------------------------------------------------------------------------
@@ -969,13 +970,7 @@ pub fn waterfall(
 ) -> AnalysisResult<Waterfall> {
     check_dt(dt)?;
     check_finite("signal", signal)?;
-    if segment_len < 2 || segment_len > signal.len() {
-        return Err(AnalysisError::CountOutOfRange {
-            field: "segment_len",
-            value: segment_len,
-            allowed: format!("2..={} (signal length)", signal.len()),
-        });
-    }
+    check_segment_len(segment_len, signal.len())?;
     if overlap >= segment_len {
         return Err(AnalysisError::CountOutOfRange {
             field: "overlap",
