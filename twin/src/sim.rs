@@ -2,7 +2,7 @@
 
 use crate::error::{Result, TwinError};
 use crate::forces::ForceSet;
-use crate::model::RunSpec;
+use crate::model::{RigModel, RunSpec};
 use crate::multibody::RigMultibody;
 use crate::reference::dopri5::{Dopri5, Dopri5Options};
 use crate::reference::{LumpedOde, MECH_STATES};
@@ -63,6 +63,24 @@ pub fn initial_state(spec: &RunSpec) -> LumpedState {
         phi: i.psi,
         phi_rate: omega + i.psi_rate,
     }
+}
+
+/// Appends one sample: the lumped state, the total mechanical energy (kinetic + springs and
+/// contacts + gravity) and the rub pairs' contact forces.
+fn record_sample(
+    signals: &mut Signals,
+    rig: &RigModel,
+    forces: &ForceSet,
+    t: f64,
+    q: &LumpedState,
+    stations: &StationSet,
+    element_state: &[f64],
+) {
+    let energy = rig.kinetic_energy(q)
+        + rig.gravity_potential(q)
+        + forces.potential_energy(t, stations, element_state);
+    signals.push(t, q, energy);
+    signals.push_rubs(forces.rubs(stations));
 }
 
 /// Checks a sample for divergence: non-finite values or a runaway amplitude.
@@ -129,11 +147,7 @@ pub fn run_multibody(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
         let q = mb.state();
         shaft.kinematics(&q, &mut stations);
         if k % sim.steps_per_sample == 0 {
-            let energy = rig.kinetic_energy(&q)
-                + rig.gravity_potential(&q)
-                + forces.potential_energy(t, &stations, &element_state);
-            signals.push(t, &q, energy);
-            signals.push_rubs(forces.rubs(&stations));
+            record_sample(&mut signals, rig, &forces, t, &q, &stations, &element_state);
             if let Err(e) = check_sample(spec, t, &q) {
                 failure = Some(e);
                 break;
@@ -194,14 +208,18 @@ pub fn run_reference(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
     let start = Instant::now();
     // The sampling callback cannot borrow `ode` (the solver holds it): the stations come from a
     // second view of the same equations.
-    let mut energy_ode = LumpedOde::new(rig, spec.drive, &forces);
+    let mut sample_view = LumpedOde::new(rig, spec.drive, &forces);
     let result = solver.integrate_sampled(&mut ode, 0.0, &y0, t_end, sim.sample_dt(), |k, t, y| {
-        let (q, stations) = energy_ode.stations_at(t, y);
-        let energy = rig.kinetic_energy(&q)
-            + rig.gravity_potential(&q)
-            + forces.potential_energy(t, stations, &y[MECH_STATES..]);
-        signals.push(t, &q, energy);
-        signals.push_rubs(forces.rubs(stations));
+        let (q, stations) = sample_view.stations_at(t, y);
+        record_sample(
+            &mut signals,
+            rig,
+            &forces,
+            t,
+            &q,
+            stations,
+            &y[MECH_STATES..],
+        );
         if k % tick == 0 {
             progress(t);
         }

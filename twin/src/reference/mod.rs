@@ -99,17 +99,6 @@ impl<'a> LumpedOde<'a> {
         self.shaft.kinematics(&q, &mut self.stations);
         (q, &self.stations)
     }
-
-    /// Total mechanical energy of state y at t [J].
-    pub fn energy(&mut self, t: f64, y: &[f64]) -> f64 {
-        let q = self.lumped_state(t, y);
-        self.shaft.kinematics(&q, &mut self.stations);
-        self.rig.kinetic_energy(&q)
-            + self.rig.gravity_potential(&q)
-            + self
-                .forces
-                .potential_energy(t, &self.stations, &y[MECH_STATES..])
-    }
 }
 
 impl OdeSystem for LumpedOde<'_> {
