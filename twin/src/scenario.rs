@@ -116,7 +116,7 @@ pub struct SimulationSpec {
     pub rtol: f64,
     /// Absolute tolerance of the reference model's adaptive integrator [state units].
     pub atol: f64,
-    /// A disc excursion beyond this radius from the axis stops the run as diverged [m].
+    /// A lateral orbit radius √(X² + Y²) or an axial excursion |Z| beyond this stops the run as diverged [m].
     pub max_displacement: f64,
     /// Start from the static equilibrium under gravity (true) or from the unloaded springs.
     pub start_at_equilibrium: bool,

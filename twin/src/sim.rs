@@ -99,12 +99,13 @@ fn check_sample(spec: &RunSpec, t: f64, q: &LumpedState) -> Result<()> {
             reason: "the state is not finite (NaN or infinity)".into(),
         });
     }
-    let r = q.disc.norm();
+    // The lateral orbit radius and the axial excursion, each against the limit.
+    let r = q.disc.x.hypot(q.disc.y).max(q.disc.z.abs());
     if r > spec.sim.max_displacement {
         return Err(TwinError::Diverged {
             t,
             reason: format!(
-                "the disc moved {r:.4e} m from its rest position, beyond simulation.max_displacement = {} m",
+                "the disc moved {r:.4e} m from the axis (or axially), beyond simulation.max_displacement = {} m",
                 spec.sim.max_displacement
             ),
         });
