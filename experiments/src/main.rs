@@ -22,6 +22,7 @@ const DEFAULT_SCENARIO: &str = include_str!("../scenarios/default.toml");
     after_help = "Examples:\n  rig run                                  # built-in default → recordings/default.rrd\n  \
                   rig run experiments/scenarios/default.toml --model reference\n  \
                   rig preset bench > my.toml                # every field of a preset, to edit\n  \
+                  rig analyze probes.csv                    # measured data → recordings/probes.analysis.rrd\n  \
                   rerun recordings/default.rrd              # view (pip install rerun-sdk==0.36.3)"
 )]
 struct Cli {
@@ -49,6 +50,18 @@ enum Command {
     Check {
         /// Scenario file (TOML).
         scenario: PathBuf,
+    },
+    /// Analyse measured probe data (CSV: time, x, y [, z] [, speed_rpm | speed_rad_s]) and write a
+    /// recording (.rrd) and a JSON report beside it.
+    Analyze {
+        /// Probe file (CSV, SI units: s, m; speed in rpm or rad/s as its column name says).
+        probes: PathBuf,
+        /// Recording to write [default: recordings/<file stem>.analysis.rrd].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No summary screen.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Print every field of a preset as a scenario file, with units.
     Preset {
@@ -94,6 +107,7 @@ fn main() -> ExitCode {
             quiet,
         } => run(scenario.as_deref(), out, model.map(Into::into), quiet),
         Command::Check { scenario } => check(&scenario),
+        Command::Analyze { probes, out, quiet } => analyze(&probes, out, quiet),
         Command::Preset { name } => preset(&name),
     };
     match result {
@@ -227,7 +241,59 @@ fn run(
     }
 }
 
-fn write_json(path: &Path, summary: &RunSummary) -> Result<()> {
+/// The recording to write: `out`, or `recordings/<name>` (directory created).
+fn output_path(out: Option<PathBuf>, name: &str) -> Result<PathBuf, Failure> {
+    let out = match out {
+        Some(p) => p,
+        None => {
+            let dir = PathBuf::from("recordings");
+            std::fs::create_dir_all(&dir)
+                .with_context(|| format!("cannot create {}", dir.display()))
+                .map_err(input)?;
+            dir.join(name)
+        }
+    };
+    if out.extension().and_then(|e| e.to_str()) != Some("rrd") {
+        return Err(input(anyhow::anyhow!(
+            "--out {}: a recording's name must end in .rrd",
+            out.display()
+        )));
+    }
+    Ok(out)
+}
+
+fn analyze(probes: &Path, out: Option<PathBuf>, quiet: bool) -> Result<(), Failure> {
+    let record = twin::probes::ProbeRecord::from_path(probes).map_err(input)?;
+    let stem = probes
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "probes".to_owned());
+    let out = output_path(out, &format!("{stem}.analysis.rrd"))?;
+    let json = out.with_extension("json");
+    probe_writable(&out).map_err(input)?;
+    probe_writable(&json).map_err(input)?;
+    // The file is the only input: a record the analysis refuses (e.g. sampled too slowly for
+    // the band) is bad input too.
+    let analysis = twin::analyze::analyze(&record, &probes.display().to_string()).map_err(input)?;
+    twin::recording_analysis::write_analysis_recording(&out, &analysis)
+        .map_err(|e| Failure::Run(e.into()))?;
+    write_json(&json, &analysis.report).map_err(Failure::Run)?;
+    if !quiet {
+        let mut screen = std::io::stdout().lock();
+        let _ = (|| -> std::io::Result<()> {
+            use std::io::Write;
+            writeln!(screen, "{} — probe analysis", probes.display())?;
+            for line in twin::analyze::summary_lines(&analysis.report) {
+                writeln!(screen, "{line}")?;
+            }
+            writeln!(screen, "  recording       {}", out.display())?;
+            writeln!(screen, "  report          {}", json.display())
+        })();
+    }
+    Ok(())
+}
+
+fn write_json(path: &Path, summary: &impl serde::Serialize) -> Result<()> {
     let text = serde_json::to_string_pretty(summary).context("serialising the summary")?;
     let partial = partial_path(path);
     std::fs::write(&partial, text + "\n")

@@ -169,3 +169,121 @@ fn help_names_the_commands() {
         assert!(text.contains(word), "{text}");
     }
 }
+
+/// A probe CSV: forward whirl at 17.3 Hz (1X of 1038 rpm) with a 2X line, 1 kHz for 4.096 s.
+fn probe_csv(rows: usize) -> String {
+    let mut s = String::from("time,x,y,speed_rpm\n");
+    let w = 2.0 * std::f64::consts::PI * 17.3;
+    for i in 0..rows {
+        let t = i as f64 * 1e-3;
+        let (x, y) = (
+            1e-4 * (w * t + 0.7).cos() + 3e-5 * (2.0 * w * t).cos(),
+            1e-4 * (w * t + 0.7).sin() + 3e-5 * (2.0 * w * t).sin(),
+        );
+        s.push_str(&format!("{t},{x},{y},{}\n", 17.3 * 60.0));
+    }
+    s
+}
+
+#[test]
+fn analyze_writes_recording_and_report() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("bench.csv"), probe_csv(4096)).unwrap();
+    let o = rig(&["analyze", "bench.csv"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let screen = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        screen.contains("17.3000 Hz") && screen.contains("forward"),
+        "{screen}"
+    );
+    let rec = dir.path().join("recordings/bench.analysis.rrd");
+    assert!(std::fs::metadata(&rec).unwrap().len() > 10_000);
+    let v: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("recordings/bench.analysis.json")).unwrap(),
+    )
+    .unwrap();
+    let orders = &v["orders"];
+    assert!((orders["one_x_hz"].as_f64().unwrap() - 17.3).abs() < 1e-9);
+    let a = orders["x_1x"]["amplitude_m"].as_f64().unwrap();
+    assert!((a - 1e-4).abs() < 1e-7, "{a}");
+    let r = orders["ratios_x"]["two_x"].as_f64().unwrap();
+    assert!((r - 0.3).abs() < 1e-3, "{r}");
+    assert_eq!(orders["whirl"], "forward");
+    let f = v["nwsst"]["ridges"][0]["mean_if_hz"].as_f64().unwrap();
+    assert!((f - 17.3).abs() < 0.2, "{f}");
+    assert_eq!(
+        files_in(&dir.path().join("recordings")),
+        ["bench.analysis.json", "bench.analysis.rrd"]
+    );
+    // --out elsewhere.
+    let o = rig(
+        &["analyze", "bench.csv", "--out", "a.rrd", "--quiet"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(o.stdout.is_empty());
+    assert!(dir.path().join("a.rrd").exists() && dir.path().join("a.json").exists());
+}
+
+/// Each bad probe file: exit code 2, one line naming the file, the line and the column, no file.
+#[test]
+fn analyze_refuses_bad_probe_files_with_exit_code_2_and_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = probe_csv(200);
+    let row = |text: &str, i: usize, line: &str| {
+        let mut lines: Vec<&str> = text.lines().collect();
+        lines[i + 1] = line;
+        lines.join("\n") + "\n"
+    };
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        (
+            "no_y.csv",
+            good.replacen("time,x,y", "time,x,q", 1),
+            vec!["line 1", "`y`"],
+        ),
+        (
+            "text.csv",
+            row(&good, 9, "0.009,1e-4,abc,1038"),
+            vec!["line 11", "`y`", "abc"],
+        ),
+        (
+            "nan.csv",
+            row(&good, 49, "0.049,NaN,0,1038"),
+            vec!["line 51", "`x`", "NaN"],
+        ),
+        (
+            "back.csv",
+            row(&good, 99, "0.097,0,0,1038"),
+            vec!["line 101", "`time`", "0.097"],
+        ),
+        (
+            "uneven.csv",
+            row(&good, 99, "0.0991,0,0,1038"),
+            vec!["line 101", "`time`", "even"],
+        ),
+        ("short.csv", probe_csv(10), vec!["10 data rows", "64"]),
+        (
+            "two_speeds.csv",
+            good.replacen("speed_rpm", "speed_rpm,speed_rad_s", 1),
+            vec!["line 1", "speed_rad_s"],
+        ),
+    ];
+    for (name, text, needles) in cases {
+        std::fs::write(dir.path().join(name), text).unwrap();
+        let o = rig(&["analyze", name], dir.path());
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert_eq!(e.lines().count(), 1, "{name}: {e}");
+        assert!(e.contains(name), "{name}: {e}");
+        for n in needles {
+            assert!(e.contains(n), "{name}: {e} lacks {n}");
+        }
+    }
+    let o = rig(&["analyze", "missing.csv"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("missing.csv"));
+    assert!(
+        !dir.path().join("recordings").exists()
+            || files_in(&dir.path().join("recordings")).is_empty()
+    );
+}

@@ -7,13 +7,16 @@
 //! Rerun recording and `summary` the JSON beside it.
 
 pub mod analysis;
+pub mod analyze;
 pub mod error;
 pub mod forces;
 pub mod model;
 pub mod multibody;
 pub mod params;
 pub mod presets;
+pub mod probes;
 pub mod recording;
+pub mod recording_analysis;
 pub mod reference;
 pub mod scenario;
 pub mod signals;

@@ -40,7 +40,7 @@ pub const TRAIL_S: f64 = 0.2;
 pub const SPECTRUM_MAX_HZ: f64 = 500.0;
 
 /// A stable 64-bit FNV-1a hash (the recording id must not change between runs or builds).
-fn fnv1a(bytes: &[u8]) -> u64 {
+pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
         (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
     })
@@ -64,11 +64,11 @@ pub fn deflection_scale(max_orbit_radius: f64) -> f64 {
     (mantissa * decade).min(1.0e4)
 }
 
-fn rgb(r: u8, g: u8, b: u8) -> rerun::Color {
+pub(crate) fn rgb(r: u8, g: u8, b: u8) -> rerun::Color {
     rerun::Color::from_rgb(r, g, b)
 }
 
-fn output_error(path: &Path, e: impl std::fmt::Display) -> TwinError {
+pub(crate) fn output_error(path: &Path, e: impl std::fmt::Display) -> TwinError {
     TwinError::Output {
         path: path.to_owned(),
         message: e.to_string(),
@@ -193,7 +193,7 @@ fn write_to(
     Ok(())
 }
 
-type RecResult = std::result::Result<(), Box<dyn std::error::Error + Send + Sync>>;
+pub(crate) type RecResult = std::result::Result<(), Box<dyn std::error::Error + Send + Sync>>;
 
 fn f32x3(v: [f64; 3]) -> [f32; 3] {
     [v[0] as f32, v[1] as f32, v[2] as f32]
@@ -614,7 +614,7 @@ fn log_orbit(rec: &RecordingStream, output: &RunOutput) -> RecResult {
     Ok(())
 }
 
-fn log_series(
+pub(crate) fn log_series(
     rec: &RecordingStream,
     path: &str,
     name: &str,
