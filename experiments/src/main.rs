@@ -184,16 +184,7 @@ fn run(
 ) -> Result<(), Failure> {
     let scenario = load(path).map_err(input)?;
     let spec = RunSpec::new(&scenario, model).map_err(input)?;
-    let out = match out {
-        Some(p) => p,
-        None => {
-            let dir = PathBuf::from("recordings");
-            std::fs::create_dir_all(&dir)
-                .with_context(|| format!("cannot create {}", dir.display()))
-                .map_err(input)?;
-            dir.join(format!("{}.rrd", spec.name))
-        }
-    };
+    let out = output_path(out, &format!("{}.rrd", spec.name))?;
     if out.extension().and_then(|e| e.to_str()) != Some("rrd") {
         return Err(input(anyhow::anyhow!(
             "--out {}: a recording's name must end in .rrd",

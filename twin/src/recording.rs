@@ -603,13 +603,17 @@ fn log_orbit(rec: &RecordingStream, output: &RunOutput) -> RecResult {
             .with_positions(idx.iter().map(|&i| point(i)))
             .columns(std::iter::repeat_n(1, idx.len()))?,
     )?;
-    // The rest position, for scale.
+    log_orbit_origin(rec, "rest")
+}
+
+/// The orbit view's origin (the rest position or the probes' zero), for scale.
+pub(crate) fn log_orbit_origin(rec: &RecordingStream, label: &str) -> RecResult {
     rec.log_static(
         "/orbit/axis",
         &rerun::Points3D::new([[0.0f32, 0.0, 0.0]])
             .with_radii([rerun::Radius::new_ui_points(3.0)])
             .with_colors([rgb(60, 60, 60)])
-            .with_labels(["rest"]),
+            .with_labels([label]),
     )?;
     Ok(())
 }

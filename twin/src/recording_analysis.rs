@@ -15,7 +15,9 @@
 
 use crate::analyze::Analysis;
 use crate::error::Result;
-use crate::recording::{fnv1a, log_series, output_error, partial_path, rgb, RecResult, APP_ID};
+use crate::recording::{
+    fnv1a, log_orbit_origin, log_series, output_error, partial_path, rgb, RecResult, APP_ID,
+};
 use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
     BarChartView, Blueprint, BlueprintPanel, Horizontal, SelectionPanel, Spatial2DView,
@@ -294,13 +296,7 @@ fn log_all(rec: &RecordingStream, a: &Analysis, summary_md: &str, ext: [f64; 4])
             .with_colors([rgb(40, 120, 220)])
             .with_radii([rerun::Radius::new_ui_points(1.0)]),
     )?;
-    rec.log_static(
-        "/orbit/axis",
-        &rerun::Points3D::new([[0.0f32, 0.0, 0.0]])
-            .with_radii([rerun::Radius::new_ui_points(3.0)])
-            .with_colors([rgb(60, 60, 60)])
-            .with_labels(["probe zero"]),
-    )?;
+    log_orbit_origin(rec, "probe zero")?;
     // The time–frequency map and the ridges over it (pixel coordinates).
     let img = tf_image(a);
     rec.log_static(
