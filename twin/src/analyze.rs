@@ -63,36 +63,6 @@ pub struct OrderFigure {
     pub phase_rad: f64,
 }
 
-/// Ratios of order amplitudes to 1X (dimensionless).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Ratios {
-    /// A(1/3X)/A(1X).
-    pub third: f64,
-    /// A(1/2X)/A(1X).
-    pub half: f64,
-    /// A(2X)/A(1X).
-    pub two_x: f64,
-    /// A(3X)/A(1X).
-    pub three_x: f64,
-    /// A(4X)/A(1X).
-    pub four_x: f64,
-    /// A(5X)/A(1X).
-    pub five_x: f64,
-}
-
-impl From<&HarmonicRatios> for Ratios {
-    fn from(r: &HarmonicRatios) -> Self {
-        Self {
-            third: r.third,
-            half: r.half,
-            two_x: r.two_x,
-            three_x: r.three_x,
-            four_x: r.four_x,
-            five_x: r.five_x,
-        }
-    }
-}
-
 /// Figures that need the shaft speed.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct OrderReport {
@@ -105,9 +75,9 @@ pub struct OrderReport {
     /// 1X of y.
     pub y_1x: OrderFigure,
     /// Harmonic ratios of x.
-    pub ratios_x: Ratios,
+    pub ratios_x: HarmonicRatios,
     /// Harmonic ratios of y.
-    pub ratios_y: Ratios,
+    pub ratios_y: HarmonicRatios,
     /// Forward circular component at +1X in the full spectrum (Hann) [m].
     pub forward_1x_m: f64,
     /// Backward circular component at −1X in the full spectrum (Hann) [m].
@@ -381,7 +351,7 @@ pub fn summary_lines(r: &AnalysisReport) -> Vec<String> {
     ];
     match &r.orders {
         Some(o) => {
-            let ratios = |q: &Ratios| {
+            let ratios = |q: &HarmonicRatios| {
                 format!(
                     "1/3X {:.4}, 1/2X {:.4}, 2X {:.4}, 3X {:.4}, 4X {:.4}, 5X {:.4}",
                     q.third, q.half, q.two_x, q.three_x, q.four_x, q.five_x
@@ -480,8 +450,8 @@ fn order_report(
         one_x_hz: f1,
         x_1x: one_x(&rx)?,
         y_1x: one_x(&ry)?,
-        ratios_x: (&rx).into(),
-        ratios_y: (&ry).into(),
+        ratios_x: rx,
+        ratios_y: ry,
         forward_1x_m: fw,
         backward_1x_m: bw,
         whirl: match whirl {

@@ -12,7 +12,7 @@ use super::ssq::{Synchrosqueezer, Wsst, WsstConfig};
 pub const RUB_ORDERS: [f64; 7] = [1.0 / 3.0, 0.5, 1.0, 2.0, 3.0, 4.0, 5.0];
 
 /// Sub- and super-harmonic amplitudes relative to 1X (dimensionless).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct HarmonicRatios {
     /// 1X amplitude (signal unit).
     pub one_x_amplitude: f64,
@@ -29,6 +29,7 @@ pub struct HarmonicRatios {
     /// A(5X)/A(1X).
     pub five_x: f64,
     /// The fitted lines, in the order of [`RUB_ORDERS`] (signal unit, rad).
+    #[serde(skip)]
     pub lines: Vec<OrderLine>,
 }
 
