@@ -371,6 +371,16 @@ fn write_summary(
         100.0 * s.contact_fraction_by_pair.rub_screw,
         s.max_normal_force_n
     )?;
+    if s.drive.on_bottom_fraction > 0.0 {
+        writeln!(
+            out,
+            "  bit             on bottom {:.2} %, stuck {:.2} % of the time; mean TOB {:.4} N m, mean WOB {:.4e} N",
+            100.0 * s.drive.on_bottom_fraction,
+            100.0 * s.drive.stick_fraction,
+            s.drive.mean_torque_on_bit_nm,
+            s.drive.mean_weight_on_bit_n
+        )?;
+    }
     writeln!(out, "  recording       {}", rrd.display())?;
     writeln!(out, "  summary         {}", json.display())?;
     Ok(())

@@ -73,7 +73,7 @@ fn bad_input_is_refused_with_exit_code_2_and_no_file() {
         ("negative_mass.toml", "preset = \"bench\"\n[disc]\nmass = -1.0\n", &["disc.mass", "-1", "> 0"]),
         ("nan_stiffness.toml", "preset = \"bench\"\n[shaft]\nlateral_stiffness = nan\n", &["shaft.lateral_stiffness", "NaN"]),
         ("zero_clearance.toml", "preset = \"paper\"\n[casing]\nclearance = 0.0\n", &["casing.clearance", "> 0"]),
-        ("coarse_dt.toml", "preset = \"bench\"\n[simulation]\ndt = 5e-3\n", &["simulation.dt", "casing contact", "ω·dt"]),
+        ("coarse_dt.toml", "preset = \"bench\"\n[simulation]\ndt = 5e-3\n", &["simulation.dt", "rock contact", "ω·dt"]),
         ("ramp_backwards.toml", "preset = \"bench\"\n[drive]\nprofile = \"ramp\"\nfrom_rpm = 0.0\nto_rpm = 100.0\nstart = 2.0\nend = 1.0\n", &["drive.end", "drive.start"]),
         ("bad_drive.toml", "preset = \"bench\"\n[drive]\nprofile = \"warp\"\n", &["drive", "warp"]),
     ];

@@ -12,6 +12,7 @@ use crate::scenario::{DriveSpec, InitialSpec, ModelKind, Scenario};
 use crate::stations::LumpedState;
 use geometry::{RigDimensions, RigGeometry, TankKind};
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 /// Revolutions per minute to radians per second.
 pub const RPM: f64 = 2.0 * PI / 60.0;
@@ -225,7 +226,36 @@ impl RigModel {
         finite("tank.floor", p.tank.floor, "m")?;
         positive("rock.side", p.rock.side, "m")?;
         positive("rock.height", p.rock.height, "m")?;
-        non_negative("rock.gap", p.rock.gap, "m")?;
+        within("rock.gap", p.rock.gap, "m", -0.01, 1.0)?;
+        let bit = &p.bit;
+        positive("bit.radius", bit.radius, "m")?;
+        within("bit.kinetic_friction", bit.kinetic_friction, "", 0.0, 10.0)?;
+        if !(bit.static_friction.is_finite()
+            && bit.static_friction >= bit.kinetic_friction
+            && bit.static_friction <= 10.0)
+        {
+            return Err(TwinError::OutOfRange {
+                field: "bit.static_friction".into(),
+                value: bit.static_friction,
+                unit: "",
+                allowed: format!(
+                    "η_sb must lie in [η_cb, 10] = [{}, 10]: static friction is at least the kinetic",
+                    bit.kinetic_friction
+                ),
+            });
+        }
+        within("bit.decay", bit.decay, "s/rad", 0.0, 1.0e9)?;
+        non_negative("bit.damping", bit.damping, "N m s/rad")?;
+        if bit.weight_model == WeightModel::Rock {
+            positive("bit.rock_stiffness", bit.rock_stiffness, "N/m")?;
+        } else {
+            non_negative("bit.rock_stiffness", bit.rock_stiffness, "N/m")?;
+        }
+        non_negative("bit.rock_damping", bit.rock_damping, "N s/m")?;
+        non_negative("bit.weight", bit.weight, "N")?;
+        non_negative("bit.cut_depth", bit.cut_depth, "m")?;
+        non_negative("bit.cut_frequency", bit.cut_frequency, "Hz")?;
+        positive("bit.stick_speed", bit.stick_speed, "rad/s")?;
         non_negative("environment.gravity", p.environment.gravity, "m/s²")?;
 
         let moving_mass = disc_mass + m_u;
@@ -290,17 +320,40 @@ impl RigModel {
         a.mean + a.amplitude * (a.bit_factor * theta).sin()
     }
 
-    /// K_XX = K_YY = K0 − Pπ²/(2L) [N/m] (eq 3).
+    /// ΔP: the springs' softening under the load P and the twist ψ [N/m]: Pπ²/(2L) (eq 3), less
+    /// F_ψ π³/(2L²) with F_ψ = K_T ψ when `axial_load.torque_term = "paper"` (after eq 41).
+    pub fn softening(&self, load: f64, psi: f64) -> f64 {
+        let l = self.params.shaft.length;
+        let from_load = load * PI * PI / (2.0 * l);
+        match self.params.axial_load.torque_term {
+            TorqueTerm::None => from_load,
+            TorqueTerm::Paper => {
+                from_load - self.params.shaft.torsional_stiffness * psi * PI.powi(3) / (2.0 * l * l)
+            }
+        }
+    }
+
+    /// K_XX = K_YY = K0 − ΔP at twist ψ = 0 [N/m] (eq 3).
     pub fn lateral_stiffness(&self, load: f64) -> f64 {
-        self.params.shaft.lateral_stiffness - load * PI * PI / (2.0 * self.params.shaft.length)
+        self.lateral_stiffness_at(load, 0.0)
+    }
+
+    /// K_XX = K_YY = K0 − ΔP(P, ψ) [N/m] (eq 3, 41).
+    pub fn lateral_stiffness_at(&self, load: f64, psi: f64) -> f64 {
+        self.params.shaft.lateral_stiffness - self.softening(load, psi)
+    }
+
+    /// K_ZZ at twist ψ = 0 [N/m].
+    pub fn axial_stiffness(&self, load: f64) -> f64 {
+        self.axial_stiffness_at(load, 0.0)
     }
 
     /// K_ZZ [N/m]: constant (physical default) or softened like K_XX (the paper's eq 3).
-    pub fn axial_stiffness(&self, load: f64) -> f64 {
+    pub fn axial_stiffness_at(&self, load: f64, psi: f64) -> f64 {
         let kz = self.params.shaft.axial_stiffness;
         match self.params.axial_load.stiffness_model {
             AxialStiffnessModel::Lateral => kz,
-            AxialStiffnessModel::Paper => kz - load * PI * PI / (2.0 * self.params.shaft.length),
+            AxialStiffnessModel::Paper => kz - self.softening(load, psi),
         }
     }
 
@@ -376,6 +429,13 @@ impl RigModel {
                 (k_ax / self.moving_mass).sqrt(),
             ),
             (
+                "the rock contact under the bit (bit.rock_stiffness)".to_owned(),
+                match p.bit.weight_model {
+                    WeightModel::Rock => ((k_ax + p.bit.rock_stiffness) / self.moving_mass).sqrt(),
+                    _ => 0.0,
+                },
+            ),
+            (
                 "the torsional spring (shaft.torsional_stiffness)".to_owned(),
                 if motor_held {
                     nf.torsional_locked
@@ -415,44 +475,76 @@ pub fn rig_dimensions(rig: &RigModel) -> RigDimensions {
     }
 }
 
-/// A validated motor drive: the motor angle θ(t), speed θ̇(t) and acceleration θ̈(t).
+/// A knot of a prescribed speed profile: the speed Ω at time t and the angle θ reached there.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Drive {
-    /// Prescribed speed: Ω0 before t0, a linear ramp to Ω1 at t1, Ω1 after [rad/s, s].
-    Prescribed {
-        omega0: f64,
-        omega1: f64,
-        t0: f64,
-        t1: f64,
+pub struct Knot {
+    /// Time [s].
+    pub t: f64,
+    /// Ω: motor speed [rad/s].
+    pub omega: f64,
+    /// θ at `t` [rad] (the profile integrated from θ(0) = 0).
+    pub theta: f64,
+}
+
+/// The torque a torque-driven motor delivers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum MotorLaw {
+    /// None: the motor turns freely.
+    Free,
+    /// T_M = T_stall (1 − θ̇/Ω_nl) [N m, rad/s].
+    Linear {
+        stall_torque: f64,
+        no_load_speed: f64,
     },
-    /// No motor torque; the motor starts at `omega` [rad/s].
-    Free { omega: f64 },
+    /// Eq 13 as printed: T_M = −K0 θ + c_r ω_Rb [N m/rad, N m s/rad].
+    Paper { stiffness: f64, damping: f64 },
+}
+
+impl MotorLaw {
+    /// T_M at motor angle θ, motor speed θ̇ and bit speed ω_Rb [N m].
+    pub fn torque(&self, theta: f64, theta_rate: f64, bit_rate: f64) -> f64 {
+        match *self {
+            MotorLaw::Free => 0.0,
+            MotorLaw::Linear {
+                stall_torque,
+                no_load_speed,
+            } => stall_torque * (1.0 - theta_rate / no_load_speed),
+            MotorLaw::Paper { stiffness, damping } => -stiffness * theta + damping * bit_rate,
+        }
+    }
+}
+
+/// A validated motor drive: the motor angle θ(t), speed θ̇(t) and acceleration θ̈(t) when the
+/// speed is prescribed, or the motor's torque law when it is not.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Drive {
+    /// Prescribed speed, linear between knots (at least one), held before the first and after the
+    /// last.
+    Prescribed { knots: Arc<[Knot]> },
+    /// The motor is a free body driven by `law`, starting at `omega` [rad/s].
+    Torque { omega: f64, law: MotorLaw },
+}
+
+fn rpm_speed(field: &str, rpm: f64) -> Result<f64> {
+    within(field, rpm, "rpm", 0.0, 1.0e5).map(|v| v * RPM)
 }
 
 impl Drive {
-    /// Validates a drive spec.
+    /// Validates a drive spec. Speeds are ≥ 0: the rig turns one way (counter-clockwise seen
+    /// from above, +z).
     pub fn new(spec: &DriveSpec) -> Result<Self> {
-        let speed = |field: &str, rpm: f64| -> Result<f64> {
-            within(field, rpm, "rpm", -1.0e5, 1.0e5).map(|v| v * RPM)
-        };
-        Ok(match *spec {
+        Ok(match spec {
             DriveSpec::Constant { speed_rpm } => {
-                let omega = speed("drive.speed_rpm", speed_rpm)?;
-                Drive::Prescribed {
-                    omega0: omega,
-                    omega1: omega,
-                    t0: 0.0,
-                    t1: 0.0,
-                }
+                Self::from_points(&[(0.0, rpm_speed("drive.speed_rpm", *speed_rpm)?)])
             }
-            DriveSpec::Ramp {
+            &DriveSpec::Ramp {
                 from_rpm,
                 to_rpm,
                 start,
                 end,
             } => {
-                let omega0 = speed("drive.from_rpm", from_rpm)?;
-                let omega1 = speed("drive.to_rpm", to_rpm)?;
+                let omega0 = rpm_speed("drive.from_rpm", from_rpm)?;
+                let omega1 = rpm_speed("drive.to_rpm", to_rpm)?;
                 let t0 = non_negative("drive.start", start, "s")?;
                 let t1 = finite("drive.end", end, "s")?;
                 if t1 <= t0 {
@@ -463,17 +555,77 @@ impl Drive {
                         allowed: format!("must be after drive.start = {t0} s"),
                     });
                 }
-                Drive::Prescribed {
-                    omega0,
-                    omega1,
-                    t0,
-                    t1,
-                }
+                Self::from_points(&[(t0, omega0), (t1, omega1)])
             }
-            DriveSpec::Free { speed_rpm } => Drive::Free {
-                omega: speed("drive.speed_rpm", speed_rpm)?,
+            DriveSpec::Points { points } => {
+                if points.is_empty() {
+                    return Err(TwinError::Inconsistent {
+                        message: "`drive.points` must hold at least one [time s, speed rpm] pair"
+                            .into(),
+                    });
+                }
+                let mut knots = Vec::with_capacity(points.len());
+                let mut t_prev = f64::NEG_INFINITY;
+                for (i, &[t, rpm]) in points.iter().enumerate() {
+                    let t = non_negative(&format!("drive.points[{i}][0]"), t, "s")?;
+                    if t <= t_prev {
+                        return Err(TwinError::OutOfRange {
+                            field: format!("drive.points[{i}][0]"),
+                            value: t,
+                            unit: "s",
+                            allowed: format!(
+                                "times must increase strictly: after {t_prev} s of the point before"
+                            ),
+                        });
+                    }
+                    t_prev = t;
+                    knots.push((t, rpm_speed(&format!("drive.points[{i}][1]"), rpm)?));
+                }
+                Self::from_points(&knots)
+            }
+            DriveSpec::Free { speed_rpm } => Drive::Torque {
+                omega: rpm_speed("drive.speed_rpm", *speed_rpm)?,
+                law: MotorLaw::Free,
+            },
+            &DriveSpec::Torque {
+                speed_rpm,
+                stall_torque,
+                no_load_rpm,
+            } => Drive::Torque {
+                omega: rpm_speed("drive.speed_rpm", speed_rpm)?,
+                law: MotorLaw::Linear {
+                    stall_torque: positive("drive.stall_torque", stall_torque, "N m")?,
+                    no_load_speed: positive("drive.no_load_rpm", no_load_rpm, "rpm")? * RPM,
+                },
+            },
+            &DriveSpec::PaperTorque {
+                speed_rpm,
+                stiffness,
+                damping,
+            } => Drive::Torque {
+                omega: rpm_speed("drive.speed_rpm", speed_rpm)?,
+                law: MotorLaw::Paper {
+                    stiffness: non_negative("drive.stiffness", stiffness, "N m/rad")?,
+                    damping: finite("drive.damping", damping, "N m s/rad")?,
+                },
             },
         })
+    }
+
+    /// A prescribed profile through `(t [s], Ω [rad/s])` points with increasing times.
+    fn from_points(points: &[(f64, f64)]) -> Self {
+        let mut knots: Vec<Knot> = Vec::with_capacity(points.len());
+        for &(t, omega) in points {
+            let theta = match knots.last() {
+                // Before the first knot the first speed holds from t = 0.
+                None => omega * t,
+                Some(k) => k.theta + 0.5 * (k.omega + omega) * (t - k.t),
+            };
+            knots.push(Knot { t, omega, theta });
+        }
+        Drive::Prescribed {
+            knots: knots.into(),
+        }
     }
 
     /// Whether the motor's motion is prescribed (speed-controlled).
@@ -481,50 +633,58 @@ impl Drive {
         matches!(self, Drive::Prescribed { .. })
     }
 
-    /// (θ, θ̇, θ̈) at time t for a prescribed drive [rad, rad/s, rad/s²]; `None` for a free motor.
+    /// The motor's torque law (`None` for a prescribed drive).
+    pub fn motor_law(&self) -> Option<MotorLaw> {
+        match self {
+            Drive::Prescribed { .. } => None,
+            Drive::Torque { law, .. } => Some(*law),
+        }
+    }
+
+    /// (θ, θ̇, θ̈) at time t for a prescribed drive [rad, rad/s, rad/s²]; `None` for a motor driven
+    /// by torque. θ is the profile's exact integral (piecewise quadratic).
     pub fn motion(&self, t: f64) -> Option<(f64, f64, f64)> {
-        let Drive::Prescribed {
-            omega0,
-            omega1,
-            t0,
-            t1,
-        } = *self
-        else {
+        let Drive::Prescribed { knots } = self else {
             return None;
         };
-        if t <= t0 || t1 <= t0 {
-            // Before the ramp, or a constant speed (omega0 = omega1).
-            return Some((omega0 * t, omega0, 0.0));
+        let first = knots.first()?;
+        if t <= first.t {
+            return Some((first.omega * t, first.omega, 0.0));
         }
-        let alpha = (omega1 - omega0) / (t1 - t0);
-        let theta0 = omega0 * t0;
-        if t < t1 {
-            let s = t - t0;
-            Some((
-                theta0 + omega0 * s + 0.5 * alpha * s * s,
-                omega0 + alpha * s,
-                alpha,
-            ))
-        } else {
-            let d = t1 - t0;
-            let theta1 = theta0 + omega0 * d + 0.5 * alpha * d * d;
-            Some((theta1 + omega1 * (t - t1), omega1, 0.0))
+        // The last knot at or before t.
+        let i = knots.partition_point(|k| k.t <= t) - 1;
+        let k = &knots[i];
+        let s = t - k.t;
+        match knots.get(i + 1) {
+            None => Some((k.theta + k.omega * s, k.omega, 0.0)),
+            Some(next) => {
+                let alpha = (next.omega - k.omega) / (next.t - k.t);
+                Some((
+                    k.theta + k.omega * s + 0.5 * alpha * s * s,
+                    k.omega + alpha * s,
+                    alpha,
+                ))
+            }
         }
     }
 
     /// Motor speed at t = 0 [rad/s].
     pub fn initial_speed(&self) -> f64 {
-        match *self {
-            Drive::Prescribed { omega0, .. } => omega0,
-            Drive::Free { omega } => omega,
+        match self {
+            Drive::Prescribed { .. } => self.motion(0.0).map_or(0.0, |m| m.1),
+            Drive::Torque { omega, .. } => *omega,
         }
     }
 
-    /// The largest speed the drive reaches [rad/s].
+    /// The largest speed the drive prescribes or starts at; for a linear torque law also its
+    /// no-load speed [rad/s].
     pub fn max_speed(&self) -> f64 {
-        match *self {
-            Drive::Prescribed { omega0, omega1, .. } => omega0.abs().max(omega1.abs()),
-            Drive::Free { omega } => omega.abs(),
+        match self {
+            Drive::Prescribed { knots } => knots.iter().map(|k| k.omega.abs()).fold(0.0, f64::max),
+            Drive::Torque { omega, law } => match *law {
+                MotorLaw::Linear { no_load_speed, .. } => omega.abs().max(no_load_speed),
+                _ => omega.abs(),
+            },
         }
     }
 }
@@ -720,12 +880,7 @@ mod tests {
 
     #[test]
     fn drive_ramp_is_continuous_and_integrates_its_speed() {
-        let d = Drive::Prescribed {
-            omega0: 10.0,
-            omega1: 110.0,
-            t0: 1.0,
-            t1: 3.0,
-        };
+        let d = Drive::from_points(&[(1.0, 10.0), (3.0, 110.0)]);
         let (th1, w1, a1) = d.motion(1.0).unwrap();
         assert_eq!((th1, w1, a1), (10.0, 10.0, 0.0));
         let (th2, w2, _) = d.motion(2.0).unwrap();

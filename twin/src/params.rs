@@ -19,6 +19,7 @@ pub struct RigParams {
     pub rub_screw: RubScrewParams,
     pub tank: TankParams,
     pub rock: RockParams,
+    pub bit: BitParams,
     pub environment: EnvironmentParams,
 }
 
@@ -117,6 +118,23 @@ pub struct AxialLoadParams {
     pub bit_factor: f64,
     /// Which springs the load softens (eq 3).
     pub stiffness_model: AxialStiffnessModel,
+    /// Whether the softening carries eq 41's torque term.
+    #[serde(default)]
+    pub torque_term: TorqueTerm,
+}
+
+/// The torque term of eq 41's ΔP.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TorqueTerm {
+    /// Physical default: the springs soften by ΔP = Pπ²/(2L) (eq 3).
+    #[default]
+    None,
+    /// After eq 41: ΔP = Pπ²/(2L) − F_ψ π³/(2L²). The paper calls F_ψ "the fluctuating axial force",
+    /// which makes the term N/m²; the twin reads F_ψ as the torque the shaft transmits, K_T ψ [N m],
+    /// the only reading under which ΔP is a stiffness [N/m]. A twisted shaft then stiffens, which is
+    /// the opposite of the known torque–buckling interaction; it is kept for reproduction only.
+    Paper,
 }
 
 /// How friction splits at a contact.
@@ -213,6 +231,52 @@ pub struct RockParams {
     pub gap: f64,
 }
 
+/// Where the weight on bit W comes from (eq 12).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WeightModel {
+    /// No bit–rock interaction: the bit is always off bottom (eq 15's first case).
+    None,
+    /// Physical default: the rock pushes on the bit with W = k_f p + c_f ṗ while the bit penetrates
+    /// the rock's top by p > 0 (parry contact of the bit's rounded end with the rock sample); the bit
+    /// is on bottom exactly while W > 0. W acts on the rig along +z as well as in eq 12.
+    Rock,
+    /// The paper's eq 12: W = W0 + W1(t), W1 = k_f χ0 (1 − sin 2π f_b t), the bit always on bottom;
+    /// W enters only the bit torque (the paper's axial excitation is P(t) of eq 4).
+    Paper,
+}
+
+/// The bit–rock interaction (eq 12, 15).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BitParams {
+    /// Where the weight on bit comes from.
+    pub weight_model: WeightModel,
+    /// R_Rb: bit radius, the lever arm of the bit–rock friction [m] (eq 12, 14).
+    pub radius: f64,
+    /// η_sb: static bit–rock friction coefficient, eq 12 at zero bit speed [-].
+    pub static_friction: f64,
+    /// η_cb: kinetic bit–rock friction coefficient, eq 12 at high bit speed [-].
+    pub kinetic_friction: f64,
+    /// λ: decay of the friction from η_sb to η_cb with the bit speed [s/rad] (eq 12: 0.9).
+    pub decay: f64,
+    /// ξ_b: viscous damping torque coefficient at the bit [N m s/rad] (eq 12).
+    pub damping: f64,
+    /// k_f: the rock's contact stiffness [N/m] (eq 12: W1 = k_f χ0 (…); `rock`: W = k_f p).
+    pub rock_stiffness: f64,
+    /// c_f: the rock contact's normal damping [N s/m] (`rock` model only).
+    pub rock_damping: f64,
+    /// W0: mean weight on bit [N] (`paper` model, eq 12).
+    pub weight: f64,
+    /// χ0: depth of cut per turn [m] (`paper` model, eq 12).
+    pub cut_depth: f64,
+    /// f_b: frequency of the weight-on-bit fluctuation [Hz] (`paper` model, eq 12).
+    pub cut_frequency: f64,
+    /// The bit sticks when its speed is below this and the static friction can hold it [rad/s]:
+    /// the stick phase's largest creep speed (the stick itself is exact, see `forces::bit_rock`).
+    pub stick_speed: f64,
+}
+
 /// Surroundings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -260,6 +324,10 @@ pub const FIELD_UNITS: &[(&str, &str)] = &[
     ("axial_load.mean", "N — P0, compressive (eq 4)"),
     ("axial_load.amplitude", "N — Pf (eq 4)"),
     ("axial_load.bit_factor", "- — n, Ω_f = nΩ (eq 4)"),
+    (
+        "axial_load.torque_term",
+        "\"none\" (default) or \"paper\" (ΔP's torque term after eq 41)",
+    ),
     (
         "axial_load.stiffness_model",
         "\"lateral\" (default) or \"paper\" (eq 3 as printed)",
@@ -312,6 +380,21 @@ pub const FIELD_UNITS: &[(&str, &str)] = &[
     ("rock.side", "m — square sample's side"),
     ("rock.height", "m"),
     ("rock.gap", "m — bit to rock top face at rest"),
+    (
+        "bit.weight_model",
+        "\"none\", \"rock\" (default: W from the rock contact) or \"paper\" (W0 + W1(t), eq 12)",
+    ),
+    ("bit.radius", "m — R_Rb, bit radius (eq 12, 14)"),
+    ("bit.static_friction", "- — η_sb (eq 12)"),
+    ("bit.kinetic_friction", "- — η_cb (eq 12)"),
+    ("bit.decay", "s/rad — λ (eq 12)"),
+    ("bit.damping", "N m s/rad — ξ_b (eq 12)"),
+    ("bit.rock_stiffness", "N/m — k_f (eq 12)"),
+    ("bit.rock_damping", "N s/m — rock contact damping"),
+    ("bit.weight", "N — W0 (eq 12, paper model)"),
+    ("bit.cut_depth", "m — χ0, depth of cut per turn (eq 12, paper model)"),
+    ("bit.cut_frequency", "Hz — f_b (eq 12, paper model)"),
+    ("bit.stick_speed", "rad/s — stick band: largest creep speed while stuck"),
     ("environment.gravity", "m/s² — g, along −z"),
 ];
 

@@ -74,6 +74,7 @@ pub fn paper() -> RigParams {
             amplitude: 50.0e3,
             bit_factor: 1.0,
             stiffness_model: AxialStiffnessModel::Lateral,
+            torque_term: TorqueTerm::None,
         },
         casing: CasingParams {
             clearance: 20.0e-6,
@@ -99,9 +100,34 @@ pub fn paper() -> RigParams {
             height: 0.04,
             gap: 0.002,
         },
+        bit: paper_bit(),
         environment: EnvironmentParams { gravity: GRAVITY },
     }
 }
+
+/// The bit–rock data of Section 2.3 (after eq 15, from its ref. 17): W0 = 30 kN, k_f = 23e6 N/m,
+/// R_Rb = 5 mm, η_sb = 0.8, η_cb = 0.45, λ = 0.9. The paper prints "f_b = 0.005 m": a length, so
+/// the twin takes it as the depth of cut χ0 = 5 mm; f_b itself is not given and is set to 1 Hz.
+/// ξ_b is not given: 0. The interaction is off (`none`) until a scenario selects `paper` or `rock`.
+pub fn paper_bit() -> BitParams {
+    BitParams {
+        weight_model: WeightModel::None,
+        radius: 0.005,
+        static_friction: 0.8,
+        kinetic_friction: 0.45,
+        decay: 0.9,
+        damping: 0.0,
+        rock_stiffness: 23.0e6,
+        rock_damping: 0.0,
+        weight: 30.0e3,
+        cut_depth: 0.005,
+        cut_frequency: 1.0,
+        stick_speed: STICK_SPEED,
+    }
+}
+
+/// Default stick band of the bit [rad/s]: 1e-4 rad/s (0.001 rpm) of creep at most while stuck.
+pub const STICK_SPEED: f64 = 1.0e-4;
 
 /// Table 1's contact: K_s = 6.9e7 N/m, μ = 0.2, no contact damping (the paper's model has none).
 fn paper_contact() -> ContactParams {
@@ -257,6 +283,7 @@ pub fn bench() -> RigParams {
             amplitude: 0.0,
             bit_factor: 1.0,
             stiffness_model: AxialStiffnessModel::Lateral,
+            torque_term: TorqueTerm::None,
         },
         casing: CasingParams {
             clearance: 5.0e-3,
@@ -281,6 +308,12 @@ pub fn bench() -> RigParams {
             side: 0.08,
             height: 0.04,
             gap: 0.002,
+        },
+        bit: BitParams {
+            weight_model: WeightModel::Rock,
+            radius: 0.005,
+            rock_stiffness: BENCH_CONTACT_STIFFNESS,
+            ..paper_bit()
         },
         environment: EnvironmentParams { gravity: GRAVITY },
     }

@@ -9,6 +9,9 @@
 //!   `TRAIL_S` seconds and `/orbit/disc/now` the current point.
 //! - `/signals/disc/{x,y,z}` [m], `/signals/disc/spin_speed` and `/signals/motor/speed` [rad/s],
 //!   `/signals/disc/psi` (ψ) [rad], `/signals/disc/orbit_radius` [m], `/signals/energy` [J].
+//! - `/signals/drive/{motor_torque,torque_on_bit,rub_torque}` [N m], `.../{weight_on_bit,axial_load}`
+//!   [N], `.../stuck` (1 while the bit sticks) and `.../tachometer` (the once-per-revolution pulse
+//!   of the motor's keyphasor: 1 at the first sample of each turn).
 //! - `/spectra/{x,y}` — single-sided amplitude spectra of X and Y over the run's end [m vs Hz].
 //! - `/contacts/{casing,rub_screw}/{normal_force,friction_force}` [N], `.../state` (1 in contact),
 //!   and at the contact instants `.../point` (world [m]) and `.../arrow` (the contact force on the
@@ -103,9 +106,28 @@ fn blueprint(scale: f64) -> Blueprint {
             TimeSeriesView::new("Speeds [rad/s]")
                 .with_contents(["/signals/disc/spin_speed", "/signals/motor/speed"])
                 .into(),
-            TimeSeriesView::new("Torsion ψ [rad]")
-                .with_contents(["/signals/disc/psi"])
-                .into(),
+            Tabs::new([
+                TimeSeriesView::new("Torsion ψ [rad]")
+                    .with_contents(["/signals/disc/psi"])
+                    .into(),
+                TimeSeriesView::new("Torques [N m]")
+                    .with_contents([
+                        "/signals/drive/motor_torque",
+                        "/signals/drive/torque_on_bit",
+                        "/signals/drive/rub_torque",
+                    ])
+                    .into(),
+                TimeSeriesView::new("Weight on bit, axial load [N]")
+                    .with_contents([
+                        "/signals/drive/weight_on_bit",
+                        "/signals/drive/axial_load",
+                    ])
+                    .into(),
+                TimeSeriesView::new("Bit stuck, tachometer")
+                    .with_contents(["/signals/drive/stuck", "/signals/drive/tachometer"])
+                    .into(),
+            ])
+            .into(),
         ])
         .into(),
         Vertical::new([
@@ -339,7 +361,10 @@ fn summary_markdown(s: &RunSummary) -> String {
          | max orbit radius | {r:.4e} m at {rt:.3} s |\n\
          | lateral natural frequency | {fl:.3} Hz |\n| axial | {fa:.3} Hz |\n\
          | torsional (motor held / free) | {ftl:.3} / {ftf:.3} Hz |\n\
-         | energy change | {de:.4e} J |\n\n\
+         | energy change | {de:.4e} J |\n\
+         | bit on bottom / stuck | {ob:.1} % / {st:.1} % of the time |\n\
+         | mean torque on bit (on bottom) | {tob:.4} N m |\n\
+         | mean weight on bit (on bottom) | {wob:.4e} N |\n\n\
          Dominant lines of X over {w0:.2}–{w1:.2} s:\n\n| f [Hz] | amplitude [m] |\n|---|---|\n{lines}\n",
         scenario = s.scenario,
         model = s.model,
@@ -355,6 +380,10 @@ fn summary_markdown(s: &RunSummary) -> String {
         ftl = s.natural_frequencies_hz.torsional_locked,
         ftf = s.natural_frequencies_hz.torsional_free,
         de = s.energy_change_j,
+        ob = 100.0 * s.drive.on_bottom_fraction,
+        st = 100.0 * s.drive.stick_fraction,
+        tob = s.drive.mean_torque_on_bit_nm,
+        wob = s.drive.mean_weight_on_bit_n,
         w0 = s.spectrum_window_s[0],
         w1 = s.spectrum_window_s[1],
         lines = lines.join("\n"),
@@ -685,6 +714,58 @@ fn log_signals(rec: &RecordingStream, output: &RunOutput) -> RecResult {
         rgb(120, 120, 40),
         t,
         &s.energy,
+    )?;
+    let d = &s.drive;
+    for (path, name, color, values) in [
+        (
+            "/signals/drive/motor_torque",
+            "T_M [N m]",
+            rgb(90, 90, 90),
+            &d.motor_torque,
+        ),
+        (
+            "/signals/drive/torque_on_bit",
+            "TOB [N m]",
+            rgb(200, 40, 40),
+            &d.torque_on_bit,
+        ),
+        (
+            "/signals/drive/rub_torque",
+            "T_Rb [N m]",
+            rgb(230, 150, 30),
+            &d.rub_torque,
+        ),
+        (
+            "/signals/drive/weight_on_bit",
+            "W [N]",
+            rgb(120, 70, 30),
+            &d.weight_on_bit,
+        ),
+        (
+            "/signals/drive/axial_load",
+            "P(t) [N]",
+            rgb(60, 140, 140),
+            &d.axial_load,
+        ),
+    ] {
+        log_series(rec, path, name, color, t, values)?;
+    }
+    let stuck: Vec<f64> = d.stuck.iter().map(|&b| f64::from(u8::from(b))).collect();
+    log_series(
+        rec,
+        "/signals/drive/stuck",
+        "bit stuck (1)",
+        rgb(200, 40, 40),
+        t,
+        &stuck,
+    )?;
+    log_series(
+        rec,
+        "/signals/drive/tachometer",
+        "once-per-rev (1)",
+        rgb(40, 40, 40),
+        t,
+        &s.keyphasor(),
     )?;
     Ok(())
 }

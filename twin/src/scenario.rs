@@ -44,7 +44,8 @@ impl ModelKind {
     }
 }
 
-/// How the motor moves (eq 13 and the torque-driven drives are a later extension).
+/// How the motor moves: prescribed speed (constant, ramp, piecewise-linear profile) or driven by a
+/// torque (a motor characteristic, the paper's eq 13, or none).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "profile", rename_all = "snake_case", deny_unknown_fields)]
 pub enum DriveSpec {
@@ -53,7 +54,8 @@ pub enum DriveSpec {
         /// Ω: motor speed [rpm].
         speed_rpm: f64,
     },
-    /// The motor speed follows a linear ramp between two holds.
+    /// The motor speed follows a linear ramp between two holds (a run-up, or a coast-down when
+    /// `to_rpm` < `from_rpm`).
     Ramp {
         /// Speed before `start` [rpm].
         from_rpm: f64,
@@ -64,11 +66,39 @@ pub enum DriveSpec {
         /// Time the ramp ends [s].
         end: f64,
     },
+    /// The motor speed is linear between the points `[time s, speed rpm]` (times strictly
+    /// increasing) and holds the first speed before the first point and the last after the last.
+    /// Steps are short segments: `[[1.0, 600], [1.05, 900]]`.
+    Points {
+        /// `[t, Ω]` pairs [s, rpm].
+        points: Vec<[f64; 2]>,
+    },
     /// The motor turns freely (no motor torque) from an initial speed: the rig conserves energy
     /// when damping and the axial load are off.
     Free {
         /// Initial speed of the motor and the disc [rpm].
         speed_rpm: f64,
+    },
+    /// A torque-driven motor with a linear (DC-motor) characteristic
+    /// T_M = T_stall (1 − θ̇/Ω_nl): full torque at rest, none at the no-load speed.
+    Torque {
+        /// Initial speed of the motor and the disc [rpm].
+        speed_rpm: f64,
+        /// T_stall: torque at zero speed [N m].
+        stall_torque: f64,
+        /// Ω_nl: no-load speed [rpm].
+        no_load_rpm: f64,
+    },
+    /// The paper's motor law, eq 13 as printed: T_M = −K0 θ + c_r ω_Rb, θ the motor angle and
+    /// ω_Rb the bit speed. As printed it is a torsional spring from the motor to the ground (the
+    /// motor cannot turn on) plus a torque that grows with the bit speed; kept for reproduction.
+    PaperTorque {
+        /// Initial speed of the motor and the disc [rpm].
+        speed_rpm: f64,
+        /// K0 of eq 13 [N m/rad].
+        stiffness: f64,
+        /// c_r of eq 13 [N m s/rad].
+        damping: f64,
     },
 }
 

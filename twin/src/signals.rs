@@ -62,6 +62,74 @@ impl RubSignals {
     }
 }
 
+/// The drive's and the bit's signals, sampled with the rest.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DriveSignals {
+    /// T_M: torque the motor applies to the top [N m]: its law's for a torque-driven motor; for a
+    /// prescribed speed the torque that holds the profile, J_M θ̈ − Q_θ.
+    pub motor_torque: Vec<f64>,
+    /// TOB: torque of the rock on the bit, positive when it resists the forward rotation [N m]
+    /// (eq 12: dry friction and ξ_b ω).
+    pub torque_on_bit: Vec<f64>,
+    /// W: weight on bit [N].
+    pub weight_on_bit: Vec<f64>,
+    /// Whether the bit sticks to the rock.
+    pub stuck: Vec<bool>,
+    /// P(t): the compressive axial load of eq 4 [N].
+    pub axial_load: Vec<f64>,
+    /// T_Rb: the rub contacts' friction torque on the rotor about the axis, positive when it
+    /// resists the forward rotation [N m] (eq 14's physical form).
+    pub rub_torque: Vec<f64>,
+}
+
+/// One sample of the drive's signals.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DriveSample {
+    /// T_M [N m].
+    pub motor_torque: f64,
+    /// TOB [N m].
+    pub torque_on_bit: f64,
+    /// W [N].
+    pub weight_on_bit: f64,
+    /// Stuck.
+    pub stuck: bool,
+    /// P(t) [N].
+    pub axial_load: f64,
+    /// T_Rb [N m].
+    pub rub_torque: f64,
+}
+
+impl DriveSignals {
+    fn with_capacity(n: usize) -> Self {
+        let v = || Vec::with_capacity(n);
+        DriveSignals {
+            motor_torque: v(),
+            torque_on_bit: v(),
+            weight_on_bit: v(),
+            stuck: Vec::with_capacity(n),
+            axial_load: v(),
+            rub_torque: v(),
+        }
+    }
+
+    /// Fraction of samples with the bit stuck [-].
+    pub fn stick_fraction(&self) -> f64 {
+        if self.stuck.is_empty() {
+            return 0.0;
+        }
+        self.stuck.iter().filter(|s| **s).count() as f64 / self.stuck.len() as f64
+    }
+
+    /// Fraction of samples with the bit on bottom (W > 0) [-].
+    pub fn on_bottom_fraction(&self) -> f64 {
+        if self.weight_on_bit.is_empty() {
+            return 0.0;
+        }
+        self.weight_on_bit.iter().filter(|w| **w > 0.0).count() as f64
+            / self.weight_on_bit.len() as f64
+    }
+}
+
 /// One channel per quantity, all sampled at `time`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Signals {
@@ -93,6 +161,8 @@ pub struct Signals {
     pub casing: RubSignals,
     /// The shaft–rub-screw contact.
     pub rub_screw: RubSignals,
+    /// The drive, the bit and the axial load.
+    pub drive: DriveSignals,
 }
 
 impl Signals {
@@ -114,6 +184,7 @@ impl Signals {
             energy: v(),
             casing: RubSignals::with_capacity(n),
             rub_screw: RubSignals::with_capacity(n),
+            drive: DriveSignals::with_capacity(n),
         }
     }
 
@@ -143,6 +214,17 @@ impl Signals {
         self.energy.push(energy);
     }
 
+    /// Appends the drive's signals of the latest sample.
+    pub fn push_drive(&mut self, d: &DriveSample) {
+        let s = &mut self.drive;
+        s.motor_torque.push(d.motor_torque);
+        s.torque_on_bit.push(d.torque_on_bit);
+        s.weight_on_bit.push(d.weight_on_bit);
+        s.stuck.push(d.stuck);
+        s.axial_load.push(d.axial_load);
+        s.rub_torque.push(d.rub_torque);
+    }
+
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.time.len()
@@ -160,6 +242,19 @@ impl Signals {
             .zip(&self.theta)
             .map(|(p, t)| p - t)
             .collect()
+    }
+
+    /// The motor's keyphasor: 1 at the first sample of each revolution of θ (θ passing a multiple
+    /// of 2π), 0 elsewhere — the tachometer's once-per-revolution pulse train.
+    pub fn keyphasor(&self) -> Vec<f64> {
+        let turn = |theta: f64| (theta / std::f64::consts::TAU).floor();
+        let mut out = vec![0.0; self.theta.len()];
+        for (k, w) in self.theta.windows(2).enumerate() {
+            if turn(w[1]) != turn(w[0]) {
+                out[k + 1] = 1.0;
+            }
+        }
+        out
     }
 
     /// √(X² + Y²): orbit radius [m].

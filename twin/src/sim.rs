@@ -2,12 +2,13 @@
 
 use crate::error::{Result, TwinError};
 use crate::forces::ForceSet;
-use crate::model::{RigModel, RunSpec};
+use crate::model::RunSpec;
 use crate::multibody::RigMultibody;
 use crate::reference::dopri5::{Dopri5, Dopri5Options};
-use crate::reference::{LumpedOde, MECH_STATES};
+use crate::forces::FrictionOutcome;
+use crate::reference::{LumpedOde, LumpedStep, MECH_STATES};
 use crate::scenario::ModelKind;
-use crate::signals::Signals;
+use crate::signals::{DriveSample, Signals};
 use crate::stations::{LumpedShaft, LumpedState, StationSet, WrenchSet};
 use nalgebra::Vector3;
 use std::ops::ControlFlow;
@@ -66,21 +67,48 @@ pub fn initial_state(spec: &RunSpec) -> LumpedState {
 }
 
 /// Appends one sample: the lumped state, the total mechanical energy (kinetic + springs and
-/// contacts + gravity) and the rub pairs' contact forces.
+/// contacts + gravity), the rub pairs' contact forces and the drive's signals. `wrenches` are the
+/// elements' at this state with the spin friction `friction` resolved.
+#[allow(clippy::too_many_arguments)]
 fn record_sample(
     signals: &mut Signals,
-    rig: &RigModel,
-    forces: &ForceSet,
+    step: &LumpedStep,
     t: f64,
     q: &LumpedState,
     stations: &StationSet,
     element_state: &[f64],
+    wrenches: &WrenchSet,
+    friction: Option<FrictionOutcome>,
 ) {
+    let (rig, forces) = (step.rig, step.forces);
     let energy = rig.kinetic_energy(q)
         + rig.gravity_potential(q)
         + forces.potential_energy(t, stations, element_state);
     signals.push(t, q, energy);
-    signals.push_rubs(forces.rubs(stations));
+    let mut rub_torque = 0.0;
+    for (pair, f) in forces.rubs(stations) {
+        let arm = f.point - stations[pair.station() as usize].position;
+        rub_torque -= arm.cross(&f.force).z;
+        signals.push_rubs([(pair, f)]);
+    }
+    let bit = forces.bit(t, stations).unwrap_or_default();
+    let friction = friction.unwrap_or_default();
+    let motor_torque = match (forces.motor_torque(stations), step.motion) {
+        (Some(torque), _) => torque,
+        // The kinematic motor applies what holds its profile: J_M θ̈ = T + Q_θ.
+        (None, Some((_, _, alpha))) => {
+            rig.motor_inertia() * alpha - step.shaft.generalized_forces(wrenches).motor_torque
+        }
+        (None, None) => 0.0,
+    };
+    signals.push_drive(&DriveSample {
+        motor_torque,
+        torque_on_bit: -(friction.torque + bit.viscous_torque),
+        weight_on_bit: bit.weight,
+        stuck: friction.stuck,
+        axial_load: rig.axial_load(q.theta),
+        rub_torque,
+    });
 }
 
 /// Checks a sample for divergence: non-finite values or a runaway amplitude.
@@ -128,7 +156,7 @@ const PROGRESS_TICKS: usize = 200;
 pub fn run_multibody(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<RunOutput> {
     let rig = &spec.rig;
     let sim = &spec.sim;
-    let forces = ForceSet::for_rig(rig, &spec.geometry);
+    let forces = ForceSet::for_rig(rig, &spec.geometry, &spec.drive);
     let shaft = LumpedShaft::new(rig);
     let mut mb = RigMultibody::new(rig, &spec.drive, sim.dt)?;
     mb.set_state(&initial_state(spec))?;
@@ -147,8 +175,32 @@ pub fn run_multibody(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
         let t = k as f64 * sim.dt;
         let q = mb.state();
         shaft.kinematics(&q, &mut stations);
+        let step = LumpedStep {
+            rig,
+            shaft: &shaft,
+            forces: &forces,
+            motion: spec.drive.motion(t),
+            dt: Some(sim.dt),
+        };
+        let friction = step.wrenches(
+            t,
+            &q,
+            &stations,
+            &element_state,
+            &mut wrenches,
+            &mut element_rate,
+        );
         if k % sim.steps_per_sample == 0 {
-            record_sample(&mut signals, rig, &forces, t, &q, &stations, &element_state);
+            record_sample(
+                &mut signals,
+                &step,
+                t,
+                &q,
+                &stations,
+                &element_state,
+                &wrenches,
+                friction,
+            );
             if let Err(e) = check_sample(spec, t, &q) {
                 failure = Some(e);
                 break;
@@ -160,13 +212,6 @@ pub fn run_multibody(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
         if k % tick == 0 {
             progress(t);
         }
-        forces.apply(
-            t,
-            &stations,
-            &element_state,
-            &mut wrenches,
-            &mut element_rate,
-        );
         for (s, r) in element_state.iter_mut().zip(&element_rate) {
             *s += sim.dt * r;
         }
@@ -189,8 +234,8 @@ pub fn run_multibody(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
 pub fn run_reference(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<RunOutput> {
     let rig = &spec.rig;
     let sim = &spec.sim;
-    let forces = ForceSet::for_rig(rig, &spec.geometry);
-    let mut ode = LumpedOde::new(rig, spec.drive, &forces);
+    let forces = ForceSet::for_rig(rig, &spec.geometry, &spec.drive);
+    let mut ode = LumpedOde::new(rig, spec.drive.clone(), &forces);
     let dim = MECH_STATES + forces.state_len();
     let mut element_state = vec![0.0; forces.state_len()];
     forces.init_state(&mut element_state);
@@ -209,17 +254,37 @@ pub fn run_reference(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
     let start = Instant::now();
     // The sampling callback cannot borrow `ode` (the solver holds it): the stations come from a
     // second view of the same equations.
-    let mut sample_view = LumpedOde::new(rig, spec.drive, &forces);
+    let mut sample_view = LumpedOde::new(rig, spec.drive.clone(), &forces);
+    let sample_shaft = LumpedShaft::new(rig);
+    let mut sample_wrenches = WrenchSet::default();
+    let mut sample_rate = vec![0.0; forces.state_len()];
     let result = solver.integrate_sampled(&mut ode, 0.0, &y0, t_end, sim.sample_dt(), |k, t, y| {
         let (q, stations) = sample_view.stations_at(t, y);
-        record_sample(
-            &mut signals,
+        let step = LumpedStep {
             rig,
-            &forces,
+            shaft: &sample_shaft,
+            forces: &forces,
+            motion: spec.drive.motion(t),
+            dt: None,
+        };
+        let element_state = &y[MECH_STATES..];
+        let friction = step.wrenches(
             t,
             &q,
             stations,
-            &y[MECH_STATES..],
+            element_state,
+            &mut sample_wrenches,
+            &mut sample_rate,
+        );
+        record_sample(
+            &mut signals,
+            &step,
+            t,
+            &q,
+            stations,
+            element_state,
+            &sample_wrenches,
+            friction,
         );
         if k % tick == 0 {
             progress(t);

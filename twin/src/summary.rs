@@ -68,10 +68,31 @@ pub struct RunSummary {
     /// Change of the total mechanical energy over the run, E_end − E_0 (the drive's work less the
     /// dissipated energy) [J].
     pub energy_change_j: f64,
+    /// The drive and the bit.
+    pub drive: DriveSummary,
     /// Whether the run finished; otherwise `failure` says why.
     pub completed: bool,
     /// The failure message of a run that stopped early.
     pub failure: Option<String>,
+}
+
+/// The drive's and the bit's figures.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct DriveSummary {
+    /// Fraction of the samples with the bit on the rock (W > 0) [-].
+    pub on_bottom_fraction: f64,
+    /// Fraction of the samples with the bit stuck [-].
+    pub stick_fraction: f64,
+    /// Mean torque on bit over the samples on bottom [N m] (0 when never on bottom).
+    pub mean_torque_on_bit_nm: f64,
+    /// Largest torque on bit [N m].
+    pub max_torque_on_bit_nm: f64,
+    /// Mean weight on bit over the samples on bottom [N].
+    pub mean_weight_on_bit_n: f64,
+    /// Largest bit (disc) speed [rad/s].
+    pub max_bit_speed_rad_s: f64,
+    /// Mean motor torque over the run [N m].
+    pub mean_motor_torque_nm: f64,
 }
 
 /// Contact duty per pair [-].
@@ -168,7 +189,32 @@ pub fn summarize(spec: &RunSpec, output: &RunOutput, spectra: &RunSpectra) -> Ru
         .iter()
         .chain(&screw.normal_force)
         .fold(0.0f64, |a, &b| a.max(b));
+    let d = &s.drive;
+    let on_bottom: Vec<usize> = (0..d.weight_on_bit.len())
+        .filter(|&k| d.weight_on_bit[k] > 0.0)
+        .collect();
+    let mean_over = |v: &[f64]| {
+        if on_bottom.is_empty() {
+            0.0
+        } else {
+            on_bottom.iter().map(|&k| v[k]).sum::<f64>() / on_bottom.len() as f64
+        }
+    };
+    let drive = DriveSummary {
+        on_bottom_fraction: d.on_bottom_fraction(),
+        stick_fraction: d.stick_fraction(),
+        mean_torque_on_bit_nm: mean_over(&d.torque_on_bit),
+        max_torque_on_bit_nm: d.torque_on_bit.iter().fold(0.0f64, |a, &b| a.max(b)),
+        mean_weight_on_bit_n: mean_over(&d.weight_on_bit),
+        max_bit_speed_rad_s: s.phi_rate.iter().fold(0.0f64, |a, &b| a.max(b)),
+        mean_motor_torque_nm: if d.motor_torque.is_empty() {
+            0.0
+        } else {
+            d.motor_torque.iter().sum::<f64>() / d.motor_torque.len() as f64
+        },
+    };
     RunSummary {
+        drive,
         contact_fraction,
         contact_fraction_by_pair: ContactFractions {
             casing: casing.contact_fraction(),

@@ -4,15 +4,21 @@
 //! states of its own (sloshing modes will) whose rates it writes. Both dynamics call the same
 //! elements through `ForceSet`, so a force is written once.
 
+mod bit_rock;
+mod motor_torque;
 mod rub;
 mod shaft_spring;
+pub mod spin_friction;
 mod torsion_spring;
 
+pub use bit_rock::{BitContact, BitRock};
+pub use motor_torque::MotorTorque;
 pub use rub::{contact_force, Rub, RubForce, RubPair};
+pub use spin_friction::{FrictionOutcome, SpinFriction};
 pub use shaft_spring::ShaftSpring;
 pub use torsion_spring::TorsionSpring;
 
-use crate::model::RigModel;
+use crate::model::{Drive, RigModel};
 use crate::stations::{StationSet, WrenchSet};
 use geometry::RigGeometry;
 
@@ -48,6 +54,22 @@ pub trait ForceElement: Send + Sync {
     fn rub(&self, _stations: &StationSet) -> Option<(RubPair, RubForce)> {
         None
     }
+
+    /// Dry friction on a station's spin that the dynamics resolve with an exact stick phase
+    /// (`spin_friction::resolve`); not included in `apply`.
+    fn spin_friction(&self, _t: f64, _stations: &StationSet) -> Option<SpinFriction> {
+        None
+    }
+
+    /// The bit–rock element's contact, for the recording.
+    fn bit(&self, _t: f64, _stations: &StationSet) -> Option<BitContact> {
+        None
+    }
+
+    /// A motor element's torque on the motor [N m], for the recording.
+    fn motor_torque(&self, _stations: &StationSet) -> Option<f64> {
+        None
+    }
 }
 
 /// The rig's force elements and the layout of their states in one vector.
@@ -75,15 +97,41 @@ impl ForceSet {
     }
 
     /// The elements of a rig model: the shaft's lateral/axial springs and dampers (eq 2–5), the
-    /// torsional spring and damper (eq 2, 5), and the rub of the disc on the casing and of the
-    /// shaft on the rub screw (eq 6–11).
-    pub fn for_rig(model: &RigModel, geometry: &RigGeometry) -> Self {
-        Self::new(vec![
+    /// torsional spring and damper (eq 2, 5), the rub of the disc on the casing and of the
+    /// shaft on the rub screw (eq 6–11), the bit on the rock (eq 12, 15) unless its weight model is
+    /// `none`, and the motor's torque (eq 13 or a characteristic) for a torque-driven drive.
+    pub fn for_rig(model: &RigModel, geometry: &RigGeometry, drive: &Drive) -> Self {
+        let mut elements: Vec<Box<dyn ForceElement>> = vec![
             Box::new(ShaftSpring::new(model)),
             Box::new(TorsionSpring::new(model)),
             Box::new(Rub::new(model, geometry, RubPair::Casing)),
             Box::new(Rub::new(model, geometry, RubPair::RubScrew)),
-        ])
+        ];
+        if let Some(bit) = BitRock::new(model, geometry) {
+            elements.push(Box::new(bit));
+        }
+        match drive.motor_law() {
+            None | Some(crate::model::MotorLaw::Free) => {}
+            Some(law) => elements.push(Box::new(MotorTorque::new(law))),
+        }
+        Self::new(elements)
+    }
+
+    /// The spin friction an element offers (at most one: the bit's).
+    pub fn spin_friction(&self, t: f64, stations: &StationSet) -> Option<SpinFriction> {
+        self.elements
+            .iter()
+            .find_map(|e| e.spin_friction(t, stations))
+    }
+
+    /// The bit's contact with the rock, if the rig has a bit–rock element.
+    pub fn bit(&self, t: f64, stations: &StationSet) -> Option<BitContact> {
+        self.elements.iter().find_map(|e| e.bit(t, stations))
+    }
+
+    /// The torque-driven motor's torque [N m], if the drive has one.
+    pub fn motor_torque(&self, stations: &StationSet) -> Option<f64> {
+        self.elements.iter().find_map(|e| e.motor_torque(stations))
     }
 
     /// The rub elements' contact forces at the stations' kinematics.

@@ -1,4 +1,5 @@
-//! The lumped shaft's lateral and axial springs and dampers at the disc (eq 2, 3, 5).
+//! The lumped shaft's lateral and axial springs and dampers at the disc (eq 2, 3, 5, and ΔP of
+//! eq 41).
 
 use super::ForceElement;
 use crate::model::RigModel;
@@ -22,12 +23,12 @@ impl ShaftSpring {
     }
 
     fn stiffness(&self, stations: &StationSet) -> (f64, f64) {
-        let load = self
-            .model
-            .axial_load(stations[Station::Motor as usize].angle);
+        let motor = stations[Station::Motor as usize].angle;
+        let load = self.model.axial_load(motor);
+        let psi = stations[Station::Disc as usize].angle - motor;
         (
-            self.model.lateral_stiffness(load),
-            self.model.axial_stiffness(load),
+            self.model.lateral_stiffness_at(load, psi),
+            self.model.axial_stiffness_at(load, psi),
         )
     }
 }

@@ -24,9 +24,9 @@
 
 pub mod dopri5;
 
-use crate::forces::ForceSet;
+use crate::forces::{spin_friction, FrictionOutcome, ForceSet};
 use crate::model::{Drive, RigModel};
-use crate::stations::{LumpedShaft, LumpedState, StationSet, WrenchSet};
+use crate::stations::{LumpedForces, LumpedShaft, LumpedState, Station, StationSet, WrenchSet};
 use dopri5::OdeSystem;
 use nalgebra::{Vector3, Vector5};
 
@@ -99,6 +99,16 @@ impl<'a> LumpedOde<'a> {
         self.shaft.kinematics(&q, &mut self.stations);
         (q, &self.stations)
     }
+
+    /// The drive.
+    pub fn drive(&self) -> &Drive {
+        &self.drive
+    }
+
+    /// The station map.
+    pub fn shaft(&self) -> &LumpedShaft {
+        &self.shaft
+    }
 }
 
 impl OdeSystem for LumpedOde<'_> {
@@ -111,68 +121,174 @@ impl OdeSystem for LumpedOde<'_> {
         let q = Self::unpack(motion, y);
         self.shaft.kinematics(&q, &mut self.stations);
         let (mech_rate, element_rate) = dydt.split_at_mut(MECH_STATES);
-        self.forces.apply(
+        let step = LumpedStep {
+            rig: self.rig,
+            shaft: &self.shaft,
+            forces: self.forces,
+            motion,
+            dt: None,
+        };
+        step.wrenches(
             t,
+            &q,
             &self.stations,
             &y[MECH_STATES..],
             &mut self.wrenches,
             element_rate,
         );
-        let g = self.shaft.generalized_forces(&self.wrenches);
-
-        let rig = self.rig;
-        let m = rig.moving_mass;
-        let j = rig.spin_inertia;
-        let j_m = rig.motor_inertia();
-        let m_u = rig.imbalance_mass();
-        let (a, _) = rig.imbalance_arm(q.phi);
-        let centrifugal = m_u * q.phi_rate * q.phi_rate;
-        // Generalized forces in (X, Y, Z, θ, ψ): Q_θ = Q_θ|φ + Q_φ, Q_ψ = Q_φ; plus h.
-        let rhs = Vector5::new(
-            g.disc_force.x + centrifugal * a[0],
-            g.disc_force.y + centrifugal * a[1],
-            g.disc_force.z - m * rig.gravity(),
-            g.motor_torque + g.disc_torque,
-            g.disc_torque,
-        );
-        // M has the bordered form [m·I₃, B; Bᵀ, A] with B's columns (b, b) for θ and ψ,
-        // b = m_u a′ = (−m_u a_y, m_u a_x, 0): eliminate the translations (Schur complement
-        // S = A − bᵀb/m) and back-substitute. Exact, and no factorisation per call.
-        let b = [-m_u * a[1], m_u * a[0]];
-        let bb_m = (b[0] * b[0] + b[1] * b[1]) / m;
-        let b_r_m = (b[0] * rhs[0] + b[1] * rhs[1]) / m;
-        let (theta_acc, psi_acc) = match motion {
-            // θ prescribed: θ̈ = α is known; one equation (the ψ row) remains.
-            Some((_, _, alpha)) => {
-                let s_psi = j - bb_m;
-                let psi_acc = (rhs[4] - j * alpha - b_r_m + bb_m * alpha) / s_psi;
-                (alpha, psi_acc)
-            }
-            None => {
-                // S = [[J + J_M − bb/m, J − bb/m], [J − bb/m, J − bb/m]], det = J_M (J − bb/m).
-                let (s11, s12) = (j + j_m - bb_m, j - bb_m);
-                let (r_theta, r_psi) = (rhs[3] - b_r_m, rhs[4] - b_r_m);
-                let det = s11 * s12 - s12 * s12;
-                let theta_acc = (s12 * r_theta - s12 * r_psi) / det;
-                let psi_acc = (s11 * r_psi - s12 * r_theta) / det;
-                (theta_acc, psi_acc)
-            }
-        };
-        let phi_acc = theta_acc + psi_acc;
-        let lin = Vector3::new(
-            (rhs[0] - b[0] * phi_acc) / m,
-            (rhs[1] - b[1] * phi_acc) / m,
-            rhs[2] / m,
+        let acc = accelerations(
+            self.rig,
+            &q,
+            &self.shaft.generalized_forces(&self.wrenches),
+            motion,
         );
         mech_rate[0] = y[5];
         mech_rate[1] = y[6];
         mech_rate[2] = y[7];
         mech_rate[3] = q.theta_rate;
         mech_rate[4] = y[9];
-        mech_rate[5] = lin.x;
-        mech_rate[6] = lin.y;
-        mech_rate[7] = lin.z;
-        mech_rate[8] = theta_acc;
-        mech_rate[9] = psi_acc;
+        mech_rate[5] = acc.linear.x;
+        mech_rate[6] = acc.linear.y;
+        mech_rate[7] = acc.linear.z;
+        mech_rate[8] = acc.theta;
+        mech_rate[9] = acc.psi;
+    }
+}
+
+/// Accelerations of the lumped coordinates.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LumpedAcceleration {
+    /// (Ẍ, Ÿ, Z̈) [m/s²].
+    pub linear: Vector3<f64>,
+    /// θ̈ [rad/s²].
+    pub theta: f64,
+    /// ψ̈ [rad/s²].
+    pub psi: f64,
+}
+
+impl LumpedAcceleration {
+    /// The spin acceleration of a station: θ̈ at the motor, φ̈ = θ̈ + ψ̈ elsewhere [rad/s²].
+    pub fn spin(&self, station: Station) -> f64 {
+        match station {
+            Station::Motor => self.theta,
+            _ => self.theta + self.psi,
+        }
+    }
+}
+
+/// Solves M(q) q̈ = Q + h for q̈, with Q the elements' generalized forces `g` plus gravity −m g
+/// on Z; a prescribed drive's `motion` fixes θ̈.
+pub fn accelerations(
+    rig: &RigModel,
+    q: &LumpedState,
+    g: &LumpedForces,
+    motion: Option<(f64, f64, f64)>,
+) -> LumpedAcceleration {
+    let m = rig.moving_mass;
+    let j = rig.spin_inertia;
+    let j_m = rig.motor_inertia();
+    let m_u = rig.imbalance_mass();
+    let (a, _) = rig.imbalance_arm(q.phi);
+    let centrifugal = m_u * q.phi_rate * q.phi_rate;
+    // Generalized forces in (X, Y, Z, θ, ψ): Q_θ = Q_θ|φ + Q_φ, Q_ψ = Q_φ; plus h.
+    let rhs = Vector5::new(
+        g.disc_force.x + centrifugal * a[0],
+        g.disc_force.y + centrifugal * a[1],
+        g.disc_force.z - m * rig.gravity(),
+        g.motor_torque + g.disc_torque,
+        g.disc_torque,
+    );
+    // M has the bordered form [m·I₃, B; Bᵀ, A] with B's columns (b, b) for θ and ψ,
+    // b = m_u a′ = (−m_u a_y, m_u a_x, 0): eliminate the translations (Schur complement
+    // S = A − bᵀb/m) and back-substitute. Exact, and no factorisation per call.
+    let b = [-m_u * a[1], m_u * a[0]];
+    let bb_m = (b[0] * b[0] + b[1] * b[1]) / m;
+    let b_r_m = (b[0] * rhs[0] + b[1] * rhs[1]) / m;
+    let (theta_acc, psi_acc) = match motion {
+        // θ prescribed: θ̈ = α is known; one equation (the ψ row) remains.
+        Some((_, _, alpha)) => {
+            let s_psi = j - bb_m;
+            let psi_acc = (rhs[4] - j * alpha - b_r_m + bb_m * alpha) / s_psi;
+            (alpha, psi_acc)
+        }
+        None => {
+            // S = [[J + J_M − bb/m, J − bb/m], [J − bb/m, J − bb/m]], det = J_M (J − bb/m).
+            let (s11, s12) = (j + j_m - bb_m, j - bb_m);
+            let (r_theta, r_psi) = (rhs[3] - b_r_m, rhs[4] - b_r_m);
+            let det = s11 * s12 - s12 * s12;
+            let theta_acc = (s12 * r_theta - s12 * r_psi) / det;
+            let psi_acc = (s11 * r_psi - s12 * r_theta) / det;
+            (theta_acc, psi_acc)
+        }
+    };
+    let phi_acc = theta_acc + psi_acc;
+    LumpedAcceleration {
+        linear: Vector3::new(
+            (rhs[0] - b[0] * phi_acc) / m,
+            (rhs[1] - b[1] * phi_acc) / m,
+            rhs[2] / m,
+        ),
+        theta: theta_acc,
+        psi: psi_acc,
+    }
+}
+
+/// One evaluation of the lumped rig's forces, shared by both dynamics: the elements' wrenches
+/// with the spin friction resolved against the lumped inertia (exact stick, `spin_friction`).
+/// The multibody is the same lumped system, so its friction is resolved with these equations
+/// too; `dt` is its fixed step (`None`: continuous time, the reference model).
+pub struct LumpedStep<'a> {
+    /// The rig.
+    pub rig: &'a RigModel,
+    /// The station map.
+    pub shaft: &'a LumpedShaft,
+    /// The force elements.
+    pub forces: &'a ForceSet,
+    /// A prescribed drive's (θ, θ̇, θ̈) now.
+    pub motion: Option<(f64, f64, f64)>,
+    /// The fixed step [s], or `None`.
+    pub dt: Option<f64>,
+}
+
+impl LumpedStep<'_> {
+    /// Fills `wrenches` (and the elements' state rates) at time t and state q; returns the
+    /// resolved spin friction, if an element offers one.
+    pub fn wrenches(
+        &self,
+        t: f64,
+        q: &LumpedState,
+        stations: &StationSet,
+        element_state: &[f64],
+        wrenches: &mut WrenchSet,
+        element_rate: &mut [f64],
+    ) -> Option<FrictionOutcome> {
+        self.forces
+            .apply(t, stations, element_state, wrenches, element_rate);
+        let friction = self.forces.spin_friction(t, stations)?;
+        let station = friction.station as usize;
+        let free = accelerations(
+            self.rig,
+            q,
+            &self.shaft.generalized_forces(wrenches),
+            self.motion,
+        );
+        let mut unit = *wrenches;
+        unit[station].torque.z += 1.0;
+        let pushed = accelerations(
+            self.rig,
+            q,
+            &self.shaft.generalized_forces(&unit),
+            self.motion,
+        );
+        let free_acc = free.spin(friction.station);
+        let outcome = spin_friction::resolve(
+            &friction,
+            stations[station].spin_rate,
+            free_acc,
+            pushed.spin(friction.station) - free_acc,
+            self.dt,
+        );
+        wrenches[station].torque.z += outcome.torque;
+        Some(outcome)
     }
 }
