@@ -229,3 +229,40 @@ fn bad_drive_and_bit_input_is_refused() {
         assert!(e.contains(field), "{field}: {e}");
     }
 }
+
+/// A torque-driven motor with the linear characteristic T = T_stall (1 − θ̇/Ω_nl) spins the
+/// rig up from rest as ω(t) = Ω_nl (1 − e^{−t/τ}), τ = (J_M + J) Ω_nl/T_stall, when nothing else
+/// loads it (no imbalance, bit off bottom): the rotor's mean speed within 0.5 % of Ω_nl over five
+/// time constants.
+#[test]
+fn torque_driven_motor_spins_up_on_its_characteristic() {
+    let (stall, no_load_rpm) = (0.5, 1200.0);
+    let text = format!(
+        "preset = \"bench\"\n[imbalance]\nmass = 0.0\n\
+         [drive]\nprofile = \"torque\"\nspeed_rpm = 0.0\nstall_torque = {stall}\nno_load_rpm = {no_load_rpm}\n\
+         [simulation]\nduration = 1.5\ndt = 1e-4\nsample_dt = 2e-4\n"
+    );
+    for model in MODELS {
+        let (spec, out) = run_toml(&text, model);
+        let wnl = no_load_rpm * twin::model::RPM;
+        let tau = (spec.rig.motor_inertia() + spec.rig.spin_inertia) * wnl / stall;
+        let s = &out.signals;
+        // The rotor's mean speed (angular momentum over inertia): the torsional ringing that the
+        // step of torque excites between the motor and the disc averages out of it.
+        let (jm, jd) = (spec.rig.motor_inertia(), spec.rig.spin_inertia);
+        let worst = (0..s.len())
+            .filter(|&k| s.time[k] <= 5.0 * tau)
+            .map(|k| {
+                let w = (jm * s.theta_rate[k] + jd * s.phi_rate[k]) / (jm + jd);
+                (w - wnl * (1.0 - (-s.time[k] / tau).exp())).abs() / wnl
+            })
+            .fold(0.0f64, f64::max);
+        println!("{model:?}: τ = {tau:.4} s, worst deviation {worst:.2e} of Ω_nl");
+        assert!(5.0 * tau < 1.5, "the run must cover five time constants");
+        assert!(worst < 5e-3, "{model:?}: {worst}");
+        // The recorded motor torque is the characteristic's.
+        let k = s.len() / 2;
+        let expected = stall * (1.0 - s.theta_rate[k] / wnl);
+        assert!((s.drive.motor_torque[k] - expected).abs() < 1e-12);
+    }
+}

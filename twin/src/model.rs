@@ -893,6 +893,47 @@ mod tests {
     }
 
     #[test]
+    fn speed_points_integrate_exactly_and_hold_outside() {
+        let spec = DriveSpec::Points {
+            points: vec![[1.0, 600.0], [1.5, 900.0], [3.0, 300.0]],
+        };
+        let d = Drive::new(&spec).unwrap();
+        let (w600, w900, w300) = (600.0 * RPM, 900.0 * RPM, 300.0 * RPM);
+        // Held before the first point, then trapezoids.
+        let (th1, w1, a1) = d.motion(1.0).unwrap();
+        assert_eq!((th1, w1, a1), (w600, w600, 0.0));
+        let (th2, w2, a2) = d.motion(1.5).unwrap();
+        assert!((th2 - (w600 + 0.25 * (w600 + w900))).abs() < 1e-12);
+        assert!((w2 - w900).abs() < 1e-12 && (a2 - (w300 - w900) / 1.5).abs() < 1e-12);
+        let (th3, w3, _) = d.motion(3.0).unwrap();
+        assert!((th3 - (th2 + 0.75 * (w900 + w300))).abs() < 1e-9 && (w3 - w300).abs() < 1e-12);
+        let (th4, w4, a4) = d.motion(4.0).unwrap();
+        assert!((th4 - th3 - w300).abs() < 1e-9 && w4 == w300 && a4 == 0.0);
+        // Numerically, θ is the integral of θ̇.
+        let n = 30_000;
+        let h = 4.0 / n as f64;
+        let integral: f64 = (0..n)
+            .map(|i| d.motion((i as f64 + 0.5) * h).unwrap().1 * h)
+            .sum();
+        assert!((integral - th4).abs() < 1e-6 * th4);
+    }
+
+    #[test]
+    fn paper_motor_law_is_eq_13_as_printed() {
+        let law = MotorLaw::Paper {
+            stiffness: 7.35e5,
+            damping: 2.0,
+        };
+        // T_M = −K0 θ + c_r ω_Rb with ω_Rb the bit speed (not the motor's).
+        assert_eq!(law.torque(0.5, 100.0, 3.0), -7.35e5 * 0.5 + 2.0 * 3.0);
+        let linear = MotorLaw::Linear {
+            stall_torque: 4.0,
+            no_load_speed: 100.0,
+        };
+        assert_eq!(linear.torque(9.0, 25.0, 0.0), 3.0);
+    }
+
+    #[test]
     fn negative_mass_is_refused_with_its_field() {
         let mut p = presets::bench();
         p.disc.mass = -1.0;
