@@ -266,3 +266,38 @@ fn torque_driven_motor_spins_up_on_its_characteristic() {
         assert!((s.drive.motor_torque[k] - expected).abs() < 1e-12);
     }
 }
+
+/// The rock raised 0.1 mm into the bench's bit (`rock.gap = -1e-4`): at rest the weight on bit is
+/// the rock spring's share of the preload and the rig's weight, W = k_f (g₀ − Z) with
+/// Z = (k_f g₀ − m g)/(K_ZZ + k_f), g₀ = 0.1 mm; turning slowly on it, the bit slides with the eq 12
+/// torque at that weight. Both within 0.1 % after the axial transient, in both models.
+#[test]
+fn rock_contact_gives_the_static_weight_on_bit() {
+    let text = "preset = \"bench\"\n[imbalance]\nmass = 0.0\n[rock]\ngap = -1e-4\n\
+                [damping]\naxial_ratio = 0.3\n\
+                [drive]\nprofile = \"constant\"\nspeed_rpm = 30.0\n\
+                [simulation]\nduration = 1.0\ndt = 1e-4\nsample_dt = 1e-4\n";
+    for model in MODELS {
+        let (spec, out) = run_toml(text, model);
+        let rig = &spec.rig;
+        let p = rig.params();
+        let (kf, kz, g0) = (p.bit.rock_stiffness, rig.axial_stiffness(0.0), 1e-4);
+        let z = (kf * g0 - rig.moving_mass * rig.gravity()) / (kz + kf);
+        let w = kf * (g0 - z);
+        let s = &out.signals;
+        let n = s.len();
+        let tail = 3 * n / 4..n;
+        let mean = |v: &[f64]| v[tail.clone()].iter().sum::<f64>() / tail.len() as f64;
+        let (w_sim, tob) = (mean(&s.drive.weight_on_bit), mean(&s.drive.torque_on_bit));
+        let omega = spec.drive.initial_speed();
+        let eta = p.bit.kinetic_friction
+            + (p.bit.static_friction - p.bit.kinetic_friction) * (-p.bit.decay * omega).exp();
+        let tob_expected = eta * w * p.bit.radius;
+        println!(
+            "{model:?}: W {w_sim:.5} N (closed form {w:.5}), TOB {tob:.6} N m ({tob_expected:.6}), stuck {:.1} %",
+            100.0 * s.drive.stick_fraction()
+        );
+        assert!((w_sim / w - 1.0).abs() < 1e-3, "{model:?} W");
+        assert!((tob / tob_expected - 1.0).abs() < 1e-3, "{model:?} TOB");
+    }
+}

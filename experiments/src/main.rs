@@ -9,6 +9,8 @@ use twin::recording::{partial_path, write_recording};
 use twin::summary::{run_spectra, summarize, RunSummary};
 use twin::{ModelKind, RunSpec, Scenario, TwinError};
 
+mod plot;
+
 /// The built-in default scenario (`rig run` with no file).
 const DEFAULT_SCENARIO: &str = include_str!("../scenarios/default.toml");
 
@@ -63,6 +65,20 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Regenerate the paper's Figure 6: the hydrodynamic force F_X/(ρ g X0 W²) of the tank's
+    /// liquid (eq 36–37 with the sum over the modes) against ξ11 h/W and against hΩ²/g, as CSV
+    /// tables and SVG plots.
+    FluidCurves {
+        /// Directory to write fig6a.csv, fig6a.svg, fig6b.csv and fig6b.svg into.
+        #[arg(long, default_value = "recordings")]
+        out: PathBuf,
+        /// Points per curve.
+        #[arg(long, default_value_t = 291)]
+        points: usize,
+        /// Sloshing modes N in the series.
+        #[arg(long, default_value_t = 10)]
+        modes: usize,
+    },
     /// Print every field of a preset as a scenario file, with units.
     Preset {
         /// `paper` or `bench`.
@@ -108,6 +124,7 @@ fn main() -> ExitCode {
         } => run(scenario.as_deref(), out, model.map(Into::into), quiet),
         Command::Check { scenario } => check(&scenario),
         Command::Analyze { probes, out, quiet } => analyze(&probes, out, quiet),
+        Command::FluidCurves { out, points, modes } => fluid_curves(&out, points, modes),
         Command::Preset { name } => preset(&name),
     };
     match result {
@@ -383,5 +400,57 @@ fn write_summary(
     }
     writeln!(out, "  recording       {}", rrd.display())?;
     writeln!(out, "  summary         {}", json.display())?;
+    Ok(())
+}
+
+/// `rig fluid-curves`: the paper's Figure 6 as CSV tables and SVG plots.
+fn fluid_curves(dir: &Path, points: usize, modes: usize) -> Result<(), Failure> {
+    use twin::fluid::hydro;
+    if !(2..=100_000).contains(&points) {
+        return Err(input(anyhow::anyhow!(
+            "--points = {points} is out of range (allowed: 2 to 100000)"
+        )));
+    }
+    if !(1..=1000).contains(&modes) {
+        return Err(input(anyhow::anyhow!(
+            "--modes = {modes} is out of range (allowed: 1 to 1000)"
+        )));
+    }
+    let band = hydro::DEFAULT_BAND;
+    let a = hydro::figure6_a(points, modes, band).map_err(input)?;
+    let b = hydro::figure6_b(points, modes, band).map_err(input)?;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create {}", dir.display()))
+        .map_err(input)?;
+    for (name, table, title) in [
+        (
+            "fig6a",
+            &a,
+            "Fig. 6a: F_X/(ρgX0W²) against ξ11·h/W, for Ω/ω11",
+        ),
+        ("fig6b", &b, "Fig. 6b: F_X/(ρgX0W²) against hΩ²/g, for h/W"),
+    ] {
+        let curves: Vec<plot::Curve> = table
+            .curve_labels
+            .iter()
+            .enumerate()
+            .map(|(j, label)| plot::Curve {
+                label: label.clone(),
+                points: table.rows.iter().map(|r| (r.x, r.y[j])).collect(),
+            })
+            .collect();
+        let csv = dir.join(format!("{name}.csv"));
+        let svg = dir.join(format!("{name}.svg"));
+        plot::write_csv(&csv, &table.x_label, &curves).map_err(Failure::Run)?;
+        plot::line_plot(
+            &svg,
+            &format!("{title} (N = {modes} modes, points within {band}·ω_n of a resonance left out)"),
+            &table.x_label,
+            &table.y_label,
+            &curves,
+        )
+        .map_err(Failure::Run)?;
+        println!("{} and {}", csv.display(), svg.display());
+    }
     Ok(())
 }

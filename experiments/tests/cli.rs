@@ -287,3 +287,36 @@ fn analyze_refuses_bad_probe_files_with_exit_code_2_and_no_file() {
             || files_in(&dir.path().join("recordings")).is_empty()
     );
 }
+
+/// `rig fluid-curves` writes Figure 6's tables and plots; the tables hold the curves' labels, no
+/// NaN, and the h/W = 0.25 curve of Fig. 6b is left empty inside its resonance band; a bad count
+/// is refused with exit 2 and writes nothing.
+#[test]
+fn fluid_curves_write_figure_6() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = rig(&["fluid-curves", "--out", "fig", "--points", "101"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.path().join("fig");
+    assert_eq!(
+        files_in(&out),
+        ["fig6a.csv", "fig6a.svg", "fig6b.csv", "fig6b.svg"]
+    );
+    let b = std::fs::read_to_string(out.join("fig6b.csv")).unwrap();
+    let mut lines = b.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "h*Omega^2/g,h/W=0.25,h/W=0.5,h/W=1,h/W=2"
+    );
+    assert_eq!(b.lines().count(), 102);
+    assert!(!b.contains("NaN") && !b.contains("inf"));
+    // hΩ²/g = 0.2 lies in the first resonance of the shallowest tank: its cell is empty.
+    let row = b.lines().find(|l| l.starts_with("2e-1,")).unwrap();
+    assert!(row.starts_with("2e-1,,"), "{row}");
+    let svg = std::fs::read_to_string(out.join("fig6a.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("Omega/omega11=0.5"));
+
+    let o = rig(&["fluid-curves", "--out", "bad", "--points", "1"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--points = 1"), "{}", stderr(&o));
+    assert!(files_in(&dir.path().join("bad")).is_empty());
+}

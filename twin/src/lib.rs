@@ -9,6 +9,7 @@
 pub mod analysis;
 pub mod analyze;
 pub mod error;
+pub mod fluid;
 pub mod forces;
 pub mod model;
 pub mod multibody;

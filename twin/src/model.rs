@@ -40,12 +40,16 @@ pub struct RigModel {
     pub torsional_damping: f64,
     /// Lateral shape-function value at the rub screw's height [-].
     pub rub_screw_shape: f64,
+    /// m_a: the liquid's added mass on the lateral DOFs [kg] (eq 40's M_fl; 0 in air).
+    pub lateral_added_mass: f64,
+    /// The sloshing modes of the `sloshing` fluid model.
+    pub slosh: Option<crate::fluid::hydro::SloshModes>,
 }
 
 /// Linearised natural frequencies at rest under the mean axial load P0 [rad/s].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NaturalFrequencies {
-    /// √(K_XX(P0)/(M + m_u)).
+    /// √(K_XX(P0)/(M + m_u + m_a)).
     pub lateral: f64,
     /// √(K_ZZ(P0)/(M + m_u)).
     pub axial: f64,
@@ -272,8 +276,11 @@ impl RigModel {
             .torsional_coefficient
             .unwrap_or(2.0 * p.damping.torsional_ratio * (kt * j_eff).sqrt());
         let rub_screw_shape = pinned_static_shape(p.rub_screw.height, disc_height, length);
+        let fluid = crate::fluid::fluid_load(p)?;
 
         Ok(RigModel {
+            lateral_added_mass: fluid.lateral_added_mass,
+            slosh: fluid.slosh,
             imbalance_offset: [e * angle.cos(), e * angle.sin()],
             moving_mass,
             spin_inertia,
@@ -305,9 +312,14 @@ impl RigModel {
         self.params.environment.gravity
     }
 
-    /// ε = m_u e/(M + m_u): the Jeffcott mass eccentricity [m].
+    /// M + m_u + m_a: the mass of the lateral DOFs X, Y [kg] (eq 40).
+    pub fn lateral_mass(&self) -> f64 {
+        self.moving_mass + self.lateral_added_mass
+    }
+
+    /// ε = m_u e/(M + m_u + m_a): the Jeffcott mass eccentricity of the lateral motion [m].
     pub fn mass_eccentricity(&self) -> f64 {
-        self.params.imbalance.mass * self.params.imbalance.radius / self.moving_mass
+        self.params.imbalance.mass * self.params.imbalance.radius / self.lateral_mass()
     }
 
     /// P(t): compressive axial load at motor angle θ [N] (eq 4: −P = P0 + Pf sin(nΩt), with the
@@ -370,12 +382,14 @@ impl RigModel {
         ([a[0], a[1]], [-a[1], a[0]])
     }
 
-    /// T: kinetic energy of the lumped rig, eq 1 without the small-angle expansion in ψ [J]:
-    /// ½(M + m_u)|Ẋ|² + ½(J_D + m_u e²)φ̇² + ½J_M θ̇² + m_u φ̇ (Ẋ a′_x + Ẏ a′_y), φ = θ + ψ.
+    /// T: kinetic energy of the lumped rig, eq 1 without the small-angle expansion in ψ, with the
+    /// liquid's added mass m_a on X, Y (eq 40) [J]: ½(M + m_u)|Ẋ|² + ½m_a(Ẋ² + Ẏ²)
+    /// + ½(J_D + m_u e²)φ̇² + ½J_M θ̇² + m_u φ̇ (Ẋ a′_x + Ẏ a′_y), φ = θ + ψ.
     pub fn kinetic_energy(&self, q: &LumpedState) -> f64 {
         let (_, da) = self.imbalance_arm(q.phi);
         let v = &q.disc_velocity;
         0.5 * self.moving_mass * v.norm_squared()
+            + 0.5 * self.lateral_added_mass * (v.x * v.x + v.y * v.y)
             + 0.5 * self.spin_inertia * q.phi_rate * q.phi_rate
             + 0.5 * self.params.motor.inertia * q.theta_rate * q.theta_rate
             + self.params.imbalance.mass * q.phi_rate * (v.x * da[0] + v.y * da[1])
@@ -392,7 +406,7 @@ impl RigModel {
         let load = self.params.axial_load.mean;
         let j_m = self.params.motor.inertia;
         NaturalFrequencies {
-            lateral: (self.lateral_stiffness(load) / self.moving_mass).sqrt(),
+            lateral: (self.lateral_stiffness(load) / self.lateral_mass()).sqrt(),
             axial: (self.axial_stiffness(load) / self.moving_mass).sqrt(),
             torsional_locked: (s.torsional_stiffness / self.spin_inertia).sqrt(),
             torsional_free: (s.torsional_stiffness * (1.0 / j_m + 1.0 / self.spin_inertia)).sqrt(),

@@ -3,8 +3,10 @@
 //! Tree, rooted at a fixed frame on the bottom support:
 //! - `frame` → `motor`: revolute about z (θ), motor inertia J_M; a kinematic joint when the drive
 //!   is prescribed (speed-controlled), a free joint otherwise;
-//! - `frame` → `carrier` → `disc`: the carrier translates in x, y, z (X, Y, Z) without rotating
-//!   and carries the mass M; the disc turns about z on it (φ = θ + ψ) and carries the imbalance
+//! - `frame` → `lateral` → `carrier` → `disc`: the lateral link translates in x, y (X, Y) and
+//!   carries the liquid's added mass m_a (eq 40: it adds to the inertia of X and Y only, and gravity
+//!   on it is held by the locked z); the carrier translates in z on it (Z) and carries the mass M;
+//!   none of them rotates. The disc turns about z on the carrier (φ = θ + ψ) and carries the imbalance
 //!   m_u at e as its centre-of-mass offset with inertia J_D about that centre, so that its inertia
 //!   about the axis is J_D + m_u e² (eq 42) and the imbalance forces come from the engine's
 //!   inertia (centrifugal and Coriolis terms), not from a force element.
@@ -36,11 +38,14 @@ pub struct RigMultibody {
     disc: RigidBodyHandle,
     /// Generalized-velocity index of θ̇.
     motor_dof: usize,
-    /// Generalized-velocity index of Ẋ (Ẏ, Ż follow).
+    /// Generalized-velocity index of Ẋ (Ẏ follows).
+    lateral_dof: usize,
+    /// Generalized-velocity index of Ż.
     carrier_dof: usize,
     /// Generalized-velocity index of φ̇.
     disc_dof: usize,
-    link_ids: [usize; 3],
+    /// Link ids of the motor, the lateral link, the carrier and the disc.
+    link_ids: [usize; 4],
     prescribed: bool,
 }
 
@@ -70,8 +75,16 @@ impl RigMultibody {
             MOTOR_LINK_MASS,
             Vector::new(j_m, j_m, j_m),
         )));
-        // The carrier's rotations are locked: its inertia only needs to be positive.
+        // The lateral link's and the carrier's rotations are locked: their inertias only need to
+        // be positive. Without liquid the lateral link keeps a trace of mass (a massless link is
+        // singular): 1e-9 of M, far below any tolerance.
         let m = p.disc.mass;
+        let m_a = model.lateral_added_mass;
+        let lateral = world.bodies.insert(body(MassProperties::new(
+            Vector::ZERO,
+            if m_a > 0.0 { m_a } else { 1.0e-9 * m },
+            Vector::new(1.0, 1.0, 1.0) * p.disc.polar_inertia,
+        )));
         let carrier = world.bodies.insert(body(MassProperties::new(
             Vector::ZERO,
             m,
@@ -95,7 +108,11 @@ impl RigMultibody {
         let spin_z =
             GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES & !JointAxesMask::ANG_Z)
                 .build();
-        let translate = GenericJointBuilder::new(JointAxesMask::ANG_AXES).build();
+        let translate_xy =
+            GenericJointBuilder::new(JointAxesMask::ANG_AXES | JointAxesMask::LIN_Z).build();
+        let translate_z =
+            GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES & !JointAxesMask::LIN_Z)
+                .build();
         let joints = &mut world.multibody_joints;
         let inserted = if drive.is_prescribed() {
             joints.insert_kinematic(frame, motor, spin_z, true)
@@ -103,7 +120,8 @@ impl RigMultibody {
             joints.insert(frame, motor, spin_z, true)
         };
         let ok = inserted.is_some()
-            && joints.insert(frame, carrier, translate, true).is_some()
+            && joints.insert(frame, lateral, translate_xy, true).is_some()
+            && joints.insert(lateral, carrier, translate_z, true).is_some()
             && joints.insert(carrier, disc, spin_z, true).is_some();
         if !ok {
             return Err(TwinError::Assembly(
@@ -117,9 +135,13 @@ impl RigMultibody {
                 .copied()
                 .ok_or_else(|| TwinError::Assembly("a rig body is not a multibody link".into()))
         };
-        let (motor_link, carrier_link, disc_link) = (link(motor)?, link(carrier)?, link(disc)?);
+        let (motor_link, lateral_link, carrier_link, disc_link) =
+            (link(motor)?, link(lateral)?, link(carrier)?, link(disc)?);
         let multibody = motor_link.multibody;
-        if carrier_link.multibody != multibody || disc_link.multibody != multibody {
+        if [lateral_link, carrier_link, disc_link]
+            .iter()
+            .any(|l| l.multibody != multibody)
+        {
             return Err(TwinError::Assembly(
                 "the rig links are not one multibody".into(),
             ));
@@ -135,8 +157,9 @@ impl RigMultibody {
                 .map(|l| l.assembly_id())
                 .ok_or_else(|| TwinError::Assembly("link index".into()))
         };
-        let (motor_dof, carrier_dof, disc_dof) = (
+        let (motor_dof, lateral_dof, carrier_dof, disc_dof) = (
             dof(motor_link.id)?,
+            dof(lateral_link.id)?,
             dof(carrier_link.id)?,
             dof(disc_link.id)?,
         );
@@ -157,9 +180,10 @@ impl RigMultibody {
             carrier,
             disc,
             motor_dof,
+            lateral_dof,
             carrier_dof,
             disc_dof,
-            link_ids: [motor_link.id, carrier_link.id, disc_link.id],
+            link_ids: [motor_link.id, lateral_link.id, carrier_link.id, disc_link.id],
             prescribed: drive.is_prescribed(),
         })
     }
@@ -178,20 +202,25 @@ impl RigMultibody {
     /// Sets the lumped state (positions by displacement from the current ones, velocities directly).
     pub fn set_state(&mut self, q: &LumpedState) -> Result<()> {
         let current = self.state();
-        let (md, cd, dd) = (self.motor_dof, self.carrier_dof, self.disc_dof);
+        let (md, ld, cd, dd) = (
+            self.motor_dof,
+            self.lateral_dof,
+            self.carrier_dof,
+            self.disc_dof,
+        );
         let mut disp = [0.0; 5];
         disp[md] = q.theta - current.theta;
-        disp[cd] = q.disc.x - current.disc.x;
-        disp[cd + 1] = q.disc.y - current.disc.y;
-        disp[cd + 2] = q.disc.z - current.disc.z;
+        disp[ld] = q.disc.x - current.disc.x;
+        disp[ld + 1] = q.disc.y - current.disc.y;
+        disp[cd] = q.disc.z - current.disc.z;
         disp[dd] = q.phi - current.phi;
         let mb = self.mb_mut()?;
         mb.apply_displacements(&disp);
         let mut v = mb.generalized_velocity_mut();
         v[md] = q.theta_rate;
-        v[cd] = q.disc_velocity.x;
-        v[cd + 1] = q.disc_velocity.y;
-        v[cd + 2] = q.disc_velocity.z;
+        v[ld] = q.disc_velocity.x;
+        v[ld + 1] = q.disc_velocity.y;
+        v[cd] = q.disc_velocity.z;
         v[dd] = q.phi_rate;
         let RigMultibody {
             world, multibody, ..
@@ -207,16 +236,21 @@ impl RigMultibody {
     pub fn state(&self) -> LumpedState {
         let mb = self.mb();
         let coord = |id: usize, axis: usize| mb.link(id).map_or(0.0, |l| l.joint.coords()[axis]);
-        let [motor_id, carrier_id, disc_id] = self.link_ids;
+        let [motor_id, lateral_id, carrier_id, disc_id] = self.link_ids;
         let v = mb.generalized_velocity();
-        let (md, cd, dd) = (self.motor_dof, self.carrier_dof, self.disc_dof);
+        let (md, ld, cd, dd) = (
+            self.motor_dof,
+            self.lateral_dof,
+            self.carrier_dof,
+            self.disc_dof,
+        );
         LumpedState {
             disc: Vector3::new(
-                coord(carrier_id, 0),
-                coord(carrier_id, 1),
+                coord(lateral_id, 0),
+                coord(lateral_id, 1),
                 coord(carrier_id, 2),
             ),
-            disc_velocity: Vector3::new(v[cd], v[cd + 1], v[cd + 2]),
+            disc_velocity: Vector3::new(v[ld], v[ld + 1], v[cd]),
             theta: coord(motor_id, ANG_Z),
             theta_rate: v[md],
             phi: coord(disc_id, ANG_Z),

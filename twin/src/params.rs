@@ -20,6 +20,7 @@ pub struct RigParams {
     pub tank: TankParams,
     pub rock: RockParams,
     pub bit: BitParams,
+    pub fluid: FluidParams,
     pub environment: EnvironmentParams,
 }
 
@@ -277,6 +278,59 @@ pub struct BitParams {
     pub stick_speed: f64,
 }
 
+/// The medium the rig turns in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Medium {
+    /// Air: no fluid forces.
+    Air,
+    /// The tank is filled with liquid up to `fluid.level`.
+    Water,
+}
+
+/// How the liquid acts on the rig (Section 3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FluidModel {
+    /// None, even in water.
+    None,
+    /// The paper's eq 39–40: M_fl = m_f X0 {1/W + 2/(ξ11² − 1) Ω²/(ω11² − Ω²) tanh(ξ11 h/W)/(ξ11 h)}
+    /// on the lateral DOFs, from the excitation amplitude X0 and frequency Ω (cylindrical tank).
+    Paper,
+    /// Physical default: strip theory over the wetted shaft and disc, each strip a cylinder of
+    /// radius R in a rigid cylinder of radius W (Fritz 1972): ρπR²(W² + R²)/(W² − R²) per metre,
+    /// weighted by the lateral shape squared.
+    Confined,
+    /// Strip theory in unbounded fluid: ρπR² per metre.
+    Unbounded,
+    /// Eq 28 in the time domain: N sloshing modes of a cylindrical tank as oscillators driven by
+    /// the disc's lateral motion, with the tank's rigid liquid fraction as added mass (the paper's
+    /// framing: the tank's liquid is excited as if the tank moved with the shaft).
+    Sloshing,
+}
+
+/// The liquid in the tank.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidParams {
+    /// Medium: `air` (no fluid forces) or `water`.
+    pub medium: Medium,
+    /// Fluid model in water.
+    pub model: FluidModel,
+    /// ρ: liquid density [kg/m³] (Table 1: 1004).
+    pub density: f64,
+    /// Height of the free surface above the bottom support [m]; the depth is h = level − tank.floor.
+    pub level: f64,
+    /// N: number of sloshing modes (`sloshing` model) [-].
+    pub modes: usize,
+    /// X0: excitation amplitude of eq 39 [m] (`paper` model; Table 1: X0/W = 0.166).
+    pub excitation_amplitude: f64,
+    /// Ω: excitation frequency of eq 39 [rad/s] (`paper` model; Table 1: 4.8522).
+    pub excitation_frequency: f64,
+    /// Half-width of the band around ω11 where eq 39 is refused, relative to ω11 [-].
+    pub resonance_band: f64,
+}
+
 /// Surroundings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -395,6 +449,20 @@ pub const FIELD_UNITS: &[(&str, &str)] = &[
     ("bit.cut_depth", "m — χ0, depth of cut per turn (eq 12, paper model)"),
     ("bit.cut_frequency", "Hz — f_b (eq 12, paper model)"),
     ("bit.stick_speed", "rad/s — stick band: largest creep speed while stuck"),
+    ("fluid.medium", "\"air\" (no fluid forces) or \"water\""),
+    (
+        "fluid.model",
+        "\"confined\" (default), \"unbounded\", \"paper\" (eq 39), \"sloshing\" (eq 28) or \"none\"",
+    ),
+    ("fluid.density", "kg/m³ — ρ"),
+    ("fluid.level", "m — free surface above the bottom support"),
+    ("fluid.modes", "- — N sloshing modes"),
+    ("fluid.excitation_amplitude", "m — X0 of eq 39 (paper model)"),
+    ("fluid.excitation_frequency", "rad/s — Ω of eq 39 (paper model)"),
+    (
+        "fluid.resonance_band",
+        "- — refused band |Ω − ω11| < band·ω11 (paper model)",
+    ),
     ("environment.gravity", "m/s² — g, along −z"),
 ];
 

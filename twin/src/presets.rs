@@ -101,6 +101,16 @@ pub fn paper() -> RigParams {
             gap: 0.002,
         },
         bit: paper_bit(),
+        fluid: FluidParams {
+            medium: Medium::Air,
+            model: FluidModel::Paper,
+            density: 1004.0,
+            level: -0.06 + PAPER_TANK_DEPTH,
+            modes: 3,
+            excitation_amplitude: 0.166 * 0.3,
+            excitation_frequency: 4.8522,
+            resonance_band: 0.02,
+        },
         environment: EnvironmentParams { gravity: GRAVITY },
     }
 }
@@ -125,6 +135,10 @@ pub fn paper_bit() -> BitParams {
         stick_speed: STICK_SPEED,
     }
 }
+
+/// Depth of water that makes eq 27 give Table 1's ω11 = 6.01 rad/s in the W = 0.3 m tank [m]
+/// (physics-notes §2; `fluid::hydro::cyl_depth_for_omega11`).
+pub const PAPER_TANK_DEPTH: f64 = 0.112923866270583;
 
 /// Default stick band of the bit [rad/s]: 1e-4 rad/s (0.001 rpm) of creep at most while stuck.
 pub const STICK_SPEED: f64 = 1.0e-4;
@@ -314,6 +328,16 @@ pub fn bench() -> RigParams {
             radius: 0.005,
             rock_stiffness: BENCH_CONTACT_STIFFNESS,
             ..paper_bit()
+        },
+        fluid: FluidParams {
+            medium: Medium::Air,
+            model: FluidModel::Confined,
+            density: 1004.0,
+            level: 0.14,
+            modes: 3,
+            excitation_amplitude: 0.0,
+            excitation_frequency: 0.0,
+            resonance_band: 0.02,
         },
         environment: EnvironmentParams { gravity: GRAVITY },
     }

@@ -12,6 +12,9 @@
 //! - `/signals/drive/{motor_torque,torque_on_bit,rub_torque}` [N m], `.../{weight_on_bit,axial_load}`
 //!   [N], `.../stuck` (1 while the bit sticks) and `.../tachometer` (the once-per-revolution pulse
 //!   of the motor's keyphasor: 1 at the first sample of each turn).
+//! - `/rig/water` — the liquid up to its free surface (in water), `/rig/water/surface` the
+//!   sloshing free surface (elevation magnified like the deflections); `/fluid/added_mass` [kg] and
+//!   `/fluid/modes/{n}/{x,y}` the sloshing modes' displacements relative to the disc [m].
 //! - `/spectra/{x,y}` — single-sided amplitude spectra of X and Y over the run's end [m vs Hz].
 //! - `/contacts/{casing,rub_screw}/{normal_force,friction_force}` [N], `.../state` (1 in contact),
 //!   and at the contact instants `.../point` (world [m]) and `.../arrow` (the contact force on the
@@ -147,6 +150,9 @@ fn blueprint(scale: f64) -> Blueprint {
                 TimeSeriesView::new("Orbit radius and energy")
                     .with_contents(["/signals/disc/orbit_radius", "/signals/energy"])
                     .into(),
+                TimeSeriesView::new("Fluid: added mass [kg], sloshing modes [m]")
+                    .with_contents(["/fluid/**"])
+                    .into(),
             ])
             .into(),
         ])
@@ -240,7 +246,7 @@ fn log_all(
         &rerun::TextDocument::from_markdown(summary_markdown(summary)),
     )?;
     log_rig_static(rec, spec, geometry)?;
-    log_signals(rec, output)?;
+    log_signals(rec, spec, output)?;
     log_rig_motion(rec, spec, output, scale)?;
     log_orbit(rec, output)?;
     log_spectra(rec, spectra)?;
@@ -419,6 +425,39 @@ fn log_rig_static(rec: &RecordingStream, spec: &RunSpec, g: &RigGeometry) -> Rec
             .with_fill_mode(rerun::FillMode::MajorWireframe),
         )?,
     }
+    let fluid = &spec.rig.params().fluid;
+    if fluid.medium == crate::params::Medium::Water {
+        // The liquid from the tank floor to the free surface, translucent.
+        let depth = (fluid.level - d.tank_floor) as f32;
+        let centre = [
+            tank_centre.x as f32,
+            tank_centre.y as f32,
+            d.tank_floor as f32 + 0.5 * depth,
+        ];
+        let water = rerun::Color::from_unmultiplied_rgba(90, 150, 220, 50);
+        match d.tank_kind {
+            TankKind::Rectangular => rec.log_static(
+                "/rig/water",
+                &rerun::Boxes3D::from_centers_and_half_sizes(
+                    [centre],
+                    [[
+                        0.5 * d.tank_width as f32,
+                        0.5 * d.tank_breadth as f32,
+                        0.5 * depth,
+                    ]],
+                )
+                .with_colors([water])
+                .with_fill_mode(rerun::FillMode::Solid),
+            )?,
+            TankKind::Cylindrical => rec.log_static(
+                "/rig/water",
+                &rerun::Cylinders3D::from_lengths_and_radii([depth], [d.tank_width as f32])
+                    .with_centers([centre])
+                    .with_colors([water])
+                    .with_fill_mode(rerun::FillMode::Solid),
+            )?,
+        }
+    }
     let rock = g.rock_in_world();
     let h = g.rock.half_extents;
     rec.log_static(
@@ -532,9 +571,13 @@ fn log_rig_motion(
     let zd = p.disc.height;
     let screw_shape = spec.rig.rub_screw_shape;
     let times: Vec<f64> = idx.iter().map(|&i| s.time[i]).collect();
+    // Axially, the magnification applies to the motion about the start (the static sag is drawn
+    // at true scale): a ×1000 view must not move the disc by a thousand times its sag.
+    let z0 = s.z.first().copied().unwrap_or(0.0);
+    let z_drawn = |i: usize| z0 + scale * (s.z[i] - z0);
     let translations: Vec<[f32; 3]> = idx
         .iter()
-        .map(|&i| f32x3([scale * s.x[i], scale * s.y[i], zd + scale * s.z[i]]))
+        .map(|&i| f32x3([scale * s.x[i], scale * s.y[i], zd + z_drawn(i)]))
         .collect();
     let quaternions: Vec<rerun::Quaternion> = idx
         .iter()
@@ -554,9 +597,9 @@ fn log_rig_motion(
     let strips: Vec<Vec<[f32; 3]>> = idx
         .iter()
         .map(|&i| {
-            let (x, y, z) = (scale * s.x[i], scale * s.y[i], scale * s.z[i]);
+            let (x, y, z) = (scale * s.x[i], scale * s.y[i], z_drawn(i));
             vec![
-                [0.0, 0.0, (scale * s.z[i]) as f32],
+                [0.0, 0.0, z as f32],
                 f32x3([screw_shape * x, screw_shape * y, p.rub_screw.height + z]),
                 f32x3([x, y, zd + z]),
                 [0.0, 0.0, p.shaft.length as f32],
@@ -575,6 +618,78 @@ fn log_rig_motion(
         rerun::LineStrips3D::update_fields()
             .with_strips(strips)
             .columns(std::iter::repeat_n(1, idx.len()))?,
+    )?;
+    log_water_surface(rec, spec, output, &idx, &times, scale)?;
+    Ok(())
+}
+
+/// The sloshing free surface (cylindrical tank): rings at a third, two thirds and the whole tank
+/// radius and four diameters, lifted by the elevation η (`fluid::SurfaceShape`) drawn with the
+/// deflections' magnification.
+fn log_water_surface(
+    rec: &RecordingStream,
+    spec: &RunSpec,
+    output: &RunOutput,
+    idx: &[usize],
+    times: &[f64],
+    scale: f64,
+) -> RecResult {
+    let s = &output.signals;
+    let p = spec.rig.params();
+    if s.slosh.is_empty() || p.tank.shape != crate::params::TankShape::Cylindrical {
+        return Ok(());
+    }
+    let (w, h, level) = (p.tank.width, crate::fluid::depth(p), p.fluid.level);
+    let modes = s.slosh.len() / 2;
+    let shape = crate::fluid::SurfaceShape::new(w, h, modes);
+    let tau = std::f64::consts::TAU;
+    let mut lines: Vec<Vec<(f64, f64)>> = [1.0 / 3.0, 2.0 / 3.0, 1.0]
+        .iter()
+        .map(|&f| (0..=48).map(|j| (f * w, tau * j as f64 / 48.0)).collect())
+        .collect();
+    for k in 0..4 {
+        let t = tau * k as f64 / 8.0;
+        lines.push(
+            (0..=24)
+                .map(|j| {
+                    let u = -1.0 + 2.0 * j as f64 / 24.0;
+                    (u.abs() * w, if u < 0.0 { t + 0.5 * tau } else { t })
+                })
+                .collect(),
+        );
+    }
+    let strips: Vec<Vec<Vec<[f32; 3]>>> = idx
+        .iter()
+        .map(|&i| {
+            let q: Vec<[f64; 2]> = (0..modes)
+                .map(|n| [s.slosh[2 * n][i], s.slosh[2 * n + 1][i]])
+                .collect();
+            lines
+                .iter()
+                .map(|line| {
+                    line.iter()
+                        .map(|&(r, t)| {
+                            let eta = shape.elevation(&q, r, t);
+                            f32x3([r * t.cos(), r * t.sin(), level + scale * eta])
+                        })
+                        .collect()
+                })
+                .collect()
+        })
+        .collect();
+    let per_frame = lines.len();
+    rec.log_static(
+        "/rig/water/surface",
+        &rerun::LineStrips3D::update_fields()
+            .with_radii([0.003f32])
+            .with_colors([rgb(170, 220, 255)]),
+    )?;
+    rec.send_columns(
+        "/rig/water/surface",
+        [time_column(times.iter().copied())],
+        rerun::LineStrips3D::update_fields()
+            .with_strips(strips.into_iter().flatten())
+            .columns(std::iter::repeat_n(per_frame, idx.len()))?,
     )?;
     Ok(())
 }
@@ -669,7 +784,7 @@ pub(crate) fn log_series(
     Ok(())
 }
 
-fn log_signals(rec: &RecordingStream, output: &RunOutput) -> RecResult {
+fn log_signals(rec: &RecordingStream, spec: &RunSpec, output: &RunOutput) -> RecResult {
     let s = &output.signals;
     let t = &s.time;
     log_series(rec, "/signals/disc/x", "X [m]", rgb(220, 60, 60), t, &s.x)?;
@@ -749,6 +864,26 @@ fn log_signals(rec: &RecordingStream, output: &RunOutput) -> RecResult {
         ),
     ] {
         log_series(rec, path, name, color, t, values)?;
+    }
+    let added = vec![spec.rig.lateral_added_mass; t.len()];
+    log_series(
+        rec,
+        "/fluid/added_mass",
+        "m_a [kg]",
+        rgb(90, 150, 220),
+        t,
+        &added,
+    )?;
+    for (i, channel) in s.slosh.iter().enumerate() {
+        let (mode, axis) = (i / 2 + 1, if i % 2 == 0 { "x" } else { "y" });
+        log_series(
+            rec,
+            &format!("/fluid/modes/{mode}/{axis}"),
+            &format!("q_{mode},{axis} [m]"),
+            rgb(40 + (40 * mode as u8).min(200), 120, 220),
+            t,
+            channel,
+        )?;
     }
     let stuck: Vec<f64> = d.stuck.iter().map(|&b| f64::from(u8::from(b))).collect();
     log_series(

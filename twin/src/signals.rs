@@ -163,6 +163,9 @@ pub struct Signals {
     pub rub_screw: RubSignals,
     /// The drive, the bit and the axial load.
     pub drive: DriveSignals,
+    /// Sloshing: each mode's displacement relative to the disc, channels (x_1, y_1, x_2, y_2, …)
+    /// [m]; empty without the `sloshing` fluid model.
+    pub slosh: Vec<Vec<f64>>,
 }
 
 impl Signals {
@@ -185,6 +188,7 @@ impl Signals {
             casing: RubSignals::with_capacity(n),
             rub_screw: RubSignals::with_capacity(n),
             drive: DriveSignals::with_capacity(n),
+            slosh: Vec::new(),
         }
     }
 
@@ -223,6 +227,17 @@ impl Signals {
         s.stuck.push(d.stuck);
         s.axial_load.push(d.axial_load);
         s.rub_torque.push(d.rub_torque);
+    }
+
+    /// Appends the sloshing modes' relative displacements of the latest sample.
+    pub fn push_slosh(&mut self, modes: &[[f64; 2]]) {
+        if self.slosh.is_empty() {
+            self.slosh = vec![Vec::with_capacity(self.time.capacity()); 2 * modes.len()];
+        }
+        for (i, q) in modes.iter().enumerate() {
+            self.slosh[2 * i].push(q[0]);
+            self.slosh[2 * i + 1].push(q[1]);
+        }
     }
 
     /// Number of samples.

@@ -91,6 +91,9 @@ fn record_sample(
         rub_torque -= arm.cross(&f.force).z;
         signals.push_rubs([(pair, f)]);
     }
+    if let Some(modes) = forces.slosh(stations, element_state) {
+        signals.push_slosh(&modes);
+    }
     let bit = forces.bit(t, stations).unwrap_or_default();
     let friction = friction.unwrap_or_default();
     let motor_torque = match (forces.motor_torque(stations), step.motion) {
@@ -162,8 +165,9 @@ pub fn run_multibody(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
     mb.set_state(&initial_state(spec))?;
     let mut element_state = vec![0.0; forces.state_len()];
     let mut element_rate = vec![0.0; forces.state_len()];
-    forces.init_state(&mut element_state);
     let mut stations = StationSet::default();
+    shaft.kinematics(&mb.state(), &mut stations);
+    forces.init_state(&stations, &mut element_state);
     let mut wrenches = WrenchSet::default();
     let mut signals = Signals::with_capacity(sim.samples + 1);
     let steps = sim.steps();
@@ -212,9 +216,7 @@ pub fn run_multibody(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
         if k % tick == 0 {
             progress(t);
         }
-        for (s, r) in element_state.iter_mut().zip(&element_rate) {
-            *s += sim.dt * r;
-        }
+        forces.advance(&mut element_state, &element_rate, sim.dt);
         mb.apply(&shaft.generalized_forces(&wrenches));
         let t_next = (k + 1) as f64 * sim.dt;
         mb.step(spec.drive.motion(t_next).map(|m| m.0), sim.dt)?;
@@ -238,9 +240,12 @@ pub fn run_reference(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
     let mut ode = LumpedOde::new(rig, spec.drive.clone(), &forces);
     let dim = MECH_STATES + forces.state_len();
     let mut element_state = vec![0.0; forces.state_len()];
-    forces.init_state(&mut element_state);
+    let q0 = initial_state(spec);
+    let mut stations0 = StationSet::default();
+    LumpedShaft::new(rig).kinematics(&q0, &mut stations0);
+    forces.init_state(&stations0, &mut element_state);
     let mut y0 = vec![0.0; dim];
-    LumpedOde::pack(&initial_state(spec), &element_state, &mut y0);
+    LumpedOde::pack(&q0, &element_state, &mut y0);
     let options = Dopri5Options {
         rtol: sim.rtol,
         atol: sim.atol,

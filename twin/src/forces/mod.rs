@@ -8,6 +8,7 @@ mod bit_rock;
 mod motor_torque;
 mod rub;
 mod shaft_spring;
+mod slosh;
 pub mod spin_friction;
 mod torsion_spring;
 
@@ -16,6 +17,7 @@ pub use motor_torque::MotorTorque;
 pub use rub::{contact_force, Rub, RubForce, RubPair};
 pub use spin_friction::{FrictionOutcome, SpinFriction};
 pub use shaft_spring::ShaftSpring;
+pub use slosh::FluidSlosh;
 pub use torsion_spring::TorsionSpring;
 
 use crate::model::{Drive, RigModel};
@@ -32,8 +34,15 @@ pub trait ForceElement: Send + Sync {
         0
     }
 
-    /// Writes the element's initial states.
-    fn init_state(&self, _state: &mut [f64]) {}
+    /// Whether the states are second order: positions, then as many velocities, whose rates are
+    /// the velocities and the accelerations. A fixed-step dynamics advances them by symplectic
+    /// Euler (velocities first), others by explicit Euler.
+    fn second_order(&self) -> bool {
+        false
+    }
+
+    /// Writes the element's initial states at the stations' initial kinematics.
+    fn init_state(&self, _stations: &StationSet, _state: &mut [f64]) {}
 
     /// Adds the element's wrenches at time `t` [s] to `wrenches` and writes its state rates.
     fn apply(
@@ -68,6 +77,11 @@ pub trait ForceElement: Send + Sync {
 
     /// A motor element's torque on the motor [N m], for the recording.
     fn motor_torque(&self, _stations: &StationSet) -> Option<f64> {
+        None
+    }
+
+    /// A sloshing element's modal displacements relative to the disc, (x, y) per mode [m].
+    fn slosh(&self, _stations: &StationSet, _state: &[f64]) -> Option<Vec<[f64; 2]>> {
         None
     }
 }
@@ -109,6 +123,9 @@ impl ForceSet {
         ];
         if let Some(bit) = BitRock::new(model, geometry) {
             elements.push(Box::new(bit));
+        }
+        if let Some(modes) = &model.slosh {
+            elements.push(Box::new(FluidSlosh::new(modes)));
         }
         match drive.motor_law() {
             None | Some(crate::model::MotorLaw::Free) => {}
@@ -152,11 +169,42 @@ impl ForceSet {
         self.elements.iter().map(|e| e.name())
     }
 
-    /// Initial element states.
-    pub fn init_state(&self, state: &mut [f64]) {
+    /// Initial element states at the stations' initial kinematics.
+    pub fn init_state(&self, stations: &StationSet, state: &mut [f64]) {
         for (e, &o) in self.elements.iter().zip(&self.offsets) {
-            e.init_state(&mut state[o..o + e.state_len()]);
+            e.init_state(stations, &mut state[o..o + e.state_len()]);
         }
+    }
+
+    /// Advances the element states by one fixed step `dt` [s] from their rates: symplectic Euler
+    /// for second-order elements (velocities first, then positions with the new velocities), so
+    /// that an oscillator's energy stays bounded; explicit Euler for the others.
+    pub fn advance(&self, state: &mut [f64], rate: &[f64], dt: f64) {
+        for (e, &o) in self.elements.iter().zip(&self.offsets) {
+            let n = e.state_len();
+            let (s, r) = (&mut state[o..o + n], &rate[o..o + n]);
+            if e.second_order() {
+                let half = n / 2;
+                for i in half..n {
+                    s[i] += dt * r[i];
+                }
+                for i in 0..half {
+                    s[i] += dt * s[half + i];
+                }
+            } else {
+                for (x, v) in s.iter_mut().zip(r) {
+                    *x += dt * v;
+                }
+            }
+        }
+    }
+
+    /// The sloshing modes' displacements relative to the disc, if the rig has them [m].
+    pub fn slosh(&self, stations: &StationSet, state: &[f64]) -> Option<Vec<[f64; 2]>> {
+        self.elements
+            .iter()
+            .zip(&self.offsets)
+            .find_map(|(e, &o)| e.slosh(stations, &state[o..o + e.state_len()]))
     }
 
     /// Clears `wrenches` and sums every element's contribution.

@@ -3,12 +3,13 @@
 //! multibody right.
 //!
 //! Coordinates q = (X, Y, Z, θ, ψ), φ = θ + ψ, a = R(φ) e, a′ = da/dφ = (−a_y, a_x).
-//! From T of eq 1 taken exactly in ψ, T = ½m|Ẋ|² + ½Jφ̇² + ½J_M θ̇² + m_u φ̇ (Ẋ a′_x + Ẏ a′_y),
-//! with m = M + m_u and J = J_D + m_u e², Lagrange's equations are M(q) q̈ = Q + h with
+//! From T of eq 1 taken exactly in ψ, T = ½m|Ẋ|² + ½m_a(Ẋ² + Ẏ²) + ½Jφ̇² + ½J_M θ̇²
+//! + m_u φ̇ (Ẋ a′_x + Ẏ a′_y), with m = M + m_u, the liquid's added mass m_a on X, Y (eq 40,
+//! m_x = m + m_a) and J = J_D + m_u e², Lagrange's equations are M(q) q̈ = Q + h with
 //!
 //! ```text
-//!        | m      0      0    −m_u a_y    −m_u a_y |          | m_u φ̇² a_x |
-//!        | 0      m      0     m_u a_x     m_u a_x |          | m_u φ̇² a_y |
+//!        | m_x    0      0    −m_u a_y    −m_u a_y |          | m_u φ̇² a_x |
+//!        | 0      m_x    0     m_u a_x     m_u a_x |          | m_u φ̇² a_y |
 //! M(q) = | 0      0      m     0           0       |,   h =   | 0          |
 //!        | ·      ·      0     J + J_M     J       |          | 0          |
 //!        | ·      ·      0     J           J       |          | 0          |
@@ -185,6 +186,8 @@ pub fn accelerations(
     motion: Option<(f64, f64, f64)>,
 ) -> LumpedAcceleration {
     let m = rig.moving_mass;
+    // X and Y also carry the liquid's added mass (eq 40).
+    let mx = rig.lateral_mass();
     let j = rig.spin_inertia;
     let j_m = rig.motor_inertia();
     let m_u = rig.imbalance_mass();
@@ -198,12 +201,12 @@ pub fn accelerations(
         g.motor_torque + g.disc_torque,
         g.disc_torque,
     );
-    // M has the bordered form [m·I₃, B; Bᵀ, A] with B's columns (b, b) for θ and ψ,
+    // M has the bordered form [diag(m_x, m_x, m), B; Bᵀ, A] with B's columns (b, b) for θ and ψ,
     // b = m_u a′ = (−m_u a_y, m_u a_x, 0): eliminate the translations (Schur complement
-    // S = A − bᵀb/m) and back-substitute. Exact, and no factorisation per call.
+    // S = A − bᵀb/m_x) and back-substitute. Exact, and no factorisation per call.
     let b = [-m_u * a[1], m_u * a[0]];
-    let bb_m = (b[0] * b[0] + b[1] * b[1]) / m;
-    let b_r_m = (b[0] * rhs[0] + b[1] * rhs[1]) / m;
+    let bb_m = (b[0] * b[0] + b[1] * b[1]) / mx;
+    let b_r_m = (b[0] * rhs[0] + b[1] * rhs[1]) / mx;
     let (theta_acc, psi_acc) = match motion {
         // θ prescribed: θ̈ = α is known; one equation (the ψ row) remains.
         Some((_, _, alpha)) => {
@@ -224,8 +227,8 @@ pub fn accelerations(
     let phi_acc = theta_acc + psi_acc;
     LumpedAcceleration {
         linear: Vector3::new(
-            (rhs[0] - b[0] * phi_acc) / m,
-            (rhs[1] - b[1] * phi_acc) / m,
+            (rhs[0] - b[0] * phi_acc) / mx,
+            (rhs[1] - b[1] * phi_acc) / mx,
             rhs[2] / m,
         ),
         theta: theta_acc,
