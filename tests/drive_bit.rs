@@ -7,7 +7,7 @@ use twin::ModelKind;
 
 const MODELS: [ModelKind; 2] = [ModelKind::Multibody, ModelKind::Reference];
 const STICK_SLIP: &str = include_str!("../experiments/scenarios/stick_slip.toml");
-const FIG3B: &str = include_str!("../experiments/scenarios/fig3b_torque.toml");
+const FIG3B: &str = include_str!("../experiments/scenarios/paper/fig03b_torque.toml");
 
 /// Times at which `flags` switches from false to true, and the lengths of the true runs that start
 /// there (a run still open at the end is dropped).

@@ -10,6 +10,7 @@ use twin::summary::{run_spectra, summarize, RunSummary};
 use twin::{ModelKind, RunSpec, Scenario, TwinError};
 
 mod plot;
+mod suite;
 
 /// The built-in default scenario (`rig run` with no file).
 const DEFAULT_SCENARIO: &str = include_str!("../scenarios/default.toml");
@@ -79,6 +80,19 @@ enum Command {
         #[arg(long, default_value_t = 10)]
         modes: usize,
     },
+    /// Rerun the paper's experiments (experiments/scenarios/paper/) in parallel and write their
+    /// recordings and the reproduction report REPORT.md with its plots.
+    Suite {
+        /// Directory for the recordings, the plots and REPORT.md.
+        #[arg(long, default_value = "recordings/suite")]
+        out: PathBuf,
+        /// Worker threads [default: the machine's cores].
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// The short variant (every time × 0.3), what CI runs.
+        #[arg(long)]
+        quick: bool,
+    },
     /// Print every field of a preset as a scenario file, with units.
     Preset {
         /// `paper` or `bench`.
@@ -125,6 +139,7 @@ fn main() -> ExitCode {
         Command::Check { scenario } => check(&scenario),
         Command::Analyze { probes, out, quiet } => analyze(&probes, out, quiet),
         Command::FluidCurves { out, points, modes } => fluid_curves(&out, points, modes),
+        Command::Suite { out, jobs, quick } => run_suite(&out, jobs, quick),
         Command::Preset { name } => preset(&name),
     };
     match result {
@@ -452,5 +467,32 @@ fn fluid_curves(dir: &Path, points: usize, modes: usize) -> Result<(), Failure> 
         .map_err(Failure::Run)?;
         println!("{} and {}", csv.display(), svg.display());
     }
+    Ok(())
+}
+
+/// `rig suite`: every scripted experiment, the claims and REPORT.md.
+fn run_suite(dir: &Path, jobs: Option<usize>, quick: bool) -> Result<(), Failure> {
+    let jobs = match jobs {
+        Some(0) => {
+            return Err(input(anyhow::anyhow!(
+                "--jobs = 0 is out of range (allowed: 1 or more)"
+            )))
+        }
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let start = std::time::Instant::now();
+    let runs = suite::run_all(dir, jobs, quick).map_err(Failure::Run)?;
+    let claims = suite::claims(&runs);
+    let report = suite::write_report(dir, &runs, &claims, quick).map_err(Failure::Run)?;
+    for c in &claims {
+        println!("{:<28} {:?}: {}", c.id, c.verdict, c.twin);
+    }
+    println!(
+        "{} runs in {:.1} s on {jobs} threads; report {}",
+        runs.len(),
+        start.elapsed().as_secs_f64(),
+        report.display()
+    );
     Ok(())
 }

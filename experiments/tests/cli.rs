@@ -320,3 +320,64 @@ fn fluid_curves_write_figure_6() {
     assert!(stderr(&o).contains("--points = 1"), "{}", stderr(&o));
     assert!(files_in(&dir.path().join("bad")).is_empty());
 }
+
+/// `rig suite --quick` reruns every scripted experiment, writes each recording and summary, the
+/// report with its plots, and the claims; the claims the twin supports and those where it
+/// contradicts the paper come out as the report states them.
+#[test]
+fn suite_quick_writes_the_report_and_its_claims_hold() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = rig(&["suite", "--quick", "--jobs", "2", "--out", "s"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.path().join("s");
+    let files = files_in(&out);
+    for name in [
+        "fig03b_torque",
+        "fig07_torsion_air",
+        "fig07_torsion_water",
+        "fig08_imbalance_air",
+        "fig09_imbalance_water",
+        "fig10_rub_air",
+        "fig11_rub_water",
+        "fig15_bench_air",
+        "fig16_bench_water",
+        "fig17_bench_rub_air",
+        "fig18_bench_rub_water",
+    ] {
+        for ext in ["rrd", "json"] {
+            assert!(files.contains(&format!("{name}.{ext}")), "{name}.{ext} in {files:?}");
+        }
+        assert!(out.join(format!("plots/{name}_orbit.svg")).exists());
+    }
+    let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
+    assert!(report.contains("| figure | the paper | the twin | verdict | why |"));
+    assert!(report.contains("plots/fig6a.svg"));
+    let claims: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("suite.json")).unwrap()).unwrap();
+    let verdict = |id: &str| {
+        claims
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["id"] == id)
+            .unwrap_or_else(|| panic!("claim {id} missing"))["verdict"]
+            .as_str()
+            .unwrap()
+            .to_owned()
+    };
+    // Supported by the twin.
+    assert_eq!(verdict("fig7_torsion_decays"), "agree");
+    assert_eq!(verdict("fig8_9_fluid_lowers_1x"), "agree");
+    // Harmonics with rub, but no ½X: partly.
+    assert_eq!(verdict("fig17_rub_adds_harmonics"), "partly");
+    // Contradicted by the paper's own inputs.
+    assert_eq!(verdict("fig3b_mean_torque"), "disagree");
+    assert_eq!(verdict("fig8_natural_frequency"), "disagree");
+    assert_eq!(verdict("fig8_9_fluctuation_grows"), "disagree");
+    assert_eq!(verdict("fig10_low_critical_speeds"), "disagree");
+    assert_eq!(verdict("fig21_water_lowers_level"), "disagree");
+
+    let o = rig(&["suite", "--jobs", "0", "--out", "t"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--jobs = 0"));
+}

@@ -34,6 +34,13 @@ use rerun::blueprint::{
 use rerun::{RecordingStream, TimeColumn};
 use std::path::{Path, PathBuf};
 
+/// The git commit the twin was built from (`unknown` outside a git checkout; uncommitted changes
+/// are not marked).
+pub const GIT_COMMIT: &str = env!("TWIN_GIT_COMMIT");
+
+/// The twin's version.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
 /// The recordings' application id.
 pub const APP_ID: &str = "drill_string_twin";
 /// The timeline.
@@ -239,7 +246,10 @@ fn log_all(
     rec.log_static("/", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
     rec.log_static(
         "/scenario",
-        &rerun::TextDocument::from_markdown(format!("```toml\n{}\n```", spec.scenario_text)),
+        &rerun::TextDocument::from_markdown(format!(
+            "twin {VERSION}, commit `{GIT_COMMIT}`\n\n```toml\n{}\n```",
+            spec.scenario_text
+        )),
     )?;
     rec.log_static(
         "/summary",
