@@ -47,7 +47,12 @@ pub struct BitRock {
     params: BitParams,
     geometry: RigGeometry,
     law: ContactParams,
+    /// Height of the rock's top face [m].
+    rock_top: f64,
 }
+
+/// Margin of the quick separation test [m].
+const APART_MARGIN: f64 = 1.0e-9;
 
 impl BitRock {
     /// The bit–rock interaction of a rig (`None` when its weight model is `none`).
@@ -64,6 +69,7 @@ impl BitRock {
             friction_model: FrictionModel::Coulomb,
         };
         Some(BitRock {
+            rock_top: -model.params().rock.gap,
             params,
             geometry: geometry.clone(),
             law,
@@ -99,6 +105,11 @@ impl BitRock {
     }
 
     fn rock_force(&self, bit: &StationKinematics) -> Option<super::RubForce> {
+        // The bit's lowest point is its station (the rounded end's bottom) whatever its lateral
+        // offset: above the rock's top face it cannot touch, and parry need not be asked.
+        if bit.position.z > self.rock_top + APART_MARGIN {
+            return None;
+        }
         let body = BodyState::spinning(
             GVector::new(bit.position.x, bit.position.y, bit.position.z),
             GVector::new(bit.velocity.x, bit.velocity.y, bit.velocity.z),
