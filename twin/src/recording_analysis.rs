@@ -63,7 +63,7 @@ impl TfImage {
 }
 
 /// A perceptual dark-to-bright colour map (inferno-like), `v` in 0..=1.
-fn colormap(v: f64) -> [u8; 3] {
+pub(crate) fn colormap(v: f64) -> [u8; 3] {
     const STOPS: [[f64; 3]; 6] = [
         [0.0, 0.0, 4.0],
         [40.0, 11.0, 84.0],
