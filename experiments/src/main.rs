@@ -9,6 +9,7 @@ use twin::recording::{partial_path, write_recording};
 use twin::summary::{run_spectra, summarize, RunSummary};
 use twin::{ModelKind, RunSpec, Scenario, TwinError};
 
+mod modes;
 mod plot;
 mod suite;
 
@@ -93,6 +94,27 @@ enum Command {
         #[arg(long)]
         quick: bool,
     },
+    /// The flexible shaft's natural frequencies (forward/backward whirl) and its Campbell diagram
+    /// with the critical speeds: DIR/<name>.campbell.{csv,svg,rrd}.
+    Modes {
+        /// Scenario file (TOML): the shaft's length, diameter and material, the disc.
+        scenario: PathBuf,
+        /// Speed range FROM..TO [rpm] of the Campbell diagram [default: 0..max(3000, 2 × the drive's)].
+        #[arg(long)]
+        speeds: Option<String>,
+        /// Number of speeds.
+        #[arg(long, default_value_t = 41)]
+        steps: usize,
+        /// The linear model.
+        #[arg(long, value_enum, default_value_t = modes::ModalModel::Segmented)]
+        model: modes::ModalModel,
+        /// Rigid segments of the segmented model (21: the first three modes within 1 % of the FE).
+        #[arg(long, default_value_t = twin::modal::DEFAULT_SEGMENTS)]
+        segments: usize,
+        /// Directory to write into.
+        #[arg(long, default_value = "recordings")]
+        out: PathBuf,
+    },
     /// Print every field of a preset as a scenario file, with units.
     Preset {
         /// `paper` or `bench`.
@@ -140,6 +162,14 @@ fn main() -> ExitCode {
         Command::Analyze { probes, out, quiet } => analyze(&probes, out, quiet),
         Command::FluidCurves { out, points, modes } => fluid_curves(&out, points, modes),
         Command::Suite { out, jobs, quick } => run_suite(&out, jobs, quick),
+        Command::Modes {
+            scenario,
+            speeds,
+            steps,
+            model,
+            segments,
+            out,
+        } => run_modes(&scenario, speeds.as_deref(), steps, model, segments, &out),
         Command::Preset { name } => preset(&name),
     };
     match result {
@@ -494,5 +524,39 @@ fn run_suite(dir: &Path, jobs: Option<usize>, quick: bool) -> Result<(), Failure
         start.elapsed().as_secs_f64(),
         report.display()
     );
+    Ok(())
+}
+
+/// `rig modes`.
+fn run_modes(
+    path: &Path,
+    speeds: Option<&str>,
+    steps: usize,
+    model: modes::ModalModel,
+    segments: usize,
+    dir: &Path,
+) -> Result<(), Failure> {
+    let scenario = load(Some(path)).map_err(input)?;
+    let spec = RunSpec::new(&scenario, None).map_err(input)?;
+    if !(2..=2000).contains(&steps) {
+        return Err(input(anyhow::anyhow!(
+            "--steps = {steps} is out of range (allowed: 2 to 2000)"
+        )));
+    }
+    if !(2..=1000).contains(&segments) {
+        return Err(input(anyhow::anyhow!(
+            "--segments = {segments} is out of range (allowed: 2 to 1000)"
+        )));
+    }
+    let range = match speeds {
+        Some(text) => modes::parse_speeds(text).map_err(input)?,
+        None => (
+            0.0,
+            (2.0 * spec.drive.max_speed() / twin::model::RPM).max(3000.0),
+        ),
+    };
+    let report = modes::run(&spec.name, &spec.rig, model, segments, range, steps, dir)
+        .map_err(Failure::Run)?;
+    print!("{}", report.text);
     Ok(())
 }

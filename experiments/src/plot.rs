@@ -13,13 +13,17 @@ pub struct Curve {
     pub points: Vec<(f64, Option<f64>)>,
 }
 
-const PALETTE: [RGBColor; 6] = [
+/// Six colours for the data, then three greys (the Campbell diagram's order lines come last).
+const PALETTE: [RGBColor; 9] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(148, 103, 189),
     RGBColor(255, 127, 14),
     RGBColor(23, 190, 207),
+    RGBColor(90, 90, 90),
+    RGBColor(140, 140, 140),
+    RGBColor(190, 190, 190),
 ];
 
 fn finish(partial: &Path, path: &Path) -> Result<()> {
@@ -28,6 +32,18 @@ fn finish(partial: &Path, path: &Path) -> Result<()> {
 
 /// Writes an SVG line plot of `curves`.
 pub fn line_plot(path: &Path, title: &str, x_label: &str, y_label: &str, curves: &[Curve]) -> Result<()> {
+    line_plot_with_markers(path, title, x_label, y_label, curves, &[])
+}
+
+/// Writes an SVG line plot of `curves` with `markers` (x, y) drawn as dots.
+pub fn line_plot_with_markers(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    curves: &[Curve],
+    markers: &[(f64, f64)],
+) -> Result<()> {
     let values = curves
         .iter()
         .flat_map(|c| c.points.iter().filter_map(|&(x, y)| y.map(|y| (x, y))));
@@ -83,6 +99,13 @@ pub fn line_plot(path: &Path, title: &str, x_label: &str, y_label: &str, curves:
                 }
             }
         }
+        chart
+            .draw_series(
+                markers
+                    .iter()
+                    .map(|&(x, y)| Circle::new((x, y), 4, BLACK.filled())),
+            )
+            .map_err(|e| draw(&e))?;
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.8))

@@ -381,3 +381,28 @@ fn suite_quick_writes_the_report_and_its_claims_hold() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--jobs = 0"));
 }
+
+/// `rig modes` on the default scenario prints the bench shaft's frequencies and its critical speed
+/// (22.2 Hz, ≈ 1332 rpm for the segmented shaft at N = 21) and writes the Campbell diagram as CSV,
+/// SVG and a recording; a malformed speed range is refused with exit 2 and no file.
+#[test]
+fn modes_prints_frequencies_and_writes_the_campbell_diagram() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/default.toml");
+    let o = rig(
+        &["modes", scenario, "--speeds", "0..10000", "--steps", "21", "--out", "m"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(text.contains("mode 1:     22.200 Hz"), "{text}");
+    assert!(text.contains("1X × mode 1 (B): 1332.0 rpm"), "{text}");
+    assert_eq!(
+        files_in(&dir.path().join("m")),
+        ["default.campbell.csv", "default.campbell.rrd", "default.campbell.svg"]
+    );
+    let o = rig(&["modes", scenario, "--speeds", "100..50", "--out", "bad"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--speeds 100..50"), "{}", stderr(&o));
+    assert!(files_in(&dir.path().join("bad")).is_empty());
+}

@@ -125,6 +125,10 @@ impl RigModel {
             "N m/rad",
         )?;
         let disc_mass = positive("disc.mass", p.disc.mass, "kg")?;
+        positive("shaft.youngs_modulus", p.shaft.youngs_modulus, "Pa")?;
+        positive("shaft.shear_modulus", p.shaft.shear_modulus, "Pa")?;
+        positive("shaft.density", p.shaft.density, "kg/m³")?;
+        positive("disc.density", p.disc.density, "kg/m³")?;
         positive("disc.polar_inertia", p.disc.polar_inertia, "kg m²")?;
         let disc_radius = positive("disc.radius", p.disc.radius, "m")?;
         positive("disc.thickness", p.disc.thickness, "m")?;
@@ -458,6 +462,26 @@ impl RigModel {
                 },
             ),
         ]
+    }
+}
+
+/// The flexible shaft of a rig for the modal analysis (`modal`): its length, diameter and material,
+/// the disc as a solid steel cylinder ρπR²t at its height, pinned ends.
+pub fn shaft_spec(rig: &RigModel) -> crate::modal::ShaftSpec {
+    let p = rig.params();
+    crate::modal::ShaftSpec {
+        length: p.shaft.length,
+        diameter: p.shaft.diameter,
+        youngs_modulus: p.shaft.youngs_modulus,
+        shear_modulus: p.shaft.shear_modulus,
+        density: p.shaft.density,
+        disc: crate::modal::DiscSpec::solid(
+            p.disc.height,
+            p.disc.radius,
+            p.disc.thickness,
+            p.disc.density,
+        ),
+        bearing_stiffness: None,
     }
 }
 

@@ -38,6 +38,12 @@ pub struct ShaftParams {
     pub axial_stiffness: f64,
     /// K_T (K_ψψ): torsional stiffness between the motor and the disc [N m/rad] (eq 2).
     pub torsional_stiffness: f64,
+    /// E: Young's modulus of the shaft [Pa] (the flexible shaft's modal analysis, `rig modes`).
+    pub youngs_modulus: f64,
+    /// G: shear modulus of the shaft [Pa].
+    pub shear_modulus: f64,
+    /// ρ: density of the shaft [kg/m³].
+    pub density: f64,
 }
 
 /// The disc (the lumped moving mass of the 5-DOF model).
@@ -54,6 +60,8 @@ pub struct DiscParams {
     pub thickness: f64,
     /// Height of the disc's mid-plane above the bottom support [m].
     pub height: f64,
+    /// ρ: density of the disc [kg/m³] (its true mass ρπR²t and inertia in the modal analysis).
+    pub density: f64,
 }
 
 /// The imbalance m_u at e, fixed in the disc.
@@ -346,6 +354,9 @@ pub const FIELD_UNITS: &[(&str, &str)] = &[
     ("shaft.lateral_stiffness", "N/m — K0 at the disc (eq 3)"),
     ("shaft.axial_stiffness", "N/m — K_ZZ (eq 2)"),
     ("shaft.torsional_stiffness", "N m/rad — K_T (eq 2)"),
+    ("shaft.youngs_modulus", "Pa — E (modal analysis)"),
+    ("shaft.shear_modulus", "Pa — G"),
+    ("shaft.density", "kg/m³ — ρ of the shaft"),
     (
         "disc.mass",
         "kg — M, lumped moving mass (disc + shaft's participating mass)",
@@ -354,6 +365,7 @@ pub const FIELD_UNITS: &[(&str, &str)] = &[
     ("disc.radius", "m — R_d"),
     ("disc.thickness", "m"),
     ("disc.height", "m — disc mid-plane above the bottom support"),
+    ("disc.density", "kg/m³ — ρ of the disc (modal analysis)"),
     ("imbalance.mass", "kg — m_u"),
     ("imbalance.radius", "m — |e|"),
     ("imbalance.angle", "rad — direction of e in the disc frame"),

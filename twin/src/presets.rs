@@ -48,6 +48,9 @@ pub fn paper() -> RigParams {
             lateral_stiffness: k0,
             axial_stiffness: k0,
             torsional_stiffness: k_t,
+            youngs_modulus: steel::YOUNG_MODULUS,
+            shear_modulus: steel::SHEAR_MODULUS,
+            density: steel::DENSITY,
         },
         disc: DiscParams {
             mass: 16.845,
@@ -55,6 +58,7 @@ pub fn paper() -> RigParams {
             radius: 0.15,
             thickness: 0.025,
             height: 0.5 * length,
+            density: steel::DENSITY,
         },
         imbalance: ImbalanceParams {
             mass: 0.25,
@@ -269,6 +273,9 @@ pub fn bench() -> RigParams {
             lateral_stiffness: k0,
             axial_stiffness: k_axial,
             torsional_stiffness: SHEAR_MODULUS * polar_moment / b,
+            youngs_modulus: steel::YOUNG_MODULUS,
+            shear_modulus: SHEAR_MODULUS,
+            density: steel::DENSITY,
         },
         disc: DiscParams {
             mass: disc_mass + shaft_participating_mass(shaft_mass_per_length, a, length),
@@ -276,6 +283,7 @@ pub fn bench() -> RigParams {
             radius: disc_radius,
             thickness: disc_thickness,
             height: a,
+            density: steel::DENSITY,
         },
         imbalance: ImbalanceParams {
             mass: 3.2e-3,

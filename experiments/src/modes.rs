@@ -1,0 +1,158 @@
+//! `rig modes`: the flexible shaft's natural frequencies, whirl directions and Campbell diagram.
+
+use crate::plot::{self, Curve};
+use anyhow::{Context, Result};
+use std::fmt::Write as _;
+use std::path::Path;
+use twin::modal::{self, FeBeam, LinearRotor, Segmented};
+
+/// Which linear model of the shaft.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum ModalModel {
+    /// N rigid segments with bending springs EI/ℓ (the segmented multibody's linearisation).
+    Segmented,
+    /// Euler–Bernoulli finite elements (the independent reference).
+    Fe,
+}
+
+/// Finite elements of the `fe` model.
+pub const FE_ELEMENTS: usize = 32;
+/// Modes tracked on the Campbell diagram.
+pub const CAMPBELL_MODES: usize = 6;
+
+/// Parses `FROM..TO` [rpm].
+pub fn parse_speeds(text: &str) -> Result<(f64, f64)> {
+    let (a, b) = text
+        .split_once("..")
+        .with_context(|| format!("--speeds {text}: expected FROM..TO in rpm, e.g. 0..10000"))?;
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<f64>()
+            .with_context(|| format!("--speeds {text}: `{v}` is not a number"))
+    };
+    let (from, to) = (parse(a)?, parse(b)?);
+    if !(from.is_finite() && to.is_finite() && from >= 0.0 && to > from && to <= 1.0e6) {
+        anyhow::bail!(
+            "--speeds {text}: need 0 ≤ FROM < TO ≤ 1e6 rpm (got FROM = {from}, TO = {to})"
+        );
+    }
+    Ok((from, to))
+}
+
+/// The rotor of a rig.
+fn rotor(rig: &twin::RigModel, model: ModalModel, segments: usize) -> Result<Box<dyn LinearRotor>> {
+    let spec = twin::model::shaft_spec(rig);
+    Ok(match model {
+        ModalModel::Segmented => Box::new(Segmented::new(&spec, segments)?),
+        ModalModel::Fe => Box::new(FeBeam::new(&spec, FE_ELEMENTS)?),
+    })
+}
+
+/// Everything `rig modes` computes and writes.
+pub struct ModesReport {
+    /// Printable text.
+    pub text: String,
+}
+
+/// Runs the modal analysis and writes `DIR/NAME.campbell.{csv,svg,rrd}`.
+#[allow(clippy::too_many_arguments)]
+pub fn run(
+    name: &str,
+    rig: &twin::RigModel,
+    model: ModalModel,
+    segments: usize,
+    speeds_rpm: (f64, f64),
+    steps: usize,
+    dir: &Path,
+) -> Result<ModesReport> {
+    let rotor = rotor(rig, model, segments)?;
+    let mut text = String::new();
+    let label = match model {
+        ModalModel::Segmented => format!("segmented shaft, N = {segments}"),
+        ModalModel::Fe => format!("Euler–Bernoulli FE, {FE_ELEMENTS} elements"),
+    };
+    writeln!(text, "{name}: {label}, pinned ends")?;
+    let at_rest = modal::modes(rotor.as_ref(), 0.0)?;
+    writeln!(text, "\nat rest:")?;
+    // Modes come in x/y pairs at rest: list each frequency once.
+    let mut last: Option<f64> = None;
+    let mut listed = 0;
+    for m in &at_rest {
+        let repeated = last.is_some_and(|f| (m.frequency_hz - f).abs() <= 1e-6 * f.max(1.0));
+        if !repeated && listed < CAMPBELL_MODES {
+            listed += 1;
+            writeln!(text, "  mode {listed}: {:>10.3} Hz (an x/y pair)", m.frequency_hz)?;
+        }
+        last = Some(m.frequency_hz);
+    }
+    let speeds: Vec<f64> = (0..steps)
+        .map(|i| {
+            let u = if steps > 1 { i as f64 / (steps - 1) as f64 } else { 0.0 };
+            modal::rpm_to_rad_per_s(speeds_rpm.0 + u * (speeds_rpm.1 - speeds_rpm.0))
+        })
+        .collect();
+    let table = modal::campbell(rotor.as_ref(), &speeds, CAMPBELL_MODES)?;
+    let mut criticals = Vec::new();
+    for order in [1.0, 2.0, 3.0] {
+        criticals.extend(table.critical_speeds(order)?);
+    }
+    writeln!(text, "\nCampbell diagram ({} speeds):\n{table}", speeds.len())?;
+    writeln!(text, "critical speeds (crossings with 1X, 2X, 3X):")?;
+    for c in &criticals {
+        writeln!(
+            text,
+            "  {:.0}X × mode {} ({}): {:.1} rpm at {:.3} Hz",
+            c.order,
+            c.branch + 1,
+            c.whirl,
+            c.rpm,
+            c.frequency_hz
+        )?;
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let rpm: Vec<f64> = speeds.iter().map(|&w| modal::rad_per_s_to_rpm(w)).collect();
+    let mut curves: Vec<Curve> = table
+        .branches
+        .iter()
+        .enumerate()
+        .map(|(k, b)| Curve {
+            label: format!(
+                "mode {} ({})",
+                k + 1,
+                b.whirl.last().map_or("?".to_owned(), |w| w.to_string())
+            ),
+            points: rpm.iter().zip(&b.frequency_hz).map(|(&r, &f)| (r, Some(f))).collect(),
+        })
+        .collect();
+    let file = |ext: &str| dir.join(format!("{name}.campbell.{ext}"));
+    plot::write_csv(&file("csv"), "speed [rpm]", &curves)?;
+    for order in [1.0, 2.0, 3.0] {
+        curves.push(Curve {
+            label: format!("{order:.0}X"),
+            points: rpm.iter().map(|&r| (r, Some(order * r / 60.0))).collect(),
+        });
+    }
+    let markers: Vec<(f64, f64)> = criticals.iter().map(|c| (c.rpm, c.frequency_hz)).collect();
+    plot::line_plot_with_markers(
+        &file("svg"),
+        &format!("{name}: Campbell diagram ({label}); dots: critical speeds"),
+        "spin speed [rpm]",
+        "natural frequency [Hz]",
+        &curves,
+        &markers,
+    )?;
+    twin::recording_modes::write_campbell_recording(
+        &file("rrd"),
+        name,
+        &table,
+        &format!("```text\n{text}\n```"),
+    )?;
+    writeln!(
+        text,
+        "\nwrote {}, {} and {}",
+        file("csv").display(),
+        file("svg").display(),
+        file("rrd").display()
+    )?;
+    Ok(ModesReport { text })
+}
