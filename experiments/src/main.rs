@@ -12,6 +12,7 @@ use twin::{ModelKind, RunSpec, Scenario, TwinError};
 mod modes;
 mod plot;
 mod suite;
+mod sweep;
 
 /// The built-in default scenario (`rig run` with no file).
 const DEFAULT_SCENARIO: &str = include_str!("../scenarios/default.toml");
@@ -115,6 +116,42 @@ enum Command {
         #[arg(long, default_value = "recordings")]
         out: PathBuf,
     },
+    /// Hold a scenario at a series of constant speeds and write the bifurcation diagram
+    /// (once-per-revolution samples after the transients) and the waterfall.
+    Sweep {
+        /// Scenario file (TOML); its drive is replaced by each constant speed.
+        scenario: PathBuf,
+        /// Speed range FROM..TO [rpm].
+        #[arg(long)]
+        speed: String,
+        /// Number of speeds.
+        #[arg(long, default_value_t = 41)]
+        steps: usize,
+        /// Settling time before sampling [s].
+        #[arg(long, default_value_t = 2.0)]
+        settle: f64,
+        /// Revolutions sampled after settling.
+        #[arg(long, default_value_t = 64)]
+        revolutions: usize,
+        /// Run only every N-th speed from the K-th (K/N): one task of a batch array; merge the
+        /// shards' files with `rig sweep-merge`.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Worker threads [default: the machine's cores].
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Directory to write into.
+        #[arg(long, default_value = "recordings")]
+        out: PathBuf,
+    },
+    /// Join the shard files of one sweep (`rig sweep --shard K/N`) and write its diagram.
+    SweepMerge {
+        /// The shards' files (`<name>.sweep.K-of-N.json`).
+        files: Vec<PathBuf>,
+        /// Directory to write into.
+        #[arg(long, default_value = "recordings")]
+        out: PathBuf,
+    },
     /// Print every field of a preset as a scenario file, with units.
     Preset {
         /// `paper` or `bench`.
@@ -170,6 +207,26 @@ fn main() -> ExitCode {
             segments,
             out,
         } => run_modes(&scenario, speeds.as_deref(), steps, model, segments, &out),
+        Command::Sweep {
+            scenario,
+            speed,
+            steps,
+            settle,
+            revolutions,
+            shard,
+            jobs,
+            out,
+        } => run_sweep(
+            &scenario,
+            &speed,
+            steps,
+            settle,
+            revolutions,
+            shard.as_deref(),
+            jobs,
+            &out,
+        ),
+        Command::SweepMerge { files, out } => sweep_merge(&files, &out),
         Command::Preset { name } => preset(&name),
     };
     match result {
@@ -558,5 +615,112 @@ fn run_modes(
     let report = modes::run(&spec.name, &spec.rig, model, segments, range, steps, dir)
         .map_err(Failure::Run)?;
     print!("{}", report.text);
+    Ok(())
+}
+
+/// `rig sweep`.
+#[allow(clippy::too_many_arguments)]
+fn run_sweep(
+    path: &Path,
+    speed: &str,
+    steps: usize,
+    settle: f64,
+    revolutions: usize,
+    shard: Option<&str>,
+    jobs: Option<usize>,
+    dir: &Path,
+) -> Result<(), Failure> {
+    let scenario = load(Some(path)).map_err(input)?;
+    let (from, to) = modes::parse_speeds(speed)
+        .map_err(|e| input(anyhow::anyhow!("{}", e.to_string().replace("--speeds", "--speed"))))?;
+    if !(1..=100_000).contains(&steps) {
+        return Err(input(anyhow::anyhow!(
+            "--steps = {steps} is out of range (allowed: 1 to 100000)"
+        )));
+    }
+    if !(settle.is_finite() && (0.0..=1.0e4).contains(&settle)) {
+        return Err(input(anyhow::anyhow!(
+            "--settle = {settle} s is out of range (allowed: 0 to 10000 s)"
+        )));
+    }
+    if !(1..=100_000).contains(&revolutions) {
+        return Err(input(anyhow::anyhow!(
+            "--revolutions = {revolutions} is out of range (allowed: 1 to 100000)"
+        )));
+    }
+    if from <= 0.0 {
+        return Err(input(anyhow::anyhow!(
+            "--speed {speed}: the sweep needs speeds above 0 rpm (it samples once per revolution)"
+        )));
+    }
+    let shard = match shard {
+        Some(text) => sweep::parse_shard(text).map_err(input)?,
+        None => (1, 1),
+    };
+    let jobs = match jobs {
+        Some(0) => return Err(input(anyhow::anyhow!("--jobs = 0 is out of range (allowed: 1 or more)"))),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let speeds_rpm: Vec<f64> = (0..steps)
+        .map(|i| {
+            if steps == 1 {
+                from
+            } else {
+                from + (to - from) * i as f64 / (steps - 1) as f64
+            }
+        })
+        .collect();
+    // Validate one speed before starting the pool: bad input fails fast, with exit 2.
+    let mut probe = scenario.clone();
+    probe.drive = twin::scenario::DriveSpec::Constant { speed_rpm: to };
+    RunSpec::new(&probe, None).map_err(input)?;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create {}", dir.display()))
+        .map_err(input)?;
+    let settings = sweep::SweepSettings {
+        speeds_rpm,
+        settle_s: settle,
+        revolutions,
+        shard,
+    };
+    let start = std::time::Instant::now();
+    let file = sweep::run(&scenario, &settings, jobs).map_err(Failure::Run)?;
+    let json = dir.join(sweep::file_name(&file.scenario, shard));
+    sweep::write_file(&json, &file).map_err(Failure::Run)?;
+    println!(
+        "{} of {} speeds (shard {}/{}) in {:.1} s → {}",
+        file.points.len(),
+        settings.speeds_rpm.len(),
+        shard.0,
+        shard.1,
+        start.elapsed().as_secs_f64(),
+        json.display()
+    );
+    if shard.1 == 1 {
+        for p in sweep::write_outputs(dir, &file).map_err(Failure::Run)? {
+            println!("{}", p.display());
+        }
+    }
+    Ok(())
+}
+
+/// `rig sweep-merge`.
+fn sweep_merge(files: &[PathBuf], dir: &Path) -> Result<(), Failure> {
+    let shards = files
+        .iter()
+        .map(|f| sweep::read_file(f))
+        .collect::<Result<Vec<_>>>()
+        .map_err(input)?;
+    let whole = sweep::merge(&shards).map_err(input)?;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create {}", dir.display()))
+        .map_err(input)?;
+    let json = dir.join(sweep::file_name(&whole.scenario, (1, 1)));
+    sweep::write_file(&json, &whole).map_err(Failure::Run)?;
+    println!("{} speeds from {} files → {}", whole.points.len(), shards.len(), json.display());
+    for p in sweep::write_outputs(dir, &whole).map_err(Failure::Run)? {
+        println!("{}", p.display());
+    }
     Ok(())
 }

@@ -6,6 +6,7 @@ use std::path::Path;
 use twin::recording::partial_path;
 
 /// One curve: its label and its points; `None` values break the line (refused points).
+#[derive(Clone)]
 pub struct Curve {
     /// Legend label.
     pub label: String,

@@ -406,3 +406,63 @@ fn modes_prints_frequencies_and_writes_the_campbell_diagram() {
     assert!(stderr(&o).contains("--speeds 100..50"), "{}", stderr(&o));
     assert!(files_in(&dir.path().join("bad")).is_empty());
 }
+
+/// `rig sweep` over four speeds, whole and as two shards merged by `rig sweep-merge`: the merged
+/// sweep holds exactly the whole one's points (bit for bit), and both write the bifurcation
+/// diagram; a missing shard is refused with exit 2.
+#[test]
+fn sweep_shards_merge_to_the_whole_sweep() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/default.toml");
+    let args = |extra: &[&str], out: &str| {
+        let mut a = vec![
+            "sweep", scenario, "--speed", "600..1800", "--steps", "4", "--settle", "0.3",
+            "--revolutions", "8", "--jobs", "2", "--out", out,
+        ];
+        a.extend_from_slice(extra);
+        a.into_iter().map(str::to_owned).collect::<Vec<_>>()
+    };
+    let run = |a: Vec<String>| {
+        let refs: Vec<&str> = a.iter().map(String::as_str).collect();
+        rig(&refs, dir.path())
+    };
+    let o = run(args(&[], "whole"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    for k in ["1/2", "2/2"] {
+        let o = run(args(&["--shard", k], "parts"));
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    assert_eq!(
+        files_in(&dir.path().join("parts")),
+        ["default.sweep.1-of-2.json", "default.sweep.2-of-2.json"]
+    );
+    let o = rig(
+        &[
+            "sweep-merge",
+            "parts/default.sweep.1-of-2.json",
+            "parts/default.sweep.2-of-2.json",
+            "--out",
+            "merged",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let read = |p: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join(p)).unwrap()).unwrap()
+    };
+    let (whole, merged) = (read("whole/default.sweep.json"), read("merged/default.sweep.json"));
+    assert_eq!(whole["points"], merged["points"]);
+    assert_eq!(whole["points"].as_array().unwrap().len(), 4);
+    for d in ["whole", "merged"] {
+        let files = files_in(&dir.path().join(d));
+        for ext in ["csv", "json", "rrd", "svg"] {
+            assert!(files.contains(&format!("default.sweep.{ext}")), "{d}: {files:?}");
+        }
+    }
+    let o = rig(
+        &["sweep-merge", "parts/default.sweep.1-of-2.json", "--out", "broken"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("missing"), "{}", stderr(&o));
+}

@@ -20,6 +20,7 @@ pub mod probes;
 pub mod recording;
 pub mod recording_analysis;
 pub mod recording_modes;
+pub mod recording_sweep;
 pub mod reference;
 pub mod scenario;
 pub mod signals;
