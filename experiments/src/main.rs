@@ -9,6 +9,7 @@ use twin::recording::{partial_path, write_recording};
 use twin::summary::{run_spectra, summarize, RunSummary};
 use twin::{ModelKind, RunSpec, Scenario, TwinError};
 
+mod calibrate_cmd;
 mod modes;
 mod plot;
 mod suite;
@@ -152,6 +153,24 @@ enum Command {
         #[arg(long, default_value = "recordings")]
         out: PathBuf,
     },
+    /// Fit the twin's lateral parameters to a measured probe record (the `rig analyze` CSV, with
+    /// a speed column) by constrained least squares (clarabel); write the calibrated scenario, a
+    /// JSON report and a recording that overlays the record and the calibrated twin.
+    Calibrate {
+        /// Probe file (CSV: time, x, y, speed_rpm or speed_rad_s).
+        probes: PathBuf,
+        /// The base scenario (the rig the record comes from).
+        #[arg(long)]
+        scenario: PathBuf,
+        /// Parameters to fit, comma-separated: k0, damping, added_mass, unbalance, clearance; the
+        /// others keep the base scenario's values.
+        #[arg(long, default_value = "k0,damping,unbalance")]
+        fit: String,
+        /// Calibrated scenario to write [default: recordings/<probe stem>.calibrated.toml]; the
+        /// report (.json) and the recording (.rrd) go beside it.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Print every field of a preset as a scenario file, with units.
     Preset {
         /// `paper` or `bench`.
@@ -227,6 +246,12 @@ fn main() -> ExitCode {
             &out,
         ),
         Command::SweepMerge { files, out } => sweep_merge(&files, &out),
+        Command::Calibrate {
+            probes,
+            scenario,
+            fit,
+            out,
+        } => run_calibrate(&probes, &scenario, &fit, out),
         Command::Preset { name } => preset(&name),
     };
     match result {
@@ -353,6 +378,16 @@ fn run(
 
 /// The recording to write: `out`, or `recordings/<name>` (directory created).
 fn output_path(out: Option<PathBuf>, name: &str) -> Result<PathBuf, Failure> {
+    output_path_with(out, name, "rrd", "a recording")
+}
+
+/// `out`, or `recordings/<name>`; its extension must be `ext` (`what` names the file in the error).
+fn output_path_with(
+    out: Option<PathBuf>,
+    name: &str,
+    ext: &str,
+    what: &str,
+) -> Result<PathBuf, Failure> {
     let out = match out {
         Some(p) => p,
         None => {
@@ -363,9 +398,9 @@ fn output_path(out: Option<PathBuf>, name: &str) -> Result<PathBuf, Failure> {
             dir.join(name)
         }
     };
-    if out.extension().and_then(|e| e.to_str()) != Some("rrd") {
+    if out.extension().and_then(|e| e.to_str()) != Some(ext) {
         return Err(input(anyhow::anyhow!(
-            "--out {}: a recording's name must end in .rrd",
+            "--out {}: {what}'s name must end in .{ext}",
             out.display()
         )));
     }
@@ -721,6 +756,62 @@ fn sweep_merge(files: &[PathBuf], dir: &Path) -> Result<(), Failure> {
     println!("{} speeds from {} files → {}", whole.points.len(), shards.len(), json.display());
     for p in sweep::write_outputs(dir, &whole).map_err(Failure::Run)? {
         println!("{}", p.display());
+    }
+    Ok(())
+}
+
+/// `rig calibrate`.
+fn run_calibrate(
+    probes: &Path,
+    scenario_path: &Path,
+    fit: &str,
+    out: Option<PathBuf>,
+) -> Result<(), Failure> {
+    let targets = calibrate_cmd::parse_targets(fit).map_err(input)?;
+    let scenario = load(Some(scenario_path)).map_err(input)?;
+    let stem = probes
+        .file_stem()
+        .map_or("probes".to_owned(), |s| s.to_string_lossy().into_owned());
+    let out = output_path_with(
+        out,
+        &format!("{stem}.calibrated.toml"),
+        "toml",
+        "the calibrated scenario",
+    )?;
+    probe_writable(&out).map_err(input)?;
+    let report =
+        calibrate_cmd::run(probes, scenario_path, &scenario, &targets, &out).map_err(input)?;
+    let e = &report.equation_error;
+    println!("calibrated {} from {} ({:?})", report.scenario, report.probes, report.fitted);
+    println!(
+        "  stiffness k  {:.6e} ± {:.2e} N/m\n  damping c    {:.6e} ± {:.2e} N s/m\n  mass         {:.6e} ± {:.2e} kg\n  unbalance    {:.6e} ± {:.2e} kg m at {:.4} rad\n  conditioning {:.3e} (scaled)",
+        e.stiffness_n_per_m[0],
+        e.stiffness_n_per_m[1],
+        e.damping_n_s_per_m[0],
+        e.damping_n_s_per_m[1],
+        e.mass_kg[0],
+        e.mass_kg[1],
+        e.unbalance_kg_m[0],
+        e.unbalance_kg_m[1],
+        e.unbalance_angle_rad[0],
+        e.scaled_condition_number
+    );
+    match &report.frequency_fit {
+        Ok(f) => println!(
+            "  cross-check (1X frequency fit): k {:.6e} N/m, c {:.6e} N s/m, unbalance {:.6e} kg m",
+            f.stiffness_n_per_m[0], f.damping_n_s_per_m[0], f.unbalance_kg_m[0]
+        ),
+        Err(why) => println!("  cross-check (1X frequency fit) not possible: {why}"),
+    }
+    if let Some(c) = &report.casing {
+        println!(
+            "  casing       δ = {:.4e} ± {:.1e} m, K_s = {:.4e} ± {:.1e} N/m ({} samples in contact)",
+            c.clearance_m[0], c.clearance_m[1], c.stiffness_n_per_m[0], c.stiffness_n_per_m[1], c.contact_samples
+        );
+    }
+    println!("  rerun of the calibrated twin: relative RMS {:.4} of the record", report.rerun_relative_rms);
+    for f in &report.files {
+        println!("  wrote {}", f.display());
     }
     Ok(())
 }

@@ -8,6 +8,7 @@
 
 pub mod analysis;
 pub mod analyze;
+pub mod calibrate;
 pub mod error;
 pub mod fluid;
 pub mod forces;
@@ -19,6 +20,7 @@ pub mod presets;
 pub mod probes;
 pub mod recording;
 pub mod recording_analysis;
+pub mod recording_calibration;
 pub mod recording_modes;
 pub mod recording_sweep;
 pub mod reference;

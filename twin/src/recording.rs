@@ -184,6 +184,18 @@ fn blueprint(scale: f64) -> Blueprint {
     .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
 }
 
+/// Writes `bytes` to `path` atomically: to `path.partial`, then renamed (nothing half-written is
+/// left behind).
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+    let partial = partial_path(path);
+    std::fs::write(&partial, bytes)
+        .and_then(|()| std::fs::rename(&partial, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&partial);
+            output_error(path, e)
+        })
+}
+
 /// Writes the recording to `path` atomically: to `path.partial`, then renamed once flushed.
 pub fn write_recording(
     path: &Path,

@@ -23,7 +23,7 @@ pub fn write_campbell_recording(
 ) -> Result<()> {
     let partial = partial_path(path);
     let err = |e: &dyn std::fmt::Display| output_error(path, e);
-    let result = (|| -> std::result::Result<(), Box<dyn std::error::Error>> {
+    let result = (|| -> std::result::Result<(), Box<dyn std::error::Error + Send + Sync>> {
         let rec = rerun::RecordingStreamBuilder::new(APP_ID)
             .recording_name(format!("{name} (Campbell diagram)"))
             .with_default_blueprint(Blueprint::new(Horizontal::new([
@@ -53,7 +53,7 @@ fn log_all(
     rec: &RecordingStream,
     table: &CampbellTable,
     text_md: &str,
-) -> std::result::Result<(), Box<dyn std::error::Error>> {
+) -> std::result::Result<(), Box<dyn std::error::Error + Send + Sync>> {
     let rpm: Vec<i64> = table
         .speeds
         .iter()

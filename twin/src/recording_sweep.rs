@@ -34,7 +34,7 @@ pub fn write_sweep_recording(
     f_max_hz: f64,
 ) -> Result<()> {
     let partial = partial_path(path);
-    let result = (|| -> std::result::Result<(), Box<dyn std::error::Error>> {
+    let result = (|| -> std::result::Result<(), Box<dyn std::error::Error + Send + Sync>> {
         let rec = rerun::RecordingStreamBuilder::new(APP_ID)
             .recording_name(format!("{name} (speed sweep)"))
             .with_default_blueprint(Blueprint::new(Horizontal::new([

@@ -1,0 +1,331 @@
+//! `rig calibrate`: fit the twin's lateral parameters to a measured probe record (the `rig analyze`
+//! CSV) with the constrained least squares of `twin::calibrate` (clarabel), write the calibrated
+//! scenario, a JSON report and a recording that overlays the record and the calibrated twin.
+//!
+//! The probes are taken to see the disc centre (X, Y of the lumped rig). Formulation (a), the
+//! equation-error fit, gives the estimates; (b), the 1X frequency-domain fit of a run-up, is
+//! reported beside it as a cross-check; (c) fits the casing's clearance and stiffness from the
+//! contact episodes when `clearance` is asked for.
+
+use anyhow::{Context, Result};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use twin::calibrate::{
+    self, contact_fit, equation_error, frequency_fit, FitSpec, JeffcottParams, Known, LateralFit,
+};
+use twin::scenario::DriveSpec;
+use twin::{RunSpec, Scenario};
+
+/// What can be fitted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Target {
+    /// K0: the lateral stiffness.
+    K0,
+    /// C_XX: the lateral damping coefficient.
+    Damping,
+    /// m_a: the added mass (the lateral mass less M + m_u).
+    AddedMass,
+    /// m_u e and its angle.
+    Unbalance,
+    /// The casing's clearance δ and contact stiffness K_s.
+    Clearance,
+}
+
+/// Parses `k0,damping,...`.
+pub fn parse_targets(text: &str) -> Result<Vec<Target>> {
+    let mut out = Vec::new();
+    for word in text.split(',').map(str::trim).filter(|w| !w.is_empty()) {
+        let t = match word {
+            "k0" => Target::K0,
+            "damping" => Target::Damping,
+            "added_mass" => Target::AddedMass,
+            "unbalance" => Target::Unbalance,
+            "clearance" => Target::Clearance,
+            other => anyhow::bail!(
+                "--fit: `{other}` is not a parameter (allowed: k0, damping, added_mass, unbalance, clearance)"
+            ),
+        };
+        if !out.contains(&t) {
+            out.push(t);
+        }
+    }
+    if out.is_empty() {
+        anyhow::bail!("--fit is empty (allowed: k0, damping, added_mass, unbalance, clearance)");
+    }
+    Ok(out)
+}
+
+/// One fit's estimates, SI.
+#[derive(Clone, Debug, Serialize)]
+pub struct Estimates {
+    /// Lateral mass M + m_u + m_a [kg] and its standard error.
+    pub mass_kg: [f64; 2],
+    /// Lateral stiffness at the mean axial load k [N/m].
+    pub stiffness_n_per_m: [f64; 2],
+    /// Lateral damping coefficient c [N s/m].
+    pub damping_n_s_per_m: [f64; 2],
+    /// Unbalance m_u e [kg m].
+    pub unbalance_kg_m: [f64; 2],
+    /// Unbalance angle [rad].
+    pub unbalance_angle_rad: [f64; 2],
+    /// Probe offsets (x, y) [m].
+    pub probe_offset_m: [f64; 2],
+    /// Scaled condition number of the fit [-].
+    pub scaled_condition_number: f64,
+    /// Free parameters.
+    pub free: Vec<&'static str>,
+    /// RMS of the equation residual (row units).
+    pub residual_rms: f64,
+}
+
+fn estimates(fit: &LateralFit) -> Estimates {
+    let (p, e) = (&fit.params, &fit.std_errors);
+    Estimates {
+        mass_kg: [p.mass, e.mass],
+        stiffness_n_per_m: [p.stiffness, e.stiffness],
+        damping_n_s_per_m: [p.damping, e.damping],
+        unbalance_kg_m: [p.unbalance, e.unbalance],
+        unbalance_angle_rad: [p.unbalance_phase, e.unbalance_phase],
+        probe_offset_m: [fit.probe.offset_x, fit.probe.offset_y],
+        scaled_condition_number: fit.diagnostics.scaled_condition_number,
+        free: fit.diagnostics.free_parameters.clone(),
+        residual_rms: fit.diagnostics.residual_rms,
+    }
+}
+
+/// The casing fit.
+#[derive(Clone, Debug, Serialize)]
+pub struct CasingEstimate {
+    /// δ [m] and its standard error.
+    pub clearance_m: [f64; 2],
+    /// K_s [N/m] and its standard error.
+    pub stiffness_n_per_m: [f64; 2],
+    /// Samples in contact.
+    pub contact_samples: usize,
+}
+
+/// The JSON report.
+#[derive(Clone, Debug, Serialize)]
+pub struct CalibrationReport {
+    /// The record.
+    pub probes: String,
+    /// The base scenario.
+    pub scenario: String,
+    /// What was fitted.
+    pub fitted: Vec<Target>,
+    /// Formulation (a): the estimates written to the scenario.
+    pub equation_error: Estimates,
+    /// Formulation (b), when the record is a run-up (else why not).
+    pub frequency_fit: Result<Estimates, String>,
+    /// Formulation (c).
+    pub casing: Option<CasingEstimate>,
+    /// Relative RMS of the calibrated twin's X, Y against the record [-].
+    pub rerun_relative_rms: f64,
+    /// The files written.
+    pub files: Vec<PathBuf>,
+}
+
+/// Everything `rig calibrate` does.
+pub fn run(
+    probes_path: &Path,
+    scenario_path: &Path,
+    scenario: &Scenario,
+    targets: &[Target],
+    out: &Path,
+) -> Result<CalibrationReport> {
+    let text = std::fs::read_to_string(probes_path)
+        .with_context(|| format!("cannot read {}", probes_path.display()))?;
+    let probes = twin::probes::ProbeRecord::from_csv(&text, probes_path)?;
+    let speed = probes.speed_rad_s.clone().with_context(|| {
+        format!(
+            "{}: calibration needs the shaft speed: add a `speed_rpm` or `speed_rad_s` column",
+            probes_path.display()
+        )
+    })?;
+    let record =
+        calibrate::ProbeRecord::from_samples(&probes.time, probes.x.clone(), probes.y.clone(), speed)?;
+    let spec = RunSpec::new(scenario, None)?;
+    let rig = &spec.rig;
+    let p = rig.params();
+    let base = JeffcottParams {
+        mass: rig.lateral_mass(),
+        damping: rig.lateral_damping,
+        stiffness: rig.lateral_stiffness(p.axial_load.mean),
+        unbalance: p.imbalance.mass * p.imbalance.radius,
+        unbalance_phase: p.imbalance.angle,
+    };
+    let wants = |t: Target| targets.contains(&t);
+    let mut fit_spec = FitSpec { known: Vec::new() };
+    if !wants(Target::AddedMass) {
+        fit_spec.known.push(Known::Mass(base.mass));
+    }
+    if !wants(Target::K0) {
+        fit_spec.known.push(Known::Stiffness(base.stiffness));
+    }
+    if !wants(Target::Damping) {
+        fit_spec.known.push(Known::Damping(base.damping));
+    }
+    if !wants(Target::Unbalance) {
+        fit_spec.known.push(Known::Unbalance {
+            magnitude: base.unbalance,
+            phase: base.unbalance_phase,
+        });
+    }
+    let a = equation_error::fit_equation_error(
+        &record,
+        &fit_spec,
+        &equation_error::EquationErrorOptions::default(),
+    )?;
+    let b = frequency_fit::fit_frequency(&record, &fit_spec, &frequency_fit::FrequencyFitOptions::default())
+        .map(|f| estimates(&f.fit))
+        .map_err(|e| e.to_string());
+    let casing = if wants(Target::Clearance) {
+        let c = contact_fit::fit_contact(
+            &record,
+            &a.params,
+            &a.probe,
+            &contact_fit::ContactFitOptions::default(),
+        )?;
+        Some(CasingEstimate {
+            clearance_m: [c.clearance, c.clearance_se],
+            stiffness_n_per_m: [c.stiffness, c.stiffness_se],
+            contact_samples: c.contact_samples,
+        })
+    } else {
+        None
+    };
+
+    // The calibrated rig.
+    let mut params = p.clone();
+    let fitted = &a.params;
+    if wants(Target::K0) {
+        params.shaft.lateral_stiffness = fitted.stiffness + rig.softening(p.axial_load.mean, 0.0);
+    }
+    if wants(Target::Damping) {
+        params.damping.lateral_coefficient = Some(fitted.damping);
+    }
+    if wants(Target::Unbalance) {
+        if params.imbalance.mass > 0.0 {
+            params.imbalance.radius = fitted.unbalance / params.imbalance.mass;
+        } else {
+            params.imbalance.mass = fitted.unbalance / params.imbalance.radius.max(1e-3);
+        }
+        params.imbalance.angle = fitted.unbalance_phase;
+    }
+    if let Some(c) = &casing {
+        params.casing.clearance = c.clearance_m[0];
+        params.casing.contact.stiffness = c.stiffness_n_per_m[0];
+    }
+    let added_mass = fitted.mass - rig.moving_mass;
+    if wants(Target::AddedMass) && added_mass.abs() > 1e-9 {
+        // The lumped lateral mass is M + m_u + m_a: the fitted surplus rides on M here, so that the
+        // calibrated scenario reproduces the record whatever the fluid model.
+        params.disc.mass += added_mass - rig.lateral_added_mass;
+    }
+    let mut calibrated = scenario.clone();
+    calibrated.rig = params;
+    calibrated.name = format!("{}_calibrated", scenario.name);
+
+    // Rerun the calibrated twin on the record's speed profile.
+    let mut rerun_scenario = calibrated.clone();
+    let n = record.len();
+    let step = (n / 400).max(1);
+    let mut points: Vec<[f64; 2]> = (0..n)
+        .step_by(step)
+        .map(|k| [probes.time[k] - probes.time[0], record.speed()[k] / twin::model::RPM])
+        .collect();
+    if let (Some(last), Some(&s)) = (probes.time.last(), record.speed().last()) {
+        let t = last - probes.time[0];
+        if points.last().is_some_and(|p| p[0] < t) {
+            points.push([t, s / twin::model::RPM]);
+        }
+    }
+    rerun_scenario.drive = DriveSpec::Points { points };
+    let dt = record.dt();
+    let sub = (dt / 1e-4).ceil().max(1.0);
+    rerun_scenario.simulation.dt = dt / sub;
+    rerun_scenario.simulation.sample_dt = Some(dt);
+    rerun_scenario.simulation.duration = (n - 1) as f64 * dt;
+    rerun_scenario.simulation.model = twin::ModelKind::Multibody;
+    let rerun_spec = RunSpec::new(&rerun_scenario, None)?;
+    let twin_out = twin::sim::run(&rerun_spec, &mut |_| {})?;
+    let s = &twin_out.signals;
+    let m = s.len().min(n);
+    let (mut num, mut den) = (0.0, 0.0);
+    for k in 0..m {
+        let (dx, dy) = (
+            s.x[k] - (probes.x[k] - a.probe.offset_x),
+            s.y[k] - (probes.y[k] - a.probe.offset_y),
+        );
+        num += dx * dx + dy * dy;
+        den += (probes.x[k] - a.probe.offset_x).powi(2) + (probes.y[k] - a.probe.offset_y).powi(2);
+    }
+    let rerun_relative_rms = (num / den.max(f64::MIN_POSITIVE)).sqrt();
+
+    // Files: the scenario, the report, the overlay recording.
+    let toml_body = toml::to_string_pretty(&calibrated.rig).context("serialising the rig")?;
+    #[derive(Serialize)]
+    struct Run<'a> {
+        drive: &'a DriveSpec,
+        simulation: &'a twin::scenario::SimulationSpec,
+    }
+    let run_tables = toml::to_string_pretty(&Run {
+        drive: &scenario.drive,
+        simulation: &scenario.simulation,
+    })
+    .context("serialising the drive and the simulation")?;
+    let mut header = format!(
+        "# Calibrated by `rig calibrate {}` from {} (twin {}, commit {}).\n\
+         # Fitted: {:?}; formulation (a), the equation-error fit.\n",
+        probes_path.display(),
+        scenario_path.display(),
+        twin::recording::VERSION,
+        twin::recording::GIT_COMMIT,
+        targets,
+    );
+    if wants(Target::AddedMass) {
+        header.push_str(&format!(
+            "# Added mass m_a = {added_mass:.6e} kg (lateral mass {:.6e} kg less M + m_u), carried by disc.mass.\n",
+            fitted.mass
+        ));
+    }
+    let toml_text = format!(
+        "{header}name = \"{}\"\ndescription = \"{} calibrated to {}\"\npreset = \"{}\"\n\n{toml_body}\n{run_tables}",
+        calibrated.name,
+        scenario.name,
+        probes_path.display(),
+        scenario.preset
+    );
+    // The file must read back as a valid scenario.
+    Scenario::from_toml(&toml_text, "calibrated scenario", &calibrated.name)
+        .and_then(|s| RunSpec::new(&s, None).map(|_| ()))
+        .context("the calibrated scenario does not validate")?;
+    let json_path = out.with_extension("json");
+    let rrd_path = out.with_extension("rrd");
+    twin::recording::write_atomically(out, toml_text.as_bytes())?;
+    twin::recording_calibration::write_overlay_recording(
+        &rrd_path,
+        &calibrated.name,
+        &probes.time,
+        (&probes.x, &probes.y),
+        (a.probe.offset_x, a.probe.offset_y),
+        (&s.x[..m], &s.y[..m]),
+        &frequency_fit::extract_1x(&record, &frequency_fit::FrequencyFitOptions::default()).ok(),
+    )?;
+    let report = CalibrationReport {
+        probes: probes_path.display().to_string(),
+        scenario: scenario_path.display().to_string(),
+        fitted: targets.to_vec(),
+        equation_error: estimates(&a),
+        frequency_fit: b,
+        casing,
+        rerun_relative_rms,
+        files: vec![out.to_path_buf(), json_path.clone(), rrd_path],
+    };
+    twin::recording::write_atomically(
+        &json_path,
+        serde_json::to_string_pretty(&report)?.as_bytes(),
+    )?;
+    Ok(report)
+}

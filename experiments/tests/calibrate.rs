@@ -1,0 +1,124 @@
+//! `rig calibrate` end to end on synthetic records made by the twin itself with known parameters:
+//! the bench run up through its first critical speed, the probes seeing the disc centre with a
+//! constant offset and white noise at 30 dB and 10 dB SNR.
+
+use std::fmt::Write as _;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn rig(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rig"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("rig starts")
+}
+
+/// The "true" rig: the bench with K0 × 1.12, ζ = 0.04 and a 25 mm imbalance radius, run up
+/// 0 → 1600 rpm in 6 s and held to 8 s, sampled at 2 kHz.
+const TRUTH: &str = "preset = \"bench\"\n[shaft]\nlateral_stiffness = 30000.0\n\
+                     [damping]\nlateral_ratio = 0.04\n[imbalance]\nradius = 0.025\nangle = 0.7\n\
+                     [drive]\nprofile = \"ramp\"\nfrom_rpm = 0.0\nto_rpm = 1600.0\nstart = 0.0\nend = 6.0\n\
+                     [simulation]\nduration = 8.0\ndt = 1e-4\nsample_dt = 5e-4\n";
+
+/// A deterministic standard normal stream (xorshift64* and Box–Muller).
+struct Noise(u64);
+
+impl Noise {
+    fn uniform(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        ((self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+
+    fn normal(&mut self) -> f64 {
+        let (u, v) = (self.uniform(), self.uniform());
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
+}
+
+/// Writes the truth's record with noise at `snr_db` and a probe offset, and returns the truth.
+fn record(dir: &Path, snr_db: f64) -> twin::RunSpec {
+    let scenario = twin::Scenario::from_toml(TRUTH, "truth.toml", "truth").unwrap();
+    let spec = twin::RunSpec::new(&scenario, None).unwrap();
+    let out = twin::sim::run(&spec, &mut |_| {}).unwrap();
+    let s = &out.signals;
+    let rms = (s.x.iter().chain(&s.y).map(|v| v * v).sum::<f64>() / (2 * s.len()) as f64).sqrt();
+    let sigma = rms / 10f64.powf(snr_db / 20.0);
+    let mut noise = Noise(0x9E37_79B9_7F4A_7C15);
+    let mut csv = String::from("time,x,y,speed_rad_s\n");
+    for k in 0..s.len() {
+        writeln!(
+            csv,
+            "{:e},{:e},{:e},{:e}",
+            s.time[k],
+            s.x[k] + 20e-6 + sigma * noise.normal(),
+            s.y[k] - 10e-6 + sigma * noise.normal(),
+            s.theta_rate[k]
+        )
+        .unwrap();
+    }
+    std::fs::write(dir.join("probes.csv"), csv).unwrap();
+    std::fs::write(
+        dir.join("base.toml"),
+        "preset = \"bench\"\n[drive]\nprofile = \"ramp\"\nfrom_rpm = 0.0\nto_rpm = 1600.0\nstart = 0.0\nend = 6.0\n\
+         [simulation]\nduration = 8.0\ndt = 1e-4\nsample_dt = 5e-4\n",
+    )
+    .unwrap();
+    spec
+}
+
+/// K0, the damping and the unbalance come back within 2 % at 30 dB and 5 % at 10 dB; the
+/// calibrated scenario validates and reruns close to the record; an ill-posed request is refused.
+#[test]
+fn calibrate_recovers_the_twins_parameters() {
+    for (snr, tol) in [(30.0, 0.02), (10.0, 0.05)] {
+        let dir = tempfile::tempdir().unwrap();
+        let truth = record(dir.path(), snr);
+        let o = rig(
+            &["calibrate", "probes.csv", "--scenario", "base.toml", "--out", "cal.toml"],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        println!("{snr} dB:\n{}", String::from_utf8_lossy(&o.stdout));
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.path().join("cal.json")).unwrap())
+                .unwrap();
+        let e = &report["equation_error"];
+        let rig_truth = &truth.rig;
+        let p = rig_truth.params();
+        let cases = [
+            ("stiffness", e["stiffness_n_per_m"][0].as_f64().unwrap(), rig_truth.lateral_stiffness(0.0)),
+            ("damping", e["damping_n_s_per_m"][0].as_f64().unwrap(), rig_truth.lateral_damping),
+            ("unbalance", e["unbalance_kg_m"][0].as_f64().unwrap(), p.imbalance.mass * p.imbalance.radius),
+        ];
+        for (name, got, want) in cases {
+            let err = got / want - 1.0;
+            println!("  {name}: {got:.6e} (truth {want:.6e}), error {:+.3} %", 100.0 * err);
+            assert!(err.abs() < tol, "{snr} dB {name}: {err}");
+        }
+        let rms = report["rerun_relative_rms"].as_f64().unwrap();
+        assert!(rms < if snr > 20.0 { 0.05 } else { 0.35 }, "rerun RMS {rms}");
+        // The calibrated scenario is a valid scenario carrying the fitted stiffness.
+        let text = std::fs::read_to_string(dir.path().join("cal.toml")).unwrap();
+        let cal = twin::Scenario::from_toml(&text, "cal.toml", "cal").unwrap();
+        let k0 = cal.rig.shaft.lateral_stiffness;
+        assert!((k0 / p.shaft.lateral_stiffness - 1.0).abs() < tol, "{k0}");
+        assert!(dir.path().join("cal.rrd").exists());
+    }
+    // Mass and stiffness (and everything else) from one record with nothing known: refused.
+    let dir = tempfile::tempdir().unwrap();
+    record(dir.path(), 30.0);
+    let o = rig(
+        &[
+            "calibrate", "probes.csv", "--scenario", "base.toml", "--fit",
+            "k0,damping,added_mass,unbalance", "--out", "x.toml",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert!(msg.contains("cannot be identified"), "{msg}");
+    assert!(!dir.path().join("x.toml").exists());
+}

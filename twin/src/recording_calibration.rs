@@ -1,0 +1,125 @@
+//! The calibration recording: the measured record and the calibrated twin, overlaid.
+//!
+//! Schema (timeline `sim_time`, seconds from the record's start): `/measured/{x,y}` and
+//! `/twin/{x,y}` [m] (the record less its fitted probe offsets), `/orbit/{measured,twin}` the two
+//! orbits in mm; on the timeline `spin_rpm` (a sequence in rpm): `/bode/{amplitude,phase}` the
+//! measured 1X amplitude [m] and phase [rad] of the run-up.
+
+use crate::calibrate::frequency_fit::OneXBin;
+use crate::error::Result;
+use crate::recording::{
+    log_series, output_error, partial_path, rgb, APP_ID, GIT_COMMIT, TIMELINE, VERSION,
+};
+use rerun::blueprint::{Blueprint, Horizontal, Spatial3DView, TextDocumentView, TimeSeriesView, Vertical};
+use rerun::TimeColumn;
+use std::path::Path;
+
+/// Writes the overlay recording to `path` atomically.
+pub fn write_overlay_recording(
+    path: &Path,
+    name: &str,
+    time: &[f64],
+    measured: (&[f64], &[f64]),
+    offset: (f64, f64),
+    twin: (&[f64], &[f64]),
+    bode: &Option<Vec<OneXBin>>,
+) -> Result<()> {
+    let partial = partial_path(path);
+    let result = (|| -> std::result::Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        let rec = rerun::RecordingStreamBuilder::new(APP_ID)
+            .recording_name(format!("{name} (calibration)"))
+            .with_default_blueprint(Blueprint::new(Horizontal::new([
+                Vertical::new([
+                    TimeSeriesView::new("X: measured and calibrated twin [m]")
+                        .with_contents(["/measured/x", "/twin/x"])
+                        .into(),
+                    TimeSeriesView::new("Y: measured and calibrated twin [m]")
+                        .with_contents(["/measured/y", "/twin/y"])
+                        .into(),
+                ])
+                .into(),
+                Vertical::new([
+                    Spatial3DView::new("Orbits [mm]").with_origin("/orbit").into(),
+                    TimeSeriesView::new("1X Bode of the record: amplitude [m], phase [rad]")
+                        .with_origin("/bode")
+                        .into(),
+                    TextDocumentView::new("About").with_origin("/about").into(),
+                ])
+                .into(),
+            ])))
+            .save(&partial)?;
+        rec.flush_blocking()?;
+        let t0 = time.first().copied().unwrap_or(0.0);
+        let t: Vec<f64> = time.iter().map(|v| v - t0).collect();
+        let n = twin.0.len().min(t.len());
+        let mx: Vec<f64> = measured.0.iter().map(|v| v - offset.0).collect();
+        let my: Vec<f64> = measured.1.iter().map(|v| v - offset.1).collect();
+        log_series(&rec, "/measured/x", "measured X [m]", rgb(40, 40, 40), &t, &mx)?;
+        log_series(&rec, "/measured/y", "measured Y [m]", rgb(40, 40, 40), &t, &my)?;
+        log_series(&rec, "/twin/x", "twin X [m]", rgb(214, 39, 40), &t[..n], &twin.0[..n])?;
+        log_series(&rec, "/twin/y", "twin Y [m]", rgb(31, 119, 180), &t[..n], &twin.1[..n])?;
+        let strip = |x: &[f64], y: &[f64]| -> Vec<[f32; 3]> {
+            let step = (x.len() / 20_000).max(1);
+            x.iter()
+                .zip(y)
+                .step_by(step)
+                .map(|(a, b)| [(a * 1e3) as f32, (b * 1e3) as f32, 0.0])
+                .collect()
+        };
+        rec.log_static("/orbit", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+        rec.log_static(
+            "/orbit/measured",
+            &rerun::LineStrips3D::new([strip(&mx, &my)]).with_colors([rgb(40, 40, 40)]),
+        )?;
+        rec.log_static(
+            "/orbit/twin",
+            &rerun::LineStrips3D::new([strip(&twin.0[..n], &twin.1[..n])])
+                .with_colors([rgb(214, 39, 40)]),
+        )?;
+        if let Some(bins) = bode {
+            let rpm: Vec<i64> = bins
+                .iter()
+                .map(|b| (b.speed * 60.0 / std::f64::consts::TAU).round() as i64)
+                .collect();
+            for (path, label, values) in [
+                (
+                    "/bode/amplitude",
+                    "1X amplitude [m]",
+                    bins.iter().map(|b| b.z.norm()).collect::<Vec<f64>>(),
+                ),
+                (
+                    "/bode/phase",
+                    "1X phase [rad]",
+                    bins.iter().map(|b| b.z.arg()).collect::<Vec<f64>>(),
+                ),
+            ] {
+                rec.log_static(
+                    path,
+                    &rerun::SeriesPoints::new().with_names([label]),
+                )?;
+                rec.send_columns(
+                    path,
+                    [TimeColumn::new_sequence("spin_rpm", rpm.iter().copied())],
+                    rerun::Scalars::new(values).columns_of_unit_batches()?,
+                )?;
+            }
+        }
+        rec.log_static(
+            "/about",
+            &rerun::TextDocument::from_markdown(format!(
+                "# {name}\n\ntwin {VERSION}, commit `{GIT_COMMIT}`\n\nThe probe record (less its fitted \
+                 offsets) and the calibrated twin rerun on the record's speed profile; timeline `{TIMELINE}` \
+                 from the record's start, and `spin_rpm` for the record's 1X Bode plot.\n"
+            )),
+        )?;
+        rec.flush_blocking()?;
+        Ok(())
+    })();
+    match result {
+        Ok(()) => std::fs::rename(&partial, path).map_err(|e| output_error(path, e)),
+        Err(e) => {
+            let _ = std::fs::remove_file(&partial);
+            Err(output_error(path, e))
+        }
+    }
+}
