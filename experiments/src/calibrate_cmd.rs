@@ -101,6 +101,8 @@ pub struct CasingEstimate {
     pub clearance_m: [f64; 2],
     /// K_s [N/m] and its standard error.
     pub stiffness_n_per_m: [f64; 2],
+    /// μ estimated from the tangential residual [-].
+    pub friction: f64,
     /// Samples in contact.
     pub contact_samples: usize,
 }
@@ -172,7 +174,7 @@ pub fn run(
             phase: base.unbalance_phase,
         });
     }
-    let a = equation_error::fit_equation_error(
+    let mut a = equation_error::fit_equation_error(
         &record,
         &fit_spec,
         &equation_error::EquationErrorOptions::default(),
@@ -181,15 +183,25 @@ pub fn run(
         .map(|f| estimates(&f.fit))
         .map_err(|e| e.to_string());
     let casing = if wants(Target::Clearance) {
-        let c = contact_fit::fit_contact(
+        // The contact forces bias a rotor fitted over the whole record: fit the contact, refit the
+        // rotor on the samples safely out of contact (radius below 0.9 δ, 50 ms guard bands), and
+        // fit the contact again with that rotor.
+        let options = contact_fit::ContactFitOptions::default();
+        let first = contact_fit::fit_contact(&record, &a.params, &a.probe, &options)?;
+        let mask = contact_fit::contact_free_mask(&record, 0.9 * first.clearance, 0.05)?;
+        a = equation_error::fit_equation_error(
             &record,
-            &a.params,
-            &a.probe,
-            &contact_fit::ContactFitOptions::default(),
+            &fit_spec,
+            &equation_error::EquationErrorOptions {
+                mask: Some(mask),
+                ..equation_error::EquationErrorOptions::default()
+            },
         )?;
+        let c = contact_fit::fit_contact(&record, &a.params, &a.probe, &options)?;
         Some(CasingEstimate {
             clearance_m: [c.clearance, c.clearance_se],
             stiffness_n_per_m: [c.stiffness, c.stiffness_se],
+            friction: c.friction.clamp(0.0, 10.0),
             contact_samples: c.contact_samples,
         })
     } else {
@@ -216,6 +228,7 @@ pub fn run(
     if let Some(c) = &casing {
         params.casing.clearance = c.clearance_m[0];
         params.casing.contact.stiffness = c.stiffness_n_per_m[0];
+        params.casing.contact.friction = c.friction;
     }
     let added_mass = fitted.mass - rig.moving_mass;
     if wants(Target::AddedMass) && added_mass.abs() > 1e-9 {

@@ -40,7 +40,11 @@ impl Noise {
 
 /// Writes the truth's record with noise at `snr_db` and a probe offset, and returns the truth.
 fn record(dir: &Path, snr_db: f64) -> twin::RunSpec {
-    let scenario = twin::Scenario::from_toml(TRUTH, "truth.toml", "truth").unwrap();
+    record_of(dir, TRUTH, snr_db)
+}
+
+fn record_of(dir: &Path, truth: &str, snr_db: f64) -> twin::RunSpec {
+    let scenario = twin::Scenario::from_toml(truth, "truth.toml", "truth").unwrap();
     let spec = twin::RunSpec::new(&scenario, None).unwrap();
     let out = twin::sim::run(&spec, &mut |_| {}).unwrap();
     let s = &out.signals;
@@ -121,4 +125,57 @@ fn calibrate_recovers_the_twins_parameters() {
     let msg = String::from_utf8_lossy(&o.stderr);
     assert!(msg.contains("cannot be identified"), "{msg}");
     assert!(!dir.path().join("x.toml").exists());
+}
+
+fn run_fit(dir: &Path, fit: &str) -> serde_json::Value {
+    let o = rig(
+        &["calibrate", "probes.csv", "--scenario", "base.toml", "--fit", fit, "--out", "cal.toml"],
+        dir,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    println!("{}", String::from_utf8_lossy(&o.stdout));
+    serde_json::from_str(&std::fs::read_to_string(dir.join("cal.json")).unwrap()).unwrap()
+}
+
+/// The added mass of the submerged disc (the truth in water, the base scenario in air) comes back
+/// within 2 % at 30 dB with the stiffness known.
+#[test]
+fn calibrate_recovers_the_added_mass() {
+    let dir = tempfile::tempdir().unwrap();
+    let truth = format!(
+        "{TRUTH}[tank]\nheight = 0.5\n[fluid]\nmedium = \"water\"\nmodel = \"confined\"\nlevel = 0.35\n"
+    );
+    let spec = record_of(dir.path(), &truth, 30.0);
+    // The base knows the truth's stiffness: only the mass, the damping and the unbalance are free.
+    std::fs::write(
+        dir.path().join("base.toml"),
+        "preset = \"bench\"\n[shaft]\nlateral_stiffness = 30000.0\n[drive]\nprofile = \"ramp\"\nfrom_rpm = 0.0\n\
+         to_rpm = 1600.0\nstart = 0.0\nend = 6.0\n[simulation]\nduration = 8.0\ndt = 1e-4\nsample_dt = 5e-4\n",
+    )
+    .unwrap();
+    let report = run_fit(dir.path(), "added_mass,damping,unbalance");
+    let mass = report["equation_error"]["mass_kg"][0].as_f64().unwrap();
+    let m_a = mass - spec.rig.moving_mass;
+    let want = spec.rig.lateral_added_mass;
+    println!("added mass {m_a:.6} kg (truth {want:.6} kg)");
+    assert!((m_a / want - 1.0).abs() < 0.02, "{m_a} vs {want}");
+}
+
+/// A soft casing (K_s = 2e5 N/m) at 0.5 mm that the run-up touches: the clearance comes back
+/// within 2 µm and the contact stiffness within 5 % at 30 dB.
+#[test]
+fn calibrate_recovers_the_casing_clearance() {
+    let dir = tempfile::tempdir().unwrap();
+    let truth = format!(
+        "{TRUTH}[casing]\nclearance = 5e-4\n[casing.contact]\nstiffness = 2e5\nfriction = 0.0\n"
+    );
+    let spec = record_of(dir.path(), &truth, 30.0);
+    let s = twin::sim::run(&spec, &mut |_| {}).unwrap();
+    assert!(s.signals.casing.contact_fraction() > 0.01, "the truth must touch");
+    let report = run_fit(dir.path(), "k0,damping,unbalance,clearance");
+    let c = &report["casing"];
+    let (delta, ks) = (c["clearance_m"][0].as_f64().unwrap(), c["stiffness_n_per_m"][0].as_f64().unwrap());
+    println!("δ = {delta:.4e} m (truth 5e-4), K_s = {ks:.4e} N/m (truth 2e5)");
+    assert!((delta - 5e-4).abs() < 2e-6, "{delta}");
+    assert!((ks / 2e5 - 1.0).abs() < 0.05, "{ks}");
 }
