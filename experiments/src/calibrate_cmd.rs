@@ -134,8 +134,22 @@ pub fn run(
     scenario_path: &Path,
     scenario: &Scenario,
     targets: &[Target],
+    runout: bool,
     out: &Path,
 ) -> Result<CalibrationReport> {
+    let runout = if runout {
+        calibrate::RunoutModel::OncePerRev
+    } else {
+        calibrate::RunoutModel::None
+    };
+    let ee_options = equation_error::EquationErrorOptions {
+        runout,
+        ..equation_error::EquationErrorOptions::default()
+    };
+    let ff_options = frequency_fit::FrequencyFitOptions {
+        runout,
+        ..frequency_fit::FrequencyFitOptions::default()
+    };
     let text = std::fs::read_to_string(probes_path)
         .with_context(|| format!("cannot read {}", probes_path.display()))?;
     let probes = twin::probes::ProbeRecord::from_csv(&text, probes_path)?;
@@ -174,12 +188,8 @@ pub fn run(
             phase: base.unbalance_phase,
         });
     }
-    let mut a = equation_error::fit_equation_error(
-        &record,
-        &fit_spec,
-        &equation_error::EquationErrorOptions::default(),
-    )?;
-    let b = frequency_fit::fit_frequency(&record, &fit_spec, &frequency_fit::FrequencyFitOptions::default())
+    let mut a = equation_error::fit_equation_error(&record, &fit_spec, &ee_options)?;
+    let b = frequency_fit::fit_frequency(&record, &fit_spec, &ff_options)
         .map(|f| estimates(&f.fit))
         .map_err(|e| e.to_string());
     let casing = if wants(Target::Clearance) {
@@ -194,7 +204,7 @@ pub fn run(
             &fit_spec,
             &equation_error::EquationErrorOptions {
                 mask: Some(mask),
-                ..equation_error::EquationErrorOptions::default()
+                ..ee_options.clone()
             },
         )?;
         let c = contact_fit::fit_contact(&record, &a.params, &a.probe, &options)?;

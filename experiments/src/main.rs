@@ -170,6 +170,9 @@ enum Command {
         /// report (.json) and the recording (.rrd) go beside it.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Also fit a forward once-per-revolution probe run-out (mechanical run-out of the target).
+        #[arg(long)]
+        runout: bool,
     },
     /// Print every field of a preset as a scenario file, with units.
     Preset {
@@ -251,7 +254,8 @@ fn main() -> ExitCode {
             scenario,
             fit,
             out,
-        } => run_calibrate(&probes, &scenario, &fit, out),
+            runout,
+        } => run_calibrate(&probes, &scenario, &fit, out, runout),
         Command::Preset { name } => preset(&name),
     };
     match result {
@@ -766,6 +770,7 @@ fn run_calibrate(
     scenario_path: &Path,
     fit: &str,
     out: Option<PathBuf>,
+    runout: bool,
 ) -> Result<(), Failure> {
     let targets = calibrate_cmd::parse_targets(fit).map_err(input)?;
     let scenario = load(Some(scenario_path)).map_err(input)?;
@@ -780,7 +785,7 @@ fn run_calibrate(
     )?;
     probe_writable(&out).map_err(input)?;
     let report =
-        calibrate_cmd::run(probes, scenario_path, &scenario, &targets, &out).map_err(input)?;
+        calibrate_cmd::run(probes, scenario_path, &scenario, &targets, runout, &out).map_err(input)?;
     let e = &report.equation_error;
     println!("calibrated {} from {} ({:?})", report.scenario, report.probes, report.fitted);
     println!(

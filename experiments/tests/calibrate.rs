@@ -44,6 +44,11 @@ fn record(dir: &Path, snr_db: f64) -> twin::RunSpec {
 }
 
 fn record_of(dir: &Path, truth: &str, snr_db: f64) -> twin::RunSpec {
+    record_with(dir, truth, snr_db, 0.0)
+}
+
+/// The record with a forward once-per-revolution probe run-out of amplitude `runout` [m].
+fn record_with(dir: &Path, truth: &str, snr_db: f64, runout: f64) -> twin::RunSpec {
     let scenario = twin::Scenario::from_toml(truth, "truth.toml", "truth").unwrap();
     let spec = twin::RunSpec::new(&scenario, None).unwrap();
     let out = twin::sim::run(&spec, &mut |_| {}).unwrap();
@@ -57,8 +62,8 @@ fn record_of(dir: &Path, truth: &str, snr_db: f64) -> twin::RunSpec {
             csv,
             "{:e},{:e},{:e},{:e}",
             s.time[k],
-            s.x[k] + 20e-6 + sigma * noise.normal(),
-            s.y[k] - 10e-6 + sigma * noise.normal(),
+            s.x[k] + 20e-6 + runout * (s.phi[k] + 1.0).cos() + sigma * noise.normal(),
+            s.y[k] - 10e-6 + runout * (s.phi[k] + 1.0).sin() + sigma * noise.normal(),
             s.theta_rate[k]
         )
         .unwrap();
@@ -138,27 +143,29 @@ fn run_fit(dir: &Path, fit: &str) -> serde_json::Value {
 }
 
 /// The added mass of the submerged disc (the truth in water, the base scenario in air) comes back
-/// within 2 % at 30 dB with the stiffness known.
+/// within 2 % at 30 dB and 5 % at 10 dB with the stiffness known.
 #[test]
 fn calibrate_recovers_the_added_mass() {
-    let dir = tempfile::tempdir().unwrap();
-    let truth = format!(
-        "{TRUTH}[tank]\nheight = 0.5\n[fluid]\nmedium = \"water\"\nmodel = \"confined\"\nlevel = 0.35\n"
-    );
-    let spec = record_of(dir.path(), &truth, 30.0);
-    // The base knows the truth's stiffness: only the mass, the damping and the unbalance are free.
-    std::fs::write(
-        dir.path().join("base.toml"),
-        "preset = \"bench\"\n[shaft]\nlateral_stiffness = 30000.0\n[drive]\nprofile = \"ramp\"\nfrom_rpm = 0.0\n\
-         to_rpm = 1600.0\nstart = 0.0\nend = 6.0\n[simulation]\nduration = 8.0\ndt = 1e-4\nsample_dt = 5e-4\n",
-    )
-    .unwrap();
-    let report = run_fit(dir.path(), "added_mass,damping,unbalance");
-    let mass = report["equation_error"]["mass_kg"][0].as_f64().unwrap();
-    let m_a = mass - spec.rig.moving_mass;
-    let want = spec.rig.lateral_added_mass;
-    println!("added mass {m_a:.6} kg (truth {want:.6} kg)");
-    assert!((m_a / want - 1.0).abs() < 0.02, "{m_a} vs {want}");
+    for (snr, tol) in [(30.0, 0.02), (10.0, 0.05)] {
+        let dir = tempfile::tempdir().unwrap();
+        let truth = format!(
+            "{TRUTH}[tank]\nheight = 0.5\n[fluid]\nmedium = \"water\"\nmodel = \"confined\"\nlevel = 0.35\n"
+        );
+        let spec = record_of(dir.path(), &truth, snr);
+        // The base knows the truth's stiffness: only the mass, the damping and the unbalance are free.
+        std::fs::write(
+            dir.path().join("base.toml"),
+            "preset = \"bench\"\n[shaft]\nlateral_stiffness = 30000.0\n[drive]\nprofile = \"ramp\"\nfrom_rpm = 0.0\n\
+             to_rpm = 1600.0\nstart = 0.0\nend = 6.0\n[simulation]\nduration = 8.0\ndt = 1e-4\nsample_dt = 5e-4\n",
+        )
+        .unwrap();
+        let report = run_fit(dir.path(), "added_mass,damping,unbalance");
+        let mass = report["equation_error"]["mass_kg"][0].as_f64().unwrap();
+        let m_a = mass - spec.rig.moving_mass;
+        let want = spec.rig.lateral_added_mass;
+        println!("{snr} dB: added mass {m_a:.6} kg (truth {want:.6} kg), error {:+.2} %", 100.0 * (m_a / want - 1.0));
+        assert!((m_a / want - 1.0).abs() < tol, "{snr} dB: {m_a} vs {want}");
+    }
 }
 
 /// A soft casing (K_s = 2e5 N/m) at 0.5 mm that the run-up touches: the clearance comes back
@@ -178,4 +185,31 @@ fn calibrate_recovers_the_casing_clearance() {
     println!("δ = {delta:.4e} m (truth 5e-4), K_s = {ks:.4e} N/m (truth 2e5)");
     assert!((delta - 5e-4).abs() < 2e-6, "{delta}");
     assert!((ks / 2e5 - 1.0).abs() < 0.05, "{ks}");
+}
+
+/// A 15 µm once-per-revolution probe run-out (a bent target) on top of the offsets: with
+/// `--runout`, K0, the damping and the unbalance still come back within 2 % at 30 dB.
+#[test]
+fn calibrate_with_probe_runout() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = record_with(dir.path(), TRUTH, 30.0, 15e-6);
+    let o = rig(
+        &["calibrate", "probes.csv", "--scenario", "base.toml", "--runout", "--out", "cal.toml"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    println!("{}", String::from_utf8_lossy(&o.stdout));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("cal.json")).unwrap()).unwrap();
+    let e = &report["equation_error"];
+    let p = spec.rig.params();
+    for (name, got, want) in [
+        ("stiffness", e["stiffness_n_per_m"][0].as_f64().unwrap(), spec.rig.lateral_stiffness(0.0)),
+        ("damping", e["damping_n_s_per_m"][0].as_f64().unwrap(), spec.rig.lateral_damping),
+        ("unbalance", e["unbalance_kg_m"][0].as_f64().unwrap(), p.imbalance.mass * p.imbalance.radius),
+    ] {
+        let err = got / want - 1.0;
+        println!("  {name}: error {:+.3} %", 100.0 * err);
+        assert!(err.abs() < 0.02, "{name}: {err}");
+    }
 }

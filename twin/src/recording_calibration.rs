@@ -10,7 +10,10 @@ use crate::error::Result;
 use crate::recording::{
     log_series, output_error, partial_path, rgb, APP_ID, GIT_COMMIT, TIMELINE, VERSION,
 };
-use rerun::blueprint::{Blueprint, Horizontal, Spatial3DView, TextDocumentView, TimeSeriesView, Vertical};
+use rerun::blueprint::{
+    BarChartView, Blueprint, Horizontal, Spatial2DView, Spatial3DView, Tabs, TextDocumentView,
+    TimeSeriesView, Vertical,
+};
 use rerun::TimeColumn;
 use std::path::Path;
 
@@ -40,10 +43,26 @@ pub fn write_overlay_recording(
                 .into(),
                 Vertical::new([
                     Spatial3DView::new("Orbits [mm]").with_origin("/orbit").into(),
-                    TimeSeriesView::new("1X Bode of the record: amplitude [m], phase [rad]")
-                        .with_origin("/bode")
-                        .into(),
-                    TextDocumentView::new("About").with_origin("/about").into(),
+                    Tabs::new([
+                        TimeSeriesView::new("1X Bode of the record: amplitude [m], phase [rad]")
+                            .with_origin("/bode")
+                            .with_contents(["/bode/amplitude", "/bode/phase"])
+                            .into(),
+                        Spatial2DView::new("1X polar plot of the record [µm] (Re right, Im up)")
+                            .with_origin("/bode/polar")
+                            .into(),
+                    ])
+                    .into(),
+                    Tabs::new([
+                        BarChartView::new("Spectrum of the measured X [m]")
+                            .with_origin("/spectra/measured_x")
+                            .into(),
+                        BarChartView::new("Spectrum of the twin's X [m]")
+                            .with_origin("/spectra/twin_x")
+                            .into(),
+                        TextDocumentView::new("About").with_origin("/about").into(),
+                    ])
+                    .into(),
                 ])
                 .into(),
             ])))
@@ -76,7 +95,45 @@ pub fn write_overlay_recording(
             &rerun::LineStrips3D::new([strip(&twin.0[..n], &twin.1[..n])])
                 .with_colors([rgb(214, 39, 40)]),
         )?;
+        // Spectra of X (Hann, mean removed), up to 6 × the top 1X frequency.
+        let dt = if t.len() > 1 { t[1] - t[0] } else { 0.0 };
+        let top = bode
+            .as_ref()
+            .and_then(|b| b.iter().map(|x| x.speed).reduce(f64::max))
+            .unwrap_or(0.0);
+        let f_max = (6.0 * top / std::f64::consts::TAU).max(50.0);
+        for (path, x, color) in [
+            ("/spectra/measured_x", &mx[..n], rgb(40, 40, 40)),
+            ("/spectra/twin_x", &twin.0[..n], rgb(214, 39, 40)),
+        ] {
+            if dt <= 0.0 || x.len() < 16 {
+                continue;
+            }
+            let mean = x.iter().sum::<f64>() / x.len() as f64;
+            let centred: Vec<f64> = x.iter().map(|v| v - mean).collect();
+            if let Ok(spec) = crate::analysis::spectrum::amplitude_spectrum(
+                &centred,
+                dt,
+                crate::analysis::spectrum::Window::Hann,
+            ) {
+                let k = spec.freq_hz.partition_point(|&f| f <= f_max);
+                rec.log_static(
+                    path,
+                    &rerun::BarChart::new(&spec.amplitude[..k])
+                        .with_abscissa(&spec.freq_hz[..k])
+                        .with_color(color),
+                )?;
+            }
+        }
         if let Some(bins) = bode {
+            rec.log_static(
+                "/bode/polar",
+                &rerun::LineStrips2D::new([bins
+                    .iter()
+                    .map(|b| [(b.z.re * 1e6) as f32, (-b.z.im * 1e6) as f32])
+                    .collect::<Vec<_>>()])
+                .with_colors([rgb(214, 39, 40)]),
+            )?;
             let rpm: Vec<i64> = bins
                 .iter()
                 .map(|b| (b.speed * 60.0 / std::f64::consts::TAU).round() as i64)
