@@ -2,8 +2,9 @@
 //!
 //! Schema (timeline `sim_time`, seconds from the record's start): `/measured/{x,y}` and
 //! `/twin/{x,y}` [m] (the record less its fitted probe offsets), `/orbit/{measured,twin}` the two
-//! orbits in mm; on the timeline `spin_rpm` (a sequence in rpm): `/bode/{amplitude,phase}` the
-//! measured 1X amplitude [m] and phase [rad] of the run-up.
+//! orbits in mm; `/bode/{amplitude,phase,speed_rpm}` the record's 1X amplitude [m], phase [rad]
+//! and speed [rpm] at each 1X window's centre (a Bode plot over the run-up), `/bode/polar` the 1X
+//! vector's path in µm, `/spectra/{measured_x,twin_x}` the spectra of X.
 
 use crate::calibrate::frequency_fit::OneXBin;
 use crate::error::Result;
@@ -14,7 +15,6 @@ use rerun::blueprint::{
     BarChartView, Blueprint, Horizontal, Spatial2DView, Spatial3DView, Tabs, TextDocumentView,
     TimeSeriesView, Vertical,
 };
-use rerun::TimeColumn;
 use std::path::Path;
 
 /// Writes the overlay recording to `path` atomically.
@@ -44,9 +44,11 @@ pub fn write_overlay_recording(
                 Vertical::new([
                     Spatial3DView::new("Orbits [mm]").with_origin("/orbit").into(),
                     Tabs::new([
-                        TimeSeriesView::new("1X Bode of the record: amplitude [m], phase [rad]")
-                            .with_origin("/bode")
-                            .with_contents(["/bode/amplitude", "/bode/phase"])
+                        TimeSeriesView::new("1X amplitude of the record [m] over the run-up")
+                            .with_contents(["/bode/amplitude"])
+                            .into(),
+                        TimeSeriesView::new("1X phase [rad] and speed [rpm] over the run-up")
+                            .with_contents(["/bode/phase", "/bode/speed_rpm"])
                             .into(),
                         Spatial2DView::new("1X polar plot of the record [µm] (Re right, Im up)")
                             .with_origin("/bode/polar")
@@ -73,8 +75,8 @@ pub fn write_overlay_recording(
         let n = twin.0.len().min(t.len());
         let mx: Vec<f64> = measured.0.iter().map(|v| v - offset.0).collect();
         let my: Vec<f64> = measured.1.iter().map(|v| v - offset.1).collect();
-        log_series(&rec, "/measured/x", "measured X [m]", rgb(40, 40, 40), &t, &mx)?;
-        log_series(&rec, "/measured/y", "measured Y [m]", rgb(40, 40, 40), &t, &my)?;
+        log_series(&rec, "/measured/x", "measured X [m]", rgb(200, 200, 200), &t, &mx)?;
+        log_series(&rec, "/measured/y", "measured Y [m]", rgb(200, 200, 200), &t, &my)?;
         log_series(&rec, "/twin/x", "twin X [m]", rgb(214, 39, 40), &t[..n], &twin.0[..n])?;
         log_series(&rec, "/twin/y", "twin Y [m]", rgb(31, 119, 180), &t[..n], &twin.1[..n])?;
         let strip = |x: &[f64], y: &[f64]| -> Vec<[f32; 3]> {
@@ -88,7 +90,7 @@ pub fn write_overlay_recording(
         rec.log_static("/orbit", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
         rec.log_static(
             "/orbit/measured",
-            &rerun::LineStrips3D::new([strip(&mx, &my)]).with_colors([rgb(40, 40, 40)]),
+            &rerun::LineStrips3D::new([strip(&mx, &my)]).with_colors([rgb(200, 200, 200)]),
         )?;
         rec.log_static(
             "/orbit/twin",
@@ -103,7 +105,7 @@ pub fn write_overlay_recording(
             .unwrap_or(0.0);
         let f_max = (6.0 * top / std::f64::consts::TAU).max(50.0);
         for (path, x, color) in [
-            ("/spectra/measured_x", &mx[..n], rgb(40, 40, 40)),
+            ("/spectra/measured_x", &mx[..n], rgb(200, 200, 200)),
             ("/spectra/twin_x", &twin.0[..n], rgb(214, 39, 40)),
         ] {
             if dt <= 0.0 || x.len() < 16 {
@@ -134,39 +136,21 @@ pub fn write_overlay_recording(
                     .collect::<Vec<_>>()])
                 .with_colors([rgb(214, 39, 40)]),
             )?;
-            let rpm: Vec<i64> = bins
-                .iter()
-                .map(|b| (b.speed * 60.0 / std::f64::consts::TAU).round() as i64)
-                .collect();
-            for (path, label, values) in [
-                (
-                    "/bode/amplitude",
-                    "1X amplitude [m]",
-                    bins.iter().map(|b| b.z.norm()).collect::<Vec<f64>>(),
-                ),
-                (
-                    "/bode/phase",
-                    "1X phase [rad]",
-                    bins.iter().map(|b| b.z.arg()).collect::<Vec<f64>>(),
-                ),
-            ] {
-                rec.log_static(
-                    path,
-                    &rerun::SeriesPoints::new().with_names([label]),
-                )?;
-                rec.send_columns(
-                    path,
-                    [TimeColumn::new_sequence("spin_rpm", rpm.iter().copied())],
-                    rerun::Scalars::new(values).columns_of_unit_batches()?,
-                )?;
-            }
+            // Against the run-up's time (each bin at its window centre): the speed rises with it.
+            let times: Vec<f64> = bins.iter().map(|b| b.t_center - t0).collect();
+            let amplitude: Vec<f64> = bins.iter().map(|b| b.z.norm()).collect();
+            let phase: Vec<f64> = bins.iter().map(|b| b.z.arg()).collect();
+            let speed: Vec<f64> = bins.iter().map(|b| b.speed * 60.0 / std::f64::consts::TAU).collect();
+            log_series(&rec, "/bode/amplitude", "1X amplitude [m]", rgb(214, 39, 40), &times, &amplitude)?;
+            log_series(&rec, "/bode/phase", "1X phase [rad]", rgb(31, 119, 180), &times, &phase)?;
+            log_series(&rec, "/bode/speed_rpm", "speed [rpm]", rgb(120, 120, 120), &times, &speed)?;
         }
         rec.log_static(
             "/about",
             &rerun::TextDocument::from_markdown(format!(
                 "# {name}\n\ntwin {VERSION}, commit `{GIT_COMMIT}`\n\nThe probe record (less its fitted \
                  offsets) and the calibrated twin rerun on the record's speed profile; timeline `{TIMELINE}` \
-                 from the record's start, and `spin_rpm` for the record's 1X Bode plot.\n"
+                 from the record's start.\n"
             )),
         )?;
         rec.flush_blocking()?;
