@@ -47,6 +47,8 @@ pub const ENTRIES: &[Entry] = &[
     entry!("fig09_imbalance_water", "Fig. 9"),
     entry!("fig10_rub_air", "Fig. 10"),
     entry!("fig11_rub_water", "Fig. 11"),
+    entry!("fig12_nwsst_air", "Fig. 12–14"),
+    entry!("fig13_nwsst_water", "Fig. 12–14"),
     entry!("fig15_bench_air", "Fig. 15–21"),
     entry!("fig16_bench_water", "Fig. 15–21"),
     entry!("fig17_bench_rub_air", "Fig. 15–21"),
@@ -100,12 +102,34 @@ fn run_entry(entry: &'static Entry, quick: bool, dir: &Path) -> Result<Run> {
     let json = serde_json::to_string_pretty(&summary)?;
     std::fs::write(recording.with_extension("json"), json)
         .with_context(|| format!("cannot write the summary of {}", entry.name))?;
+    if entry.name.contains("nwsst") {
+        let analysis = nwsst_of(&output, entry.name)?;
+        twin::recording_analysis::write_analysis_recording(
+            &dir.join(format!("{}.analysis.rrd", entry.name)),
+            &analysis,
+        )?;
+    }
     Ok(Run {
         entry,
         spec,
         output,
         summary,
     })
+}
+
+/// The paper's NWSST pipeline (`twin::analyze`) on the disc's X and Y over the last 2 s of a run.
+fn nwsst_of(output: &RunOutput, name: &str) -> Result<twin::analyze::Analysis> {
+    let s = &output.signals;
+    let k0 = s.time.partition_point(|&t| t < s.time.last().copied().unwrap_or(0.0) - 2.0);
+    let record = twin::probes::ProbeRecord {
+        time: s.time[k0..].to_vec(),
+        x: s.x[k0..].to_vec(),
+        y: s.y[k0..].to_vec(),
+        z: None,
+        speed_rad_s: Some(s.phi_rate[k0..].to_vec()),
+        dt: s.dt(),
+    };
+    Ok(twin::analyze::analyze(&record, name)?)
 }
 
 /// Runs the whole suite on `jobs` threads, writing the recordings into `dir`.
@@ -341,6 +365,54 @@ pub fn claims(runs: &[Run]) -> Vec<Claim> {
             verdict: Verdict::Disagree,
             why: "a 33 Hz rotor has its n-th order resonances at 1979/n rpm: 75 rpm would be the 26th order".into(),
         });
+    }
+    if let (Some(air), Some(water)) = (find(runs, "fig12_nwsst_air"), find(runs, "fig13_nwsst_water")) {
+        if let (Ok(a), Ok(w)) = (nwsst_of(&air.output, "air"), nwsst_of(&water.output, "water")) {
+            let f1x = air.spec.drive.max_speed() / std::f64::consts::TAU;
+            let ridges = |r: &twin::analyze::Analysis| {
+                r.report
+                    .nwsst
+                    .ridges
+                    .iter()
+                    .map(|x| format!("{:.1}", x.mean_if_hz))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            // A ridge away from 1X and 2X (±5 %) is a friction (non-synchronous) component.
+            let non_synchronous = |r: &twin::analyze::Analysis| {
+                r.report.nwsst.ridges.iter().any(|x| {
+                    let o = x.mean_if_hz / f1x;
+                    (o - 1.0).abs() > 0.05 && (o - 2.0).abs() > 0.1
+                })
+            };
+            // Friction is perceived where the disc touches and a non-synchronous ridge shows.
+            let (na, nw) = (
+                non_synchronous(&a) && air.summary.contact_fraction > 0.0,
+                non_synchronous(&w) && water.summary.contact_fraction > 0.0,
+            );
+            out.push(Claim {
+                id: "fig12_friction_seen_in_fluid",
+                figure: "Fig. 12–14",
+                paper: "despite the fluid's added mass the friction is still perceived in the NWSST as lower-amplitude components",
+                twin: format!(
+                    "at 1880 rpm (1X = {f1x:.2} Hz) the NWSST ridges lie at {} Hz in air (contact {:.1} %) and at {} Hz in \
+                     water (contact {:.1} %)",
+                    ridges(&a),
+                    100.0 * air.summary.contact_fraction,
+                    ridges(&w),
+                    100.0 * water.summary.contact_fraction
+                ),
+                verdict: match (na, nw) {
+                    (true, true) => Verdict::Agree,
+                    (true, false) => Verdict::Disagree,
+                    _ => Verdict::Partly,
+                },
+                why: "in air the rub adds non-synchronous ridges; in water the added mass moves the critical speed down to \
+                      1503 rpm, the orbit at 1880 rpm shrinks below the clearance and nothing rubs, so no friction \
+                      component remains to be seen (its low ridge is the torsion mode, not friction)"
+                    .into(),
+            });
+        }
     }
     if let (Some(air), Some(rub)) = (find(runs, "fig15_bench_air"), find(runs, "fig17_bench_rub_air")) {
         if let (Some(a), Some(b)) = (ratios(air), ratios(rub)) {

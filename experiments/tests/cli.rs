@@ -339,6 +339,8 @@ fn suite_quick_writes_the_report_and_its_claims_hold() {
         "fig09_imbalance_water",
         "fig10_rub_air",
         "fig11_rub_water",
+        "fig12_nwsst_air",
+        "fig13_nwsst_water",
         "fig15_bench_air",
         "fig16_bench_water",
         "fig17_bench_rub_air",
@@ -376,6 +378,8 @@ fn suite_quick_writes_the_report_and_its_claims_hold() {
     assert_eq!(verdict("fig8_9_fluctuation_grows"), "disagree");
     assert_eq!(verdict("fig10_low_critical_speeds"), "disagree");
     assert_eq!(verdict("fig21_water_lowers_level"), "disagree");
+    assert_eq!(verdict("fig12_friction_seen_in_fluid"), "disagree");
+    assert!(files.contains(&"fig12_nwsst_air.analysis.rrd".to_owned()));
 
     let o = rig(&["suite", "--jobs", "0", "--out", "t"], dir.path());
     assert_eq!(o.status.code(), Some(2));
