@@ -147,3 +147,64 @@ pub fn write_csv(path: &Path, x_label: &str, curves: &[Curve]) -> Result<()> {
             e.context(format!("cannot write {}", path.display()))
         })
 }
+
+/// Writes an RGB image (row-major, top row first, `width` × `height` pixels) as an SVG heat map on
+/// axes t ∈ `x_range` and f ∈ `y_range` (logarithmic), every `step`-th pixel block drawn as one
+/// rectangle (its top-left pixel's colour) to keep the file small.
+#[allow(clippy::too_many_arguments)]
+pub fn image_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    x_range: (f64, f64),
+    y_range: (f64, f64),
+    rgb: &[u8],
+    (width, height): (usize, usize),
+    step: usize,
+) -> Result<()> {
+    if width == 0 || height == 0 || rgb.len() < 3 * width * height || !(y_range.0 > 0.0) {
+        anyhow::bail!("nothing to plot in {}", path.display());
+    }
+    let step = step.max(1);
+    let partial = partial_path(path);
+    {
+        let root = SVGBackend::new(&partial, (900, 500)).into_drawing_area();
+        let draw = |e: &dyn std::fmt::Display| anyhow::anyhow!("plotting {}: {e}", path.display());
+        root.fill(&WHITE).map_err(|e| draw(&e))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x_range.0..x_range.1, (y_range.0..y_range.1).log_scale())
+            .map_err(|e| draw(&e))?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .draw()
+            .map_err(|e| draw(&e))?;
+        let x_of = |c: usize| x_range.0 + (x_range.1 - x_range.0) * c as f64 / width as f64;
+        // Row r from the top: the frequency falls logarithmically from the top edge.
+        let y_of = |r: usize| {
+            y_range.1 * (y_range.0 / y_range.1).powf(r as f64 / height as f64)
+        };
+        let mut rects = Vec::new();
+        for r in (0..height).step_by(step) {
+            for c in (0..width).step_by(step) {
+                let i = 3 * (r * width + c);
+                let color = RGBColor(rgb[i], rgb[i + 1], rgb[i + 2]);
+                let (c1, r1) = ((c + step).min(width), (r + step).min(height));
+                rects.push(Rectangle::new(
+                    [(x_of(c), y_of(r)), (x_of(c1), y_of(r1))],
+                    color.filled(),
+                ));
+            }
+        }
+        chart.draw_series(rects).map_err(|e| draw(&e))?;
+        root.present().map_err(|e| draw(&e))?;
+    }
+    finish(&partial, path)
+}

@@ -547,6 +547,36 @@ fn plots(dir: &Path, run: &Run) -> Result<Vec<(String, String)>> {
             .map(|(&t, &v)| (t, Some(v)))
             .collect(),
     };
+    if run.entry.name.contains("nwsst") {
+        let a = nwsst_of(&run.output, run.entry.name)?;
+        let img = twin::recording_analysis::tf_image(&a);
+        let w = &a.nwsst.wsst;
+        let (f0, f1) = (
+            w.freqs_hz.first().copied().unwrap_or(1.0),
+            w.freqs_hz.last().copied().unwrap_or(2.0),
+        );
+        let (t0, t1) = (
+            a.time.first().copied().unwrap_or(0.0),
+            a.time.last().copied().unwrap_or(1.0),
+        );
+        let name = svg_name(run, "nwsst");
+        plot::image_plot(
+            &dir.join(&name),
+            &format!(
+                "{}: NWSST of X, |T| in dB re its maximum (−{} dB black to 0 dB yellow)",
+                run.entry.name,
+                twin::recording_analysis::DB_RANGE
+            ),
+            "t [s]",
+            "f [Hz]",
+            (t0.min(f64::MAX), t1.max(t0 + 1e-9)),
+            (f0.min(f1), f1.max(f0 * 1.0001)),
+            &img.rgb,
+            (img.width, img.height),
+            4,
+        )?;
+        out.push(("nwsst".into(), name));
+    }
     let extra = match run.entry.name {
         "fig03b_torque" => Some(("torque", "torque on bit [N m]", series("TOB", &s.drive.torque_on_bit))),
         n if n.starts_with("fig07") => Some(("psi", "ψ [rad]", series("ψ", &s.psi()))),
