@@ -215,3 +215,27 @@ fn stable_at_the_papers_casing_stiffness() {
     assert!((d0 - d1).abs() < 0.01, "duties {d0} vs {d1}");
     assert!((r0 - r1).abs() / r1 < 0.15, "orbits {r0} vs {r1}");
 }
+
+/// A casing ring prestressed all around (Table 1's δ_ax = 60 µm above its δ = 20 µm: eq 11's third
+/// case) holds the disc from both sides while the offset stays below the 40 µm interference: the
+/// lateral stiffness is K0 + 2K_s, and a small free vibration (10 µm, frictionless, undamped)
+/// rings at √((K0 + 2K_s)/m) within 0.5 % in both models — where eq 9 as printed is singular.
+#[test]
+fn prestressed_ring_stiffens_both_sides() {
+    let text = "preset = \"paper\"\n[imbalance]\nmass = 0.0\n[damping]\nlateral_ratio = 0.0\n\
+                lateral_coefficient = 0.0\n[axial_load]\nmean = 0.0\namplitude = 0.0\n\
+                [casing]\nclearance = 2e-5\npreload = 6e-5\n[casing.contact]\nfriction = 0.0\n\
+                [drive]\nprofile = \"constant\"\nspeed_rpm = 0.0\n\
+                [simulation]\nduration = 0.05\ndt = 5e-5\nsample_dt = 5e-5\n[simulation.initial]\nx = 1e-5\n";
+    for model in MODELS {
+        let (spec, out) = run_toml(text, model);
+        let p = spec.rig.params();
+        let k = p.shaft.lateral_stiffness + 2.0 * p.casing.contact.stiffness;
+        let expected = (k / spec.rig.lateral_mass()).sqrt() / (2.0 * std::f64::consts::PI);
+        let f = zero_crossing_frequency(&out.signals.time, &out.signals.x, 0.0);
+        let both = out.signals.casing.normal_force.iter().all(|&n| n > 0.0);
+        println!("{model:?}: {f:.3} Hz (K0 + 2K_s: {expected:.3} Hz); in contact throughout: {both}");
+        assert!((f / expected - 1.0).abs() < 5e-3, "{model:?}");
+        assert!(both);
+    }
+}

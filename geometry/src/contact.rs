@@ -190,6 +190,32 @@ impl RigGeometry {
         })
     }
 
+    /// The disc's rim point opposite its farthest reach, against the bore: the second contact of a
+    /// ring prestressed all around (preload above the clearance), where the far side of the rim
+    /// still presses the bore. For an untilted disc offset by r from the axis the point lies at
+    /// R_d − r from the axis on the other side, its gap is δ + r and its normal (toward the bore)
+    /// points away from the offset. A tilted disc uses the same rim point in its mid-plane.
+    pub fn casing_far_contact(&self, disc: &BodyState) -> Option<Contact> {
+        let d = &self.dims;
+        let centre = disc.position;
+        let offset = Vector::new(centre.x, centre.y, 0.0);
+        let r = offset.length();
+        let dir = if r > 0.0 { offset / r } else { Vector::X };
+        let axis = disc.rotation * Vector::Z;
+        let radial = -dir - axis * (-dir).dot(axis);
+        let point = centre + radial.normalize() * self.disc.radius;
+        if (point.z - d.disc_height).abs() > 0.5 * d.casing_length {
+            return None;
+        }
+        let reach = Vector::new(point.x, point.y, 0.0).length();
+        Some(Contact {
+            gap: self.casing_bore_radius - reach,
+            point,
+            normal: -dir,
+            relative_velocity: disc.velocity_at(point),
+        })
+    }
+
     /// Shaft section at the rub screw's station against the screw's ball tip. A shaft section
     /// along world z (no tilt) has the closed form below; a tilted one goes through parry.
     pub fn rub_screw_contact(&self, shaft: &BodyState) -> Option<Contact> {

@@ -202,17 +202,15 @@ impl RigModel {
         }
         positive("casing.clearance", p.casing.clearance, "m")?;
         let preload = non_negative("casing.preload", p.casing.preload, "m")?;
-        if preload > p.casing.clearance {
+        // δ_ax > δ is eq 11's third case: a ring prestressed all around, modelled with the far
+        // side's contact as well (`forces::rub`). The shapes themselves never overlap at rest
+        // (δ > 0); the preload only shifts where contact starts.
+        if preload > disc_radius {
             return Err(TwinError::OutOfRange {
                 field: "casing.preload".into(),
                 value: preload,
                 unit: "m",
-                allowed: format!(
-                    "must not exceed casing.clearance = {} m: a ring prestressed all around (δ_ax > δ, \
-                     eq 11's third case) makes the point-contact law of eq 9 singular at Δ = 0 and is \
-                     not modelled",
-                    p.casing.clearance
-                ),
+                allowed: format!("at most the disc radius, {disc_radius} m"),
             });
         }
         for (prefix, c) in [
@@ -432,7 +430,12 @@ impl RigModel {
         vec![
             (
                 "the casing contact (casing.contact.stiffness)".to_owned(),
-                ((k_lat + p.casing.contact.stiffness) / self.moving_mass).sqrt(),
+                // A prestressed ring presses on both sides of the rim: twice the stiffness.
+                ((k_lat
+                    + if p.casing.preload > p.casing.clearance { 2.0 } else { 1.0 }
+                        * p.casing.contact.stiffness)
+                    / self.moving_mass)
+                    .sqrt(),
             ),
             (
                 "the rub-screw contact (rub_screw.contact.stiffness)".to_owned(),
@@ -998,12 +1001,12 @@ mod tests {
     #[test]
     fn contact_fields_are_checked() {
         let mut p = presets::paper();
-        p.casing.preload = 6.0e-5; // Table 1's δ_ax, above its δ = 20 µm: a prestressed ring
+        p.casing.preload = 6.0e-5; // Table 1's δ_ax above its δ = 20 µm: a prestressed ring
+        assert!(RigModel::new(p).is_ok());
+        let mut p = presets::paper();
+        p.casing.preload = 1.0;
         let e = RigModel::new(p).unwrap_err().to_string();
-        assert!(
-            e.contains("casing.preload") && e.contains("casing.clearance"),
-            "{e}"
-        );
+        assert!(e.contains("casing.preload") && e.contains("disc radius"), "{e}");
         let mut p = presets::paper();
         p.casing.preload = p.casing.clearance; // eq 11's flush case is allowed
         assert!(RigModel::new(p).is_ok());

@@ -8,7 +8,9 @@
 //! contact point (the disc's surface speed from spin plus its whirl and axial motion), smoothed as
 //! μF_N v/√(|v|² + v_s²) with v_s the `slip_velocity` scale: it never does positive work. The
 //! force acts at the contact point; its moment about the station gives the friction torque on the
-//! spin (the physical form of eq 14, R × μF_N).
+//! spin (the physical form of eq 14, R × μF_N). A ring prestressed all around (δ_ax > δ, eq 11's
+//! third case) also presses the far side of the rim (`Rub::evaluate_far`): the two contacts give the
+//! restoring force −2K_s Δ near the centre, where eq 9 as printed is singular.
 
 use super::ForceElement;
 use crate::model::RigModel;
@@ -199,7 +201,8 @@ impl Rub {
         let (dx, dy) = (k.position.x - self.centre[0], k.position.y - self.centre[1]);
         let r2 = dx * dx + dy * dy;
         let apart = match self.pair {
-            RubPair::Casing => r2 < self.touch * self.touch,
+            // A prestressed ring (touch ≤ 0) touches at every offset.
+            RubPair::Casing => self.touch > 0.0 && r2 < self.touch * self.touch,
             RubPair::RubScrew => r2 > self.touch * self.touch,
         };
         if !apart {
@@ -210,6 +213,20 @@ impl Rub {
             RubPair::Casing => self.touch - r + self.preload + APART_MARGIN,
             RubPair::RubScrew => r - self.touch + APART_MARGIN,
         })
+    }
+
+    /// The far-side contact of a ring prestressed all around (preload above the clearance): the
+    /// rim opposite the near contact still presses the bore while the offset is below the
+    /// interference δ_ax − δ, so that the net radial force is −2K_s Δ there (no singularity at the
+    /// centre, unlike eq 9 as printed) and −K_s (Δ + δ_ax − δ) beyond. `None` otherwise.
+    pub fn evaluate_far(&self, stations: &StationSet) -> Option<RubForce> {
+        if self.pair != RubPair::Casing || self.preload <= self.geometry.dims.casing_clearance {
+            return None;
+        }
+        let k = &stations[self.pair.station() as usize];
+        let c = self.geometry.casing_far_contact(&Self::body(k))?;
+        let f = contact_force(&self.law, self.preload, &c);
+        f.in_contact().then_some(f)
     }
 
     /// The contact's forces for the stations' kinematics (zero force when apart or out of reach).
@@ -252,23 +269,35 @@ impl ForceElement for Rub {
         wrenches: &mut WrenchSet,
         _: &mut [f64],
     ) {
-        let f = self.evaluate(stations);
-        if !f.in_contact() {
-            return;
-        }
         let station = self.pair.station() as usize;
-        let arm = f.point - stations[station].position;
-        let w = &mut wrenches[station];
-        w.force += f.force;
-        w.torque += arm.cross(&f.force);
+        let position = stations[station].position;
+        for f in std::iter::once(self.evaluate(stations)).chain(self.evaluate_far(stations)) {
+            if !f.in_contact() {
+                continue;
+            }
+            let arm = f.point - position;
+            let w = &mut wrenches[station];
+            w.force += f.force;
+            w.torque += arm.cross(&f.force);
+        }
     }
 
     fn potential_energy(&self, _t: f64, stations: &StationSet, _: &[f64]) -> f64 {
-        let f = self.evaluate(stations);
-        0.5 * self.law.stiffness * f.penetration * f.penetration
+        std::iter::once(self.evaluate(stations))
+            .chain(self.evaluate_far(stations))
+            .map(|f| 0.5 * self.law.stiffness * f.penetration * f.penetration)
+            .sum()
     }
 
+    /// The pair's contact for the recording: the near contact, with the far one's normal force,
+    /// friction and force added when a prestressed ring touches on both sides.
     fn rub(&self, stations: &StationSet) -> Option<(RubPair, RubForce)> {
-        Some((self.pair, self.evaluate(stations)))
+        let mut f = self.evaluate(stations);
+        if let Some(far) = self.evaluate_far(stations) {
+            f.normal_force += far.normal_force;
+            f.friction += far.friction;
+            f.force += far.force;
+        }
+        Some((self.pair, f))
     }
 }
