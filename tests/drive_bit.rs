@@ -65,9 +65,18 @@ fn stick_slip_matches_the_closed_form() {
             "{model:?}: period {mean_period:.5} s (closed form {period:.5}), stick {mean_stick:.5} s \
              ({stick:.5}), peak {max_speed:.4} rad/s ({peak:.4}), creep {creep:.2e} rad/s"
         );
-        assert!((mean_period / period - 1.0).abs() < 5e-3, "{model:?} period");
-        assert!((mean_stick / stick - 1.0).abs() < 5e-3, "{model:?} stick time");
-        assert!((max_speed / peak - 1.0).abs() < 5e-3, "{model:?} peak speed");
+        assert!(
+            (mean_period / period - 1.0).abs() < 5e-3,
+            "{model:?} period"
+        );
+        assert!(
+            (mean_stick / stick - 1.0).abs() < 5e-3,
+            "{model:?} stick time"
+        );
+        assert!(
+            (max_speed / peak - 1.0).abs() < 5e-3,
+            "{model:?} peak speed"
+        );
         assert!(creep <= p.bit.stick_speed, "{model:?} creep {creep}");
     }
 }
@@ -126,7 +135,10 @@ fn stribeck_sliding_instability_threshold() {
                 "{model:?}: Ω0 = {factor} Ω* = {omega0:.4} rad/s: growth {fitted:.4} 1/s (predicted {sigma:.4})"
             );
             assert_eq!(fitted > 0.0, factor < 1.0, "{model:?} at {factor} Ω*");
-            assert!((fitted / sigma - 1.0).abs() < 0.03, "{model:?} at {factor} Ω*");
+            assert!(
+                (fitted / sigma - 1.0).abs() < 0.03,
+                "{model:?} at {factor} Ω*"
+            );
         }
     }
 }

@@ -8,7 +8,8 @@ use twin::ModelKind;
 const MODELS: [ModelKind; 2] = [ModelKind::Multibody, ModelKind::Reference];
 
 /// The bench with its tank deepened (0.5 m) and filled to 0.35 m, so that the disc is submerged.
-const BENCH_WET: &str = "[tank]\nheight = 0.5\n[fluid]\nmedium = \"water\"\nmodel = \"confined\"\nlevel = 0.35\n";
+const BENCH_WET: &str =
+    "[tank]\nheight = 0.5\n[fluid]\nmedium = \"water\"\nmodel = \"confined\"\nlevel = 0.35\n";
 
 fn rig(text: &str) -> twin::RigModel {
     let s = twin::Scenario::from_toml(text, "t.toml", "t").unwrap();
@@ -91,9 +92,18 @@ fn fluid_lowers_the_critical_speed_and_the_resonant_amplitude() {
             predicted(wn_wet),
             a_wet / a_dry
         );
-        assert!((a_dry / predicted(wn_dry) - 1.0).abs() < 0.01, "{model:?} dry");
-        assert!((a_wet / predicted(wn_wet) - 1.0).abs() < 0.01, "{model:?} wet");
-        assert!((a_wet / a_dry / factor - 1.0).abs() < 0.01, "{model:?} ratio");
+        assert!(
+            (a_dry / predicted(wn_dry) - 1.0).abs() < 0.01,
+            "{model:?} dry"
+        );
+        assert!(
+            (a_wet / predicted(wn_wet) - 1.0).abs() < 0.01,
+            "{model:?} wet"
+        );
+        assert!(
+            (a_wet / a_dry / factor - 1.0).abs() < 0.01,
+            "{model:?} ratio"
+        );
     }
     // Run-up in water through the wet critical (0.9 → 1.1 ω_wet in 30 s): the peak within 1 %.
     let text = format!(
@@ -142,11 +152,7 @@ fn sloshing_exchanges_energy_and_creates_none() {
         let mx = spec.rig.lateral_mass();
         let vibration = 0.5 * k * s.x[0].powi(2);
         let e0 = s.energy[0];
-        let drift = s
-            .energy
-            .iter()
-            .fold(0.0f64, |m, e| m.max((e - e0).abs()))
-            / vibration;
+        let drift = s.energy.iter().fold(0.0f64, |m, e| m.max((e - e0).abs())) / vibration;
         let disc: Vec<f64> = (0..s.len())
             .map(|i| {
                 0.5 * mx * (s.vx[i].powi(2) + s.vy[i].powi(2))

@@ -234,7 +234,9 @@ fn prestressed_ring_stiffens_both_sides() {
         let expected = (k / spec.rig.lateral_mass()).sqrt() / (2.0 * std::f64::consts::PI);
         let f = zero_crossing_frequency(&out.signals.time, &out.signals.x, 0.0);
         let both = out.signals.casing.normal_force.iter().all(|&n| n > 0.0);
-        println!("{model:?}: {f:.3} Hz (K0 + 2K_s: {expected:.3} Hz); in contact throughout: {both}");
+        println!(
+            "{model:?}: {f:.3} Hz (K0 + 2K_s: {expected:.3} Hz); in contact throughout: {both}"
+        );
         assert!((f / expected - 1.0).abs() < 5e-3, "{model:?}");
         assert!(both);
     }

@@ -159,8 +159,12 @@ pub fn run(
             probes_path.display()
         )
     })?;
-    let record =
-        calibrate::ProbeRecord::from_samples(&probes.time, probes.x.clone(), probes.y.clone(), speed)?;
+    let record = calibrate::ProbeRecord::from_samples(
+        &probes.time,
+        probes.x.clone(),
+        probes.y.clone(),
+        speed,
+    )?;
     let spec = RunSpec::new(scenario, None)?;
     let rig = &spec.rig;
     let p = rig.params();
@@ -256,7 +260,12 @@ pub fn run(
     let step = (n / 400).max(1);
     let mut points: Vec<[f64; 2]> = (0..n)
         .step_by(step)
-        .map(|k| [probes.time[k] - probes.time[0], record.speed()[k] / twin::model::RPM])
+        .map(|k| {
+            [
+                probes.time[k] - probes.time[0],
+                record.speed()[k] / twin::model::RPM,
+            ]
+        })
         .collect();
     if let (Some(last), Some(&s)) = (probes.time.last(), record.speed().last()) {
         let t = last - probes.time[0];

@@ -585,7 +585,9 @@ fn fluid_curves(dir: &Path, points: usize, modes: usize) -> Result<(), Failure> 
         plot::write_csv(&csv, &table.x_label, &curves).map_err(Failure::Run)?;
         plot::line_plot(
             &svg,
-            &format!("{title} (N = {modes} modes, points within {band}·ω_n of a resonance left out)"),
+            &format!(
+                "{title} (N = {modes} modes, points within {band}·ω_n of a resonance left out)"
+            ),
             &table.x_label,
             &table.y_label,
             &curves,
@@ -670,8 +672,12 @@ fn run_sweep(
     dir: &Path,
 ) -> Result<(), Failure> {
     let scenario = load(Some(path)).map_err(input)?;
-    let (from, to) = modes::parse_speeds(speed)
-        .map_err(|e| input(anyhow::anyhow!("{}", e.to_string().replace("--speeds", "--speed"))))?;
+    let (from, to) = modes::parse_speeds(speed).map_err(|e| {
+        input(anyhow::anyhow!(
+            "{}",
+            e.to_string().replace("--speeds", "--speed")
+        ))
+    })?;
     if !(1..=100_000).contains(&steps) {
         return Err(input(anyhow::anyhow!(
             "--steps = {steps} is out of range (allowed: 1 to 100000)"
@@ -697,7 +703,11 @@ fn run_sweep(
         None => (1, 1),
     };
     let jobs = match jobs {
-        Some(0) => return Err(input(anyhow::anyhow!("--jobs = 0 is out of range (allowed: 1 or more)"))),
+        Some(0) => {
+            return Err(input(anyhow::anyhow!(
+                "--jobs = 0 is out of range (allowed: 1 or more)"
+            )))
+        }
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
@@ -757,7 +767,12 @@ fn sweep_merge(files: &[PathBuf], dir: &Path) -> Result<(), Failure> {
         .map_err(input)?;
     let json = dir.join(sweep::file_name(&whole.scenario, (1, 1)));
     sweep::write_file(&json, &whole).map_err(Failure::Run)?;
-    println!("{} speeds from {} files → {}", whole.points.len(), shards.len(), json.display());
+    println!(
+        "{} speeds from {} files → {}",
+        whole.points.len(),
+        shards.len(),
+        json.display()
+    );
     for p in sweep::write_outputs(dir, &whole).map_err(Failure::Run)? {
         println!("{}", p.display());
     }
@@ -784,10 +799,13 @@ fn run_calibrate(
         "the calibrated scenario",
     )?;
     probe_writable(&out).map_err(input)?;
-    let report =
-        calibrate_cmd::run(probes, scenario_path, &scenario, &targets, runout, &out).map_err(input)?;
+    let report = calibrate_cmd::run(probes, scenario_path, &scenario, &targets, runout, &out)
+        .map_err(input)?;
     let e = &report.equation_error;
-    println!("calibrated {} from {} ({:?})", report.scenario, report.probes, report.fitted);
+    println!(
+        "calibrated {} from {} ({:?})",
+        report.scenario, report.probes, report.fitted
+    );
     println!(
         "  stiffness k  {:.6e} ± {:.2e} N/m\n  damping c    {:.6e} ± {:.2e} N s/m\n  mass         {:.6e} ± {:.2e} kg\n  unbalance    {:.6e} ± {:.2e} kg m at {:.4} rad\n  conditioning {:.3e} (scaled)",
         e.stiffness_n_per_m[0],
@@ -814,7 +832,10 @@ fn run_calibrate(
             c.clearance_m[0], c.clearance_m[1], c.stiffness_n_per_m[0], c.stiffness_n_per_m[1], c.contact_samples
         );
     }
-    println!("  rerun of the calibrated twin: relative RMS {:.4} of the record", report.rerun_relative_rms);
+    println!(
+        "  rerun of the calibrated twin: relative RMS {:.4} of the record",
+        report.rerun_relative_rms
+    );
     for f in &report.files {
         println!("  wrote {}", f.display());
     }

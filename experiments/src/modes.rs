@@ -81,13 +81,21 @@ pub fn run(
         let repeated = last.is_some_and(|f| (m.frequency_hz - f).abs() <= 1e-6 * f.max(1.0));
         if !repeated && listed < CAMPBELL_MODES {
             listed += 1;
-            writeln!(text, "  mode {listed}: {:>10.3} Hz (an x/y pair)", m.frequency_hz)?;
+            writeln!(
+                text,
+                "  mode {listed}: {:>10.3} Hz (an x/y pair)",
+                m.frequency_hz
+            )?;
         }
         last = Some(m.frequency_hz);
     }
     let speeds: Vec<f64> = (0..steps)
         .map(|i| {
-            let u = if steps > 1 { i as f64 / (steps - 1) as f64 } else { 0.0 };
+            let u = if steps > 1 {
+                i as f64 / (steps - 1) as f64
+            } else {
+                0.0
+            };
             modal::rpm_to_rad_per_s(speeds_rpm.0 + u * (speeds_rpm.1 - speeds_rpm.0))
         })
         .collect();
@@ -96,7 +104,11 @@ pub fn run(
     for order in [1.0, 2.0, 3.0] {
         criticals.extend(table.critical_speeds(order)?);
     }
-    writeln!(text, "\nCampbell diagram ({} speeds):\n{table}", speeds.len())?;
+    writeln!(
+        text,
+        "\nCampbell diagram ({} speeds):\n{table}",
+        speeds.len()
+    )?;
     writeln!(text, "critical speeds (crossings with 1X, 2X, 3X):")?;
     for c in &criticals {
         writeln!(
@@ -121,7 +133,11 @@ pub fn run(
                 k + 1,
                 b.whirl.last().map_or("?".to_owned(), |w| w.to_string())
             ),
-            points: rpm.iter().zip(&b.frequency_hz).map(|(&r, &f)| (r, Some(f))).collect(),
+            points: rpm
+                .iter()
+                .zip(&b.frequency_hz)
+                .map(|(&r, &f)| (r, Some(f)))
+                .collect(),
         })
         .collect();
     let file = |ext: &str| dir.join(format!("{name}.campbell.{ext}"));

@@ -32,7 +32,13 @@ fn finish(partial: &Path, path: &Path) -> Result<()> {
 }
 
 /// Writes an SVG line plot of `curves`.
-pub fn line_plot(path: &Path, title: &str, x_label: &str, y_label: &str, curves: &[Curve]) -> Result<()> {
+pub fn line_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    curves: &[Curve],
+) -> Result<()> {
     line_plot_with_markers(path, title, x_label, y_label, curves, &[])
 }
 
@@ -140,12 +146,10 @@ pub fn write_csv(path: &Path, x_label: &str, curves: &[Curve]) -> Result<()> {
         w.flush()?;
         Ok(())
     };
-    write()
-        .and_then(|()| finish(&partial, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&partial);
-            e.context(format!("cannot write {}", path.display()))
-        })
+    write().and_then(|()| finish(&partial, path)).map_err(|e| {
+        let _ = std::fs::remove_file(&partial);
+        e.context(format!("cannot write {}", path.display()))
+    })
 }
 
 /// Writes an RGB image (row-major, top row first, `width` × `height` pixels) as an SVG heat map on
@@ -188,9 +192,7 @@ pub fn image_plot(
             .map_err(|e| draw(&e))?;
         let x_of = |c: usize| x_range.0 + (x_range.1 - x_range.0) * c as f64 / width as f64;
         // Row r from the top: the frequency falls logarithmically from the top edge.
-        let y_of = |r: usize| {
-            y_range.1 * (y_range.0 / y_range.1).powf(r as f64 / height as f64)
-        };
+        let y_of = |r: usize| y_range.1 * (y_range.0 / y_range.1).powf(r as f64 / height as f64);
         let mut rects = Vec::new();
         for r in (0..height).step_by(step) {
             for c in (0..width).step_by(step) {

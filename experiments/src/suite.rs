@@ -84,8 +84,9 @@ pub fn scenario(entry: &Entry, quick: bool) -> twin::Result<Scenario> {
             DriveSpec::Points { points } => points.iter_mut().for_each(|p| p[0] *= k),
             _ => {}
         }
-        s.text
-            .push_str(&format!("\n# rig suite --quick: every time above scaled by {k}\n"));
+        s.text.push_str(&format!(
+            "\n# rig suite --quick: every time above scaled by {k}\n"
+        ));
     }
     Ok(s)
 }
@@ -120,7 +121,9 @@ fn run_entry(entry: &'static Entry, quick: bool, dir: &Path) -> Result<Run> {
 /// The paper's NWSST pipeline (`twin::analyze`) on the disc's X and Y over the last 2 s of a run.
 fn nwsst_of(output: &RunOutput, name: &str) -> Result<twin::analyze::Analysis> {
     let s = &output.signals;
-    let k0 = s.time.partition_point(|&t| t < s.time.last().copied().unwrap_or(0.0) - 2.0);
+    let k0 = s
+        .time
+        .partition_point(|&t| t < s.time.last().copied().unwrap_or(0.0) - 2.0);
     let record = twin::probes::ProbeRecord {
         time: s.time[k0..].to_vec(),
         x: s.x[k0..].to_vec(),
@@ -270,7 +273,10 @@ pub fn claims(runs: &[Run]) -> Vec<Claim> {
             ),
         });
     }
-    if let (Some(air), Some(water)) = (find(runs, "fig07_torsion_air"), find(runs, "fig07_torsion_water")) {
+    if let (Some(air), Some(water)) = (
+        find(runs, "fig07_torsion_air"),
+        find(runs, "fig07_torsion_water"),
+    ) {
         if let (Some((f, zeta)), Some((fw, zw))) = (torsion_decay(air), torsion_decay(water)) {
             let xi = air.spec.rig.params().damping.torsional_ratio;
             out.push(Claim {
@@ -292,7 +298,10 @@ pub fn claims(runs: &[Run]) -> Vec<Claim> {
             });
         }
     }
-    if let (Some(air), Some(water)) = (find(runs, "fig08_imbalance_air"), find(runs, "fig09_imbalance_water")) {
+    if let (Some(air), Some(water)) = (
+        find(runs, "fig08_imbalance_air"),
+        find(runs, "fig09_imbalance_water"),
+    ) {
         let ((sa, ra), (sw, rw)) = (peak(air), peak(water));
         let m = air.spec.rig.moving_mass;
         let m_fl = water.spec.rig.lateral_added_mass;
@@ -366,8 +375,14 @@ pub fn claims(runs: &[Run]) -> Vec<Claim> {
             why: "a 33 Hz rotor has its n-th order resonances at 1979/n rpm: 75 rpm would be the 26th order".into(),
         });
     }
-    if let (Some(air), Some(water)) = (find(runs, "fig12_nwsst_air"), find(runs, "fig13_nwsst_water")) {
-        if let (Ok(a), Ok(w)) = (nwsst_of(&air.output, "air"), nwsst_of(&water.output, "water")) {
+    if let (Some(air), Some(water)) = (
+        find(runs, "fig12_nwsst_air"),
+        find(runs, "fig13_nwsst_water"),
+    ) {
+        if let (Ok(a), Ok(w)) = (
+            nwsst_of(&air.output, "air"),
+            nwsst_of(&water.output, "water"),
+        ) {
             let f1x = air.spec.drive.max_speed() / std::f64::consts::TAU;
             let ridges = |r: &twin::analyze::Analysis| {
                 r.report
@@ -414,10 +429,18 @@ pub fn claims(runs: &[Run]) -> Vec<Claim> {
             });
         }
     }
-    if let (Some(air), Some(rub)) = (find(runs, "fig15_bench_air"), find(runs, "fig17_bench_rub_air")) {
+    if let (Some(air), Some(rub)) = (
+        find(runs, "fig15_bench_air"),
+        find(runs, "fig17_bench_rub_air"),
+    ) {
         if let (Some(a), Some(b)) = (ratios(air), ratios(rub)) {
             let harm = |r: &twin::analysis::indicators::HarmonicRatios| {
-                r.two_x.max(r.three_x).max(r.four_x).max(r.five_x).max(r.half).max(r.third)
+                r.two_x
+                    .max(r.three_x)
+                    .max(r.four_x)
+                    .max(r.five_x)
+                    .max(r.half)
+                    .max(r.third)
             };
             let f1x = air.spec.drive.max_speed() / (2.0 * std::f64::consts::PI);
             out.push(Claim {
@@ -463,8 +486,14 @@ pub fn claims(runs: &[Run]) -> Vec<Claim> {
             });
         }
     }
-    if let (Some(air), Some(water)) = (find(runs, "fig15_bench_air"), find(runs, "fig16_bench_water")) {
-        let (ra, rw) = (air.summary.max_orbit_radius_m, water.summary.max_orbit_radius_m);
+    if let (Some(air), Some(water)) = (
+        find(runs, "fig15_bench_air"),
+        find(runs, "fig16_bench_water"),
+    ) {
+        let (ra, rw) = (
+            air.summary.max_orbit_radius_m,
+            water.summary.max_orbit_radius_m,
+        );
         let m_a = water.spec.rig.lateral_added_mass;
         out.push(Claim {
             id: "fig21_water_lowers_level",
@@ -578,7 +607,11 @@ fn plots(dir: &Path, run: &Run) -> Result<Vec<(String, String)>> {
         out.push(("nwsst".into(), name));
     }
     let extra = match run.entry.name {
-        "fig03b_torque" => Some(("torque", "torque on bit [N m]", series("TOB", &s.drive.torque_on_bit))),
+        "fig03b_torque" => Some((
+            "torque",
+            "torque on bit [N m]",
+            series("TOB", &s.drive.torque_on_bit),
+        )),
         n if n.starts_with("fig07") => Some(("psi", "ψ [rad]", series("ψ", &s.psi()))),
         _ => Some(("orbit_radius", "orbit radius [mm]", {
             let r: Vec<f64> = s.orbit_radius().iter().map(|v| v * 1e3).collect();
@@ -621,7 +654,10 @@ pub fn write_report(dir: &Path, runs: &[Run], claims: &[Claim], quick: bool) -> 
         )?;
     }
     writeln!(md, "## The paper against the twin\n")?;
-    writeln!(md, "| figure | the paper | the twin | verdict | why |\n|---|---|---|---|---|")?;
+    writeln!(
+        md,
+        "| figure | the paper | the twin | verdict | why |\n|---|---|---|---|---|"
+    )?;
     for c in claims {
         writeln!(
             md,
@@ -649,7 +685,11 @@ pub fn write_report(dir: &Path, runs: &[Run], claims: &[Claim], quick: bool) -> 
                 points: table.rows.iter().map(|r| (r.x, r.y[j])).collect(),
             })
             .collect();
-        plot::write_csv(&dir.join(format!("plots/{name}.csv")), &table.x_label, &curves)?;
+        plot::write_csv(
+            &dir.join(format!("plots/{name}.csv")),
+            &table.x_label,
+            &curves,
+        )?;
         plot::line_plot(
             &dir.join(format!("plots/{name}.svg")),
             &format!("{name}: F_X/(ρgX0W²), eq 36–37 with 10 modes"),
@@ -686,14 +726,29 @@ pub fn write_report(dir: &Path, runs: &[Run], claims: &[Claim], quick: bool) -> 
         )?;
     }
     for r in runs {
-        writeln!(md, "\n### {} ({})\n\n{}\n", r.entry.name, r.entry.figure, r.spec.scenario_text.lines().take_while(|l| l.starts_with('#')).map(|l| l.trim_start_matches('#').trim()).collect::<Vec<_>>().join(" "))?;
+        writeln!(
+            md,
+            "\n### {} ({})\n\n{}\n",
+            r.entry.name,
+            r.entry.figure,
+            r.spec
+                .scenario_text
+                .lines()
+                .take_while(|l| l.starts_with('#'))
+                .map(|l| l.trim_start_matches('#').trim())
+                .collect::<Vec<_>>()
+                .join(" ")
+        )?;
         for (_, file) in plots(dir, r)? {
             writeln!(md, "![]({file})")?;
         }
     }
     let report = dir.join("REPORT.md");
     std::fs::write(&report, md).with_context(|| format!("cannot write {}", report.display()))?;
-    std::fs::write(dir.join("suite.json"), serde_json::to_string_pretty(claims)?)
-        .context("cannot write suite.json")?;
+    std::fs::write(
+        dir.join("suite.json"),
+        serde_json::to_string_pretty(claims)?,
+    )
+    .context("cannot write suite.json")?;
     Ok(report)
 }

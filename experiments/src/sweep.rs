@@ -126,7 +126,8 @@ fn run_speed(
     let revolution = if rpm > 0.0 { 60.0 / rpm } else { 1.0 };
     scenario.simulation.duration = settings.settle_s + settings.revolutions as f64 * revolution;
     let spec = RunSpec::new(&scenario, None).with_context(|| format!("the sweep at {rpm} rpm"))?;
-    let out = twin::sim::run(&spec, &mut |_| {}).with_context(|| format!("the run at {rpm} rpm"))?;
+    let out =
+        twin::sim::run(&spec, &mut |_| {}).with_context(|| format!("the run at {rpm} rpm"))?;
     let s = &out.signals;
     let k0 = s.time.partition_point(|&t| t < settings.settle_s);
     // Poincaré samples where θ passes a multiple of 2π, interpolated between samples.
@@ -244,7 +245,8 @@ pub fn write_file(path: &Path, file: &SweepFile) -> Result<()> {
 
 /// Reads a sweep file.
 pub fn read_file(path: &Path) -> Result<SweepFile> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     serde_json::from_str(&text).with_context(|| format!("{} is not a sweep file", path.display()))
 }
 

@@ -86,7 +86,14 @@ fn calibrate_recovers_the_twins_parameters() {
         let dir = tempfile::tempdir().unwrap();
         let truth = record(dir.path(), snr);
         let o = rig(
-            &["calibrate", "probes.csv", "--scenario", "base.toml", "--out", "cal.toml"],
+            &[
+                "calibrate",
+                "probes.csv",
+                "--scenario",
+                "base.toml",
+                "--out",
+                "cal.toml",
+            ],
             dir.path(),
         );
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -98,17 +105,35 @@ fn calibrate_recovers_the_twins_parameters() {
         let rig_truth = &truth.rig;
         let p = rig_truth.params();
         let cases = [
-            ("stiffness", e["stiffness_n_per_m"][0].as_f64().unwrap(), rig_truth.lateral_stiffness(0.0)),
-            ("damping", e["damping_n_s_per_m"][0].as_f64().unwrap(), rig_truth.lateral_damping),
-            ("unbalance", e["unbalance_kg_m"][0].as_f64().unwrap(), p.imbalance.mass * p.imbalance.radius),
+            (
+                "stiffness",
+                e["stiffness_n_per_m"][0].as_f64().unwrap(),
+                rig_truth.lateral_stiffness(0.0),
+            ),
+            (
+                "damping",
+                e["damping_n_s_per_m"][0].as_f64().unwrap(),
+                rig_truth.lateral_damping,
+            ),
+            (
+                "unbalance",
+                e["unbalance_kg_m"][0].as_f64().unwrap(),
+                p.imbalance.mass * p.imbalance.radius,
+            ),
         ];
         for (name, got, want) in cases {
             let err = got / want - 1.0;
-            println!("  {name}: {got:.6e} (truth {want:.6e}), error {:+.3} %", 100.0 * err);
+            println!(
+                "  {name}: {got:.6e} (truth {want:.6e}), error {:+.3} %",
+                100.0 * err
+            );
             assert!(err.abs() < tol, "{snr} dB {name}: {err}");
         }
         let rms = report["rerun_relative_rms"].as_f64().unwrap();
-        assert!(rms < if snr > 20.0 { 0.05 } else { 0.35 }, "rerun RMS {rms}");
+        assert!(
+            rms < if snr > 20.0 { 0.05 } else { 0.35 },
+            "rerun RMS {rms}"
+        );
         // The calibrated scenario is a valid scenario carrying the fitted stiffness.
         let text = std::fs::read_to_string(dir.path().join("cal.toml")).unwrap();
         let cal = twin::Scenario::from_toml(&text, "cal.toml", "cal").unwrap();
@@ -121,8 +146,14 @@ fn calibrate_recovers_the_twins_parameters() {
     record(dir.path(), 30.0);
     let o = rig(
         &[
-            "calibrate", "probes.csv", "--scenario", "base.toml", "--fit",
-            "k0,damping,added_mass,unbalance", "--out", "x.toml",
+            "calibrate",
+            "probes.csv",
+            "--scenario",
+            "base.toml",
+            "--fit",
+            "k0,damping,added_mass,unbalance",
+            "--out",
+            "x.toml",
         ],
         dir.path(),
     );
@@ -134,7 +165,16 @@ fn calibrate_recovers_the_twins_parameters() {
 
 fn run_fit(dir: &Path, fit: &str) -> serde_json::Value {
     let o = rig(
-        &["calibrate", "probes.csv", "--scenario", "base.toml", "--fit", fit, "--out", "cal.toml"],
+        &[
+            "calibrate",
+            "probes.csv",
+            "--scenario",
+            "base.toml",
+            "--fit",
+            fit,
+            "--out",
+            "cal.toml",
+        ],
         dir,
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -163,7 +203,10 @@ fn calibrate_recovers_the_added_mass() {
         let mass = report["equation_error"]["mass_kg"][0].as_f64().unwrap();
         let m_a = mass - spec.rig.moving_mass;
         let want = spec.rig.lateral_added_mass;
-        println!("{snr} dB: added mass {m_a:.6} kg (truth {want:.6} kg), error {:+.2} %", 100.0 * (m_a / want - 1.0));
+        println!(
+            "{snr} dB: added mass {m_a:.6} kg (truth {want:.6} kg), error {:+.2} %",
+            100.0 * (m_a / want - 1.0)
+        );
         assert!((m_a / want - 1.0).abs() < tol, "{snr} dB: {m_a} vs {want}");
     }
 }
@@ -178,10 +221,16 @@ fn calibrate_recovers_the_casing_clearance() {
     );
     let spec = record_of(dir.path(), &truth, 30.0);
     let s = twin::sim::run(&spec, &mut |_| {}).unwrap();
-    assert!(s.signals.casing.contact_fraction() > 0.01, "the truth must touch");
+    assert!(
+        s.signals.casing.contact_fraction() > 0.01,
+        "the truth must touch"
+    );
     let report = run_fit(dir.path(), "k0,damping,unbalance,clearance");
     let c = &report["casing"];
-    let (delta, ks) = (c["clearance_m"][0].as_f64().unwrap(), c["stiffness_n_per_m"][0].as_f64().unwrap());
+    let (delta, ks) = (
+        c["clearance_m"][0].as_f64().unwrap(),
+        c["stiffness_n_per_m"][0].as_f64().unwrap(),
+    );
     println!("δ = {delta:.4e} m (truth 5e-4), K_s = {ks:.4e} N/m (truth 2e5)");
     assert!((delta - 5e-4).abs() < 2e-6, "{delta}");
     assert!((ks / 2e5 - 1.0).abs() < 0.05, "{ks}");
@@ -194,19 +243,40 @@ fn calibrate_with_probe_runout() {
     let dir = tempfile::tempdir().unwrap();
     let spec = record_with(dir.path(), TRUTH, 30.0, 15e-6);
     let o = rig(
-        &["calibrate", "probes.csv", "--scenario", "base.toml", "--runout", "--out", "cal.toml"],
+        &[
+            "calibrate",
+            "probes.csv",
+            "--scenario",
+            "base.toml",
+            "--runout",
+            "--out",
+            "cal.toml",
+        ],
         dir.path(),
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     println!("{}", String::from_utf8_lossy(&o.stdout));
     let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("cal.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("cal.json")).unwrap())
+            .unwrap();
     let e = &report["equation_error"];
     let p = spec.rig.params();
     for (name, got, want) in [
-        ("stiffness", e["stiffness_n_per_m"][0].as_f64().unwrap(), spec.rig.lateral_stiffness(0.0)),
-        ("damping", e["damping_n_s_per_m"][0].as_f64().unwrap(), spec.rig.lateral_damping),
-        ("unbalance", e["unbalance_kg_m"][0].as_f64().unwrap(), p.imbalance.mass * p.imbalance.radius),
+        (
+            "stiffness",
+            e["stiffness_n_per_m"][0].as_f64().unwrap(),
+            spec.rig.lateral_stiffness(0.0),
+        ),
+        (
+            "damping",
+            e["damping_n_s_per_m"][0].as_f64().unwrap(),
+            spec.rig.lateral_damping,
+        ),
+        (
+            "unbalance",
+            e["unbalance_kg_m"][0].as_f64().unwrap(),
+            p.imbalance.mass * p.imbalance.radius,
+        ),
     ] {
         let err = got / want - 1.0;
         println!("  {name}: error {:+.3} %", 100.0 * err);

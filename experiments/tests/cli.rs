@@ -294,7 +294,10 @@ fn analyze_refuses_bad_probe_files_with_exit_code_2_and_no_file() {
 #[test]
 fn fluid_curves_write_figure_6() {
     let dir = tempfile::tempdir().unwrap();
-    let o = rig(&["fluid-curves", "--out", "fig", "--points", "101"], dir.path());
+    let o = rig(
+        &["fluid-curves", "--out", "fig", "--points", "101"],
+        dir.path(),
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let out = dir.path().join("fig");
     assert_eq!(
@@ -315,7 +318,10 @@ fn fluid_curves_write_figure_6() {
     let svg = std::fs::read_to_string(out.join("fig6a.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("Omega/omega11=0.5"));
 
-    let o = rig(&["fluid-curves", "--out", "bad", "--points", "1"], dir.path());
+    let o = rig(
+        &["fluid-curves", "--out", "bad", "--points", "1"],
+        dir.path(),
+    );
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--points = 1"), "{}", stderr(&o));
     assert!(files_in(&dir.path().join("bad")).is_empty());
@@ -327,7 +333,10 @@ fn fluid_curves_write_figure_6() {
 #[test]
 fn suite_quick_writes_the_report_and_its_claims_hold() {
     let dir = tempfile::tempdir().unwrap();
-    let o = rig(&["suite", "--quick", "--jobs", "2", "--out", "s"], dir.path());
+    let o = rig(
+        &["suite", "--quick", "--jobs", "2", "--out", "s"],
+        dir.path(),
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let out = dir.path().join("s");
     let files = files_in(&out);
@@ -347,7 +356,10 @@ fn suite_quick_writes_the_report_and_its_claims_hold() {
         "fig18_bench_rub_water",
     ] {
         for ext in ["rrd", "json"] {
-            assert!(files.contains(&format!("{name}.{ext}")), "{name}.{ext} in {files:?}");
+            assert!(
+                files.contains(&format!("{name}.{ext}")),
+                "{name}.{ext} in {files:?}"
+            );
         }
         assert!(out.join(format!("plots/{name}_orbit.svg")).exists());
     }
@@ -394,7 +406,9 @@ fn modes_prints_frequencies_and_writes_the_campbell_diagram() {
     let dir = tempfile::tempdir().unwrap();
     let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/default.toml");
     let o = rig(
-        &["modes", scenario, "--speeds", "0..10000", "--steps", "21", "--out", "m"],
+        &[
+            "modes", scenario, "--speeds", "0..10000", "--steps", "21", "--out", "m",
+        ],
         dir.path(),
     );
     assert!(o.status.success(), "{}", stderr(&o));
@@ -403,9 +417,16 @@ fn modes_prints_frequencies_and_writes_the_campbell_diagram() {
     assert!(text.contains("1X × mode 1 (B): 1332.0 rpm"), "{text}");
     assert_eq!(
         files_in(&dir.path().join("m")),
-        ["default.campbell.csv", "default.campbell.rrd", "default.campbell.svg"]
+        [
+            "default.campbell.csv",
+            "default.campbell.rrd",
+            "default.campbell.svg"
+        ]
     );
-    let o = rig(&["modes", scenario, "--speeds", "100..50", "--out", "bad"], dir.path());
+    let o = rig(
+        &["modes", scenario, "--speeds", "100..50", "--out", "bad"],
+        dir.path(),
+    );
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--speeds 100..50"), "{}", stderr(&o));
     assert!(files_in(&dir.path().join("bad")).is_empty());
@@ -420,8 +441,20 @@ fn sweep_shards_merge_to_the_whole_sweep() {
     let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/default.toml");
     let args = |extra: &[&str], out: &str| {
         let mut a = vec![
-            "sweep", scenario, "--speed", "600..1800", "--steps", "4", "--settle", "0.3",
-            "--revolutions", "8", "--jobs", "2", "--out", out,
+            "sweep",
+            scenario,
+            "--speed",
+            "600..1800",
+            "--steps",
+            "4",
+            "--settle",
+            "0.3",
+            "--revolutions",
+            "8",
+            "--jobs",
+            "2",
+            "--out",
+            out,
         ];
         a.extend_from_slice(extra);
         a.into_iter().map(str::to_owned).collect::<Vec<_>>()
@@ -454,17 +487,28 @@ fn sweep_shards_merge_to_the_whole_sweep() {
     let read = |p: &str| -> serde_json::Value {
         serde_json::from_str(&std::fs::read_to_string(dir.path().join(p)).unwrap()).unwrap()
     };
-    let (whole, merged) = (read("whole/default.sweep.json"), read("merged/default.sweep.json"));
+    let (whole, merged) = (
+        read("whole/default.sweep.json"),
+        read("merged/default.sweep.json"),
+    );
     assert_eq!(whole["points"], merged["points"]);
     assert_eq!(whole["points"].as_array().unwrap().len(), 4);
     for d in ["whole", "merged"] {
         let files = files_in(&dir.path().join(d));
         for ext in ["csv", "json", "rrd", "svg"] {
-            assert!(files.contains(&format!("default.sweep.{ext}")), "{d}: {files:?}");
+            assert!(
+                files.contains(&format!("default.sweep.{ext}")),
+                "{d}: {files:?}"
+            );
         }
     }
     let o = rig(
-        &["sweep-merge", "parts/default.sweep.1-of-2.json", "--out", "broken"],
+        &[
+            "sweep-merge",
+            "parts/default.sweep.1-of-2.json",
+            "--out",
+            "broken",
+        ],
         dir.path(),
     );
     assert_eq!(o.status.code(), Some(2));

@@ -4,8 +4,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use twin::calibrate::{
-    equation_error, frequency_fit, simulate, FitSpec, JeffcottParams, ProbeErrors, SimulationOptions,
-    SpeedProfile,
+    equation_error, frequency_fit, simulate, FitSpec, JeffcottParams, ProbeErrors,
+    SimulationOptions, SpeedProfile,
 };
 
 fn record() -> twin::calibrate::ProbeRecord {
@@ -49,7 +49,11 @@ fn fits(c: &mut Criterion) {
     });
     c.bench_function("frequency_fit_16k", |b| {
         b.iter(|| {
-            frequency_fit::fit_frequency(&rec, &spec, &frequency_fit::FrequencyFitOptions::default())
+            frequency_fit::fit_frequency(
+                &rec,
+                &spec,
+                &frequency_fit::FrequencyFitOptions::default(),
+            )
         })
     });
 }

@@ -432,8 +432,11 @@ impl RigModel {
                 "the casing contact (casing.contact.stiffness)".to_owned(),
                 // A prestressed ring presses on both sides of the rim: twice the stiffness.
                 ((k_lat
-                    + if p.casing.preload > p.casing.clearance { 2.0 } else { 1.0 }
-                        * p.casing.contact.stiffness)
+                    + if p.casing.preload > p.casing.clearance {
+                        2.0
+                    } else {
+                        1.0
+                    } * p.casing.contact.stiffness)
                     / self.moving_mass)
                     .sqrt(),
             ),
@@ -1006,7 +1009,10 @@ mod tests {
         let mut p = presets::paper();
         p.casing.preload = 1.0;
         let e = RigModel::new(p).unwrap_err().to_string();
-        assert!(e.contains("casing.preload") && e.contains("disc radius"), "{e}");
+        assert!(
+            e.contains("casing.preload") && e.contains("disc radius"),
+            "{e}"
+        );
         let mut p = presets::paper();
         p.casing.preload = p.casing.clearance; // eq 11's flush case is allowed
         assert!(RigModel::new(p).is_ok());

@@ -183,7 +183,12 @@ impl RigMultibody {
             lateral_dof,
             carrier_dof,
             disc_dof,
-            link_ids: [motor_link.id, lateral_link.id, carrier_link.id, disc_link.id],
+            link_ids: [
+                motor_link.id,
+                lateral_link.id,
+                carrier_link.id,
+                disc_link.id,
+            ],
             prescribed: drive.is_prescribed(),
         })
     }

@@ -31,8 +31,7 @@ use geometry::{RigGeometry, TankKind, RUB_SCREW_LENGTH, RUB_SCREW_TIP_RADIUS};
 use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
     BarChartView, Blueprint, BlueprintPanel, Horizontal, SelectionPanel, Spatial2DView,
-    Spatial3DView, Tabs,
-    TextDocumentView, TimeSeriesView, Vertical,
+    Spatial3DView, Tabs, TextDocumentView, TimeSeriesView, Vertical,
 };
 use rerun::{RecordingStream, TimeColumn};
 use std::path::{Path, PathBuf};
@@ -131,10 +130,7 @@ fn blueprint(scale: f64) -> Blueprint {
                     ])
                     .into(),
                 TimeSeriesView::new("Weight on bit, axial load [N]")
-                    .with_contents([
-                        "/signals/drive/weight_on_bit",
-                        "/signals/drive/axial_load",
-                    ])
+                    .with_contents(["/signals/drive/weight_on_bit", "/signals/drive/axial_load"])
                     .into(),
                 TimeSeriesView::new("Bit stuck, tachometer")
                     .with_contents(["/signals/drive/stuck", "/signals/drive/tachometer"])

@@ -42,7 +42,9 @@ pub fn write_overlay_recording(
                 ])
                 .into(),
                 Vertical::new([
-                    Spatial3DView::new("Orbits [mm]").with_origin("/orbit").into(),
+                    Spatial3DView::new("Orbits [mm]")
+                        .with_origin("/orbit")
+                        .into(),
                     Tabs::new([
                         TimeSeriesView::new("1X amplitude of the record [m] over the run-up")
                             .with_contents(["/bode/amplitude"])
@@ -75,10 +77,38 @@ pub fn write_overlay_recording(
         let n = twin.0.len().min(t.len());
         let mx: Vec<f64> = measured.0.iter().map(|v| v - offset.0).collect();
         let my: Vec<f64> = measured.1.iter().map(|v| v - offset.1).collect();
-        log_series(&rec, "/measured/x", "measured X [m]", rgb(200, 200, 200), &t, &mx)?;
-        log_series(&rec, "/measured/y", "measured Y [m]", rgb(200, 200, 200), &t, &my)?;
-        log_series(&rec, "/twin/x", "twin X [m]", rgb(214, 39, 40), &t[..n], &twin.0[..n])?;
-        log_series(&rec, "/twin/y", "twin Y [m]", rgb(31, 119, 180), &t[..n], &twin.1[..n])?;
+        log_series(
+            &rec,
+            "/measured/x",
+            "measured X [m]",
+            rgb(200, 200, 200),
+            &t,
+            &mx,
+        )?;
+        log_series(
+            &rec,
+            "/measured/y",
+            "measured Y [m]",
+            rgb(200, 200, 200),
+            &t,
+            &my,
+        )?;
+        log_series(
+            &rec,
+            "/twin/x",
+            "twin X [m]",
+            rgb(214, 39, 40),
+            &t[..n],
+            &twin.0[..n],
+        )?;
+        log_series(
+            &rec,
+            "/twin/y",
+            "twin Y [m]",
+            rgb(31, 119, 180),
+            &t[..n],
+            &twin.1[..n],
+        )?;
         let strip = |x: &[f64], y: &[f64]| -> Vec<[f32; 3]> {
             let step = (x.len() / 20_000).max(1);
             x.iter()
@@ -140,10 +170,34 @@ pub fn write_overlay_recording(
             let times: Vec<f64> = bins.iter().map(|b| b.t_center - t0).collect();
             let amplitude: Vec<f64> = bins.iter().map(|b| b.z.norm()).collect();
             let phase: Vec<f64> = bins.iter().map(|b| b.z.arg()).collect();
-            let speed: Vec<f64> = bins.iter().map(|b| b.speed * 60.0 / std::f64::consts::TAU).collect();
-            log_series(&rec, "/bode/amplitude", "1X amplitude [m]", rgb(214, 39, 40), &times, &amplitude)?;
-            log_series(&rec, "/bode/phase", "1X phase [rad]", rgb(31, 119, 180), &times, &phase)?;
-            log_series(&rec, "/bode/speed_rpm", "speed [rpm]", rgb(120, 120, 120), &times, &speed)?;
+            let speed: Vec<f64> = bins
+                .iter()
+                .map(|b| b.speed * 60.0 / std::f64::consts::TAU)
+                .collect();
+            log_series(
+                &rec,
+                "/bode/amplitude",
+                "1X amplitude [m]",
+                rgb(214, 39, 40),
+                &times,
+                &amplitude,
+            )?;
+            log_series(
+                &rec,
+                "/bode/phase",
+                "1X phase [rad]",
+                rgb(31, 119, 180),
+                &times,
+                &phase,
+            )?;
+            log_series(
+                &rec,
+                "/bode/speed_rpm",
+                "speed [rpm]",
+                rgb(120, 120, 120),
+                &times,
+                &speed,
+            )?;
         }
         rec.log_static(
             "/about",

@@ -2,10 +2,10 @@
 
 use crate::error::{Result, TwinError};
 use crate::forces::ForceSet;
+use crate::forces::FrictionOutcome;
 use crate::model::RunSpec;
 use crate::multibody::RigMultibody;
 use crate::reference::dopri5::{Dopri5, Dopri5Options};
-use crate::forces::FrictionOutcome;
 use crate::reference::{LumpedOde, LumpedStep, MECH_STATES};
 use crate::scenario::ModelKind;
 use crate::signals::{DriveSample, Signals};

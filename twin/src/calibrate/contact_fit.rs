@@ -36,10 +36,11 @@
 //! [`LowPass::edge_samples`] lags, as in (a); `δ = P/K_s` by the delta
 //! method.
 
-use super::{
-    spectral_derivatives, CalibrationError, JeffcottParams, LowPass, ProbeErrors, ProbeRecord, Result,
-};
 use super::qp::{solve_lsq, LsqProblem};
+use super::{
+    spectral_derivatives, CalibrationError, JeffcottParams, LowPass, ProbeErrors, ProbeRecord,
+    Result,
+};
 use nalgebra::{DMatrix, DVector};
 use rustfft::num_complex::Complex64;
 use std::time::Instant;
@@ -322,9 +323,14 @@ pub fn fit_contact(
     let lp = match opts.lowpass {
         Some(lp) => lp,
         None => {
-            let fmax = rec.speed().iter().fold(0.0f64, |a, &b| a.max(b.abs())) / (2.0 * std::f64::consts::PI);
+            let fmax = rec.speed().iter().fold(0.0f64, |a, &b| a.max(b.abs()))
+                / (2.0 * std::f64::consts::PI);
             if !(fmax > 0.0) {
-                return Err(super::out_of_range("record max |speed|", fmax, "(0, inf) rad/s (the rotor must turn)"));
+                return Err(super::out_of_range(
+                    "record max |speed|",
+                    fmax,
+                    "(0, inf) rad/s (the rotor must turn)",
+                ));
             }
             let nyq = 0.5 * fs;
             let stop = (6.0 * fmax).min(nyq);
@@ -334,15 +340,26 @@ pub fn fit_contact(
             }
         }
     };
-    let edge = opts.edge_samples.unwrap_or_else(|| lp.edge_samples(rec.dt()));
+    let edge = opts
+        .edge_samples
+        .unwrap_or_else(|| lp.edge_samples(rec.dt()));
     let res = residual_force(rec, rotor, probe, &lp, edge)?;
     let lag = lp.edge_samples(rec.dt());
     let (sel, iterations) = match &opts.selection {
         ContactSelection::RadiusAbove(r0) => {
             if !(r0.is_finite() && *r0 >= 0.0) {
-                return Err(super::out_of_range("ContactSelection::RadiusAbove", *r0, "[0, inf) m"));
+                return Err(super::out_of_range(
+                    "ContactSelection::RadiusAbove",
+                    *r0,
+                    "[0, inf) m",
+                ));
             }
-            ((0..res.r.len()).filter(|&j| res.r[j] > *r0).collect::<Vec<_>>(), 1)
+            (
+                (0..res.r.len())
+                    .filter(|&j| res.r[j] > *r0)
+                    .collect::<Vec<_>>(),
+                1,
+            )
         }
         ContactSelection::Mask(m) => {
             if m.len() != rec.len() {
@@ -352,11 +369,20 @@ pub fn fit_contact(
                     allowed: format!("{} (the record length)", rec.len()),
                 });
             }
-            ((0..res.r.len()).filter(|&j| m[res.idx[j]]).collect::<Vec<_>>(), 1)
+            (
+                (0..res.r.len())
+                    .filter(|&j| m[res.idx[j]])
+                    .collect::<Vec<_>>(),
+                1,
+            )
         }
         ContactSelection::Auto => {
             if opts.max_iterations == 0 {
-                return Err(super::out_of_range("ContactFitOptions::max_iterations", 0.0, "[1, inf)"));
+                return Err(super::out_of_range(
+                    "ContactFitOptions::max_iterations",
+                    0.0,
+                    "[1, inf)",
+                ));
             }
             let delta = hinge_profile(&res)?;
             let mut sel: Vec<usize> = (0..res.r.len()).filter(|&j| res.r[j] > delta).collect();
@@ -410,7 +436,9 @@ pub fn fit_contact(
         solver_status: lin.status,
         active_constraints: lin.active,
         iterations,
-        covariance: format!("Newey-West HAC, Bartlett, {lag} lags (samples; contact samples concatenated)"),
+        covariance: format!(
+            "Newey-West HAC, Bartlett, {lag} lags (samples; contact samples concatenated)"
+        ),
         elapsed_s: start.elapsed().as_secs_f64(),
     })
 }
@@ -502,14 +530,22 @@ mod tests {
         let mut inside = false;
         for q in &z {
             let c = (q - o).norm() > 1e-3;
-            if c && !inside { episodes += 1; }
+            if c && !inside {
+                episodes += 1;
+            }
             inside = c;
         }
         println!("[c] contact episodes: {episodes}");
         let fmax = 1600.0 / 60.0;
         for (pa, st) in [(1.15, 1.6), (1.5, 2.5), (2.0, 4.0), (3.0, 6.0), (9.4, 15.0)] {
-            let lp = LowPass { pass_hz: pa * fmax, stop_hz: st * fmax };
-            let o = ContactFitOptions { lowpass: Some(lp), ..Default::default() };
+            let lp = LowPass {
+                pass_hz: pa * fmax,
+                stop_hz: st * fmax,
+            };
+            let o = ContactFitOptions {
+                lowpass: Some(lp),
+                ..Default::default()
+            };
             let f0 = fit_contact(&clean, &p, &probe(), &o).unwrap();
             let mut worst = [0.0f64; 2];
             let mut mean = [0.0f64; 2];
@@ -518,7 +554,10 @@ mod tests {
                 let rec = add_noise(&clean, 30.0, 200 + seed);
                 let f = fit_contact(&rec, &p, &probe(), &o).unwrap();
                 let e = [pct(f.stiffness, 2e5), (f.clearance - 1e-3) * 1e6];
-                for q in 0..2 { worst[q] = worst[q].max(e[q].abs()); mean[q] += e[q] / ns as f64; }
+                for q in 0..2 {
+                    worst[q] = worst[q].max(e[q].abs());
+                    mean[q] += e[q] / ns as f64;
+                }
             }
             println!("[c] lowpass {pa}-{st} x fmax: noise-free K {:+.3} % d {:+.3} um | 30 dB mean K {:+.3} % d {:+.3} um, worst K {:.3} d {:.3}", pct(f0.stiffness, 2e5), (f0.clearance - 1e-3) * 1e6, mean[0], mean[1], worst[0], worst[1]);
         }
@@ -541,14 +580,25 @@ mod tests {
         let o = Complex64::new(80e-6, -45e-6);
         let n_contact = z.iter().filter(|q| (*q - o).norm() > 1e-3).count();
         let r_max = z.iter().map(|q| (q - o).norm()).fold(0.0, f64::max);
-        println!("[c] record: {} of {} samples in contact, max r {:.4} mm", n_contact, z.len(), r_max * 1e3);
+        println!(
+            "[c] record: {} of {} samples in contact, max r {:.4} mm",
+            n_contact,
+            z.len(),
+            r_max * 1e3
+        );
         assert!(n_contact > 500);
         let bench = runup(&bench_params(), 1600.0, 8.0, None, ProbeErrors::default());
         let r_bench = bench.z().iter().map(|q| q.norm()).fold(0.0, f64::max);
-        println!("[c] (same rotor without casing: max r {:.4} mm)", r_bench * 1e3);
+        println!(
+            "[c] (same rotor without casing: max r {:.4} mm)",
+            r_bench * 1e3
+        );
 
         // true rotor parameters, noise-free and 30 dB
-        for (label, rec) in [("noise-free", clean.clone()), ("30 dB", add_noise(&clean, 30.0, 77))] {
+        for (label, rec) in [
+            ("noise-free", clean.clone()),
+            ("30 dB", add_noise(&clean, 30.0, 77)),
+        ] {
             let f = fit_contact(&rec, &p, &probe(), &ContactFitOptions::default()).unwrap();
             report(&format!("{label}, true rotor"), &f);
             assert!((f.clearance - 1e-3).abs() < 2e-6);
@@ -571,7 +621,13 @@ mod tests {
             pct(rotor.params.unbalance, p.unbalance),
             rotor.diagnostics.rows
         );
-        let f = fit_contact(&rec, &rotor.params, &rotor.probe, &ContactFitOptions::default()).unwrap();
+        let f = fit_contact(
+            &rec,
+            &rotor.params,
+            &rotor.probe,
+            &ContactFitOptions::default(),
+        )
+        .unwrap();
         report("30 dB, rotor from (a)", &f);
         assert!((f.clearance - 1e-3).abs() < 2e-6);
         assert!(pct(f.stiffness, 2e5).abs() < 5.0);

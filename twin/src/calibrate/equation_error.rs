@@ -47,8 +47,8 @@
 //! lags.
 
 use super::{
-    check_speed_span, diagnostics, solve_layout, spectral_derivatives, to_lateral_fit, CalibrationError,
-    FitSpec, Layout, LateralFit, LowPass, ProbeRecord, Result, RunoutModel,
+    check_speed_span, diagnostics, solve_layout, spectral_derivatives, to_lateral_fit,
+    CalibrationError, FitSpec, LateralFit, Layout, LowPass, ProbeRecord, Result, RunoutModel,
 };
 use rustfft::num_complex::Complex64;
 use std::time::Instant;
@@ -96,7 +96,11 @@ impl Default for EquationErrorOptions {
 /// [`CalibrationError::NotIdentifiable`] on a one-speed record,
 /// [`CalibrationError::IllConditioned`] above `max_condition`, range errors
 /// for bad options.
-pub fn fit_equation_error(rec: &ProbeRecord, spec: &FitSpec, opts: &EquationErrorOptions) -> Result<LateralFit> {
+pub fn fit_equation_error(
+    rec: &ProbeRecord,
+    spec: &FitSpec,
+    opts: &EquationErrorOptions,
+) -> Result<LateralFit> {
     let start = Instant::now();
     let known = spec.resolve()?;
     if !(opts.single_speed_span.is_finite() && opts.single_speed_span >= 0.0) {
@@ -107,7 +111,11 @@ pub fn fit_equation_error(rec: &ProbeRecord, spec: &FitSpec, opts: &EquationErro
         ));
     }
     if !(opts.max_condition > 1.0) {
-        return Err(super::out_of_range("EquationErrorOptions::max_condition", opts.max_condition, "(1, inf]"));
+        return Err(super::out_of_range(
+            "EquationErrorOptions::max_condition",
+            opts.max_condition,
+            "(1, inf]",
+        ));
     }
     let n = rec.len();
     if let Some(m) = &opts.mask {
@@ -121,10 +129,18 @@ pub fn fit_equation_error(rec: &ProbeRecord, spec: &FitSpec, opts: &EquationErro
     }
     let max_speed = rec.speed().iter().fold(0.0f64, |a, &b| a.max(b.abs()));
     if max_speed <= 0.0 {
-        return Err(super::out_of_range("record max |speed|", max_speed, "(0, inf) rad/s (the rotor must turn)"));
+        return Err(super::out_of_range(
+            "record max |speed|",
+            max_speed,
+            "(0, inf) rad/s (the rotor must turn)",
+        ));
     }
-    let lp = opts.lowpass.unwrap_or_else(|| LowPass::for_max_speed(max_speed));
-    let edge = opts.edge_samples.unwrap_or_else(|| lp.edge_samples(rec.dt()));
+    let lp = opts
+        .lowpass
+        .unwrap_or_else(|| LowPass::for_max_speed(max_speed));
+    let edge = opts
+        .edge_samples
+        .unwrap_or_else(|| lp.edge_samples(rec.dt()));
     let rows: Vec<usize> = (edge..n.saturating_sub(edge))
         .filter(|&i| opts.mask.as_ref().is_none_or(|m| m[i]))
         .collect();
@@ -245,7 +261,10 @@ mod tests {
             let sim = simulate(&f, &prof, &opts).unwrap();
             let rr_clean = relative_rms(&sim, &clean).unwrap();
             let rr_noisy = relative_rms(&sim, &rec).unwrap();
-            println!("[a] {snr} dB rerun: relative RMS vs clean {:.4}, vs noisy record {:.4}", rr_clean, rr_noisy);
+            println!(
+                "[a] {snr} dB rerun: relative RMS vs clean {:.4}, vs noisy record {:.4}",
+                rr_clean, rr_noisy
+            );
             assert!(rr_clean < 0.05);
         }
     }
@@ -263,10 +282,23 @@ mod tests {
             let ns = 8;
             for seed in 0..ns {
                 let rec = add_noise(&clean, 10.0, 100 + seed);
-                let o = EquationErrorOptions { lowpass: Some(LowPass { pass_hz: pa * fmax, stop_hz: st * fmax }), ..Default::default() };
+                let o = EquationErrorOptions {
+                    lowpass: Some(LowPass {
+                        pass_hz: pa * fmax,
+                        stop_hz: st * fmax,
+                    }),
+                    ..Default::default()
+                };
                 let f = fit_equation_error(&rec, &spec, &o).unwrap().params;
-                let e = [pct(f.stiffness, p.stiffness), pct(f.damping, p.damping), pct(f.unbalance, p.unbalance)];
-                for q in 0..3 { worst[q] = worst[q].max(e[q].abs()); mean[q] += e[q] / ns as f64; }
+                let e = [
+                    pct(f.stiffness, p.stiffness),
+                    pct(f.damping, p.damping),
+                    pct(f.unbalance, p.unbalance),
+                ];
+                for q in 0..3 {
+                    worst[q] = worst[q].max(e[q].abs());
+                    mean[q] += e[q] / ns as f64;
+                }
             }
             println!("[a] lowpass {pa}-{st} x fmax: mean k {:+.3} c {:+.3} U {:+.3} | worst k {:.3} c {:.3} U {:.3}", mean[0], mean[1], mean[2], worst[0], worst[1], worst[2]);
         }
@@ -305,7 +337,11 @@ mod tests {
         assert!(pct(fit.params.stiffness, p.stiffness).abs() < 2.0);
         assert!(pct(fit.params.damping, p.damping).abs() < 2.0);
         assert!(pct(fit.params.unbalance, p.unbalance).abs() < 2.0);
-        let _ = run(&rec, &EquationErrorOptions::default(), "30 dB + 14 um run-out, NOT modelled");
+        let _ = run(
+            &rec,
+            &EquationErrorOptions::default(),
+            "30 dB + 14 um run-out, NOT modelled",
+        );
     }
 
     #[test]
@@ -327,7 +363,12 @@ mod tests {
         assert!(pct(f.params.mass, p.mass).abs() < 2.0);
         assert!(pct(f.params.stiffness, p.stiffness).abs() < 2.0);
         assert!(pct(f.params.damping, p.damping).abs() < 2.0);
-        let f = fit_equation_error(&rec, &FitSpec::free().with(Known::Stiffness(p.stiffness)), &o).unwrap();
+        let f = fit_equation_error(
+            &rec,
+            &FitSpec::free().with(Known::Stiffness(p.stiffness)),
+            &o,
+        )
+        .unwrap();
         println!(
             "[a] 30 dB, k known: m {:+.3} %, c {:+.3} %, U {:+.3} %",
             pct(f.params.mass, p.mass),
@@ -342,10 +383,16 @@ mod tests {
             runout: RunoutModel::OncePerRev,
             ..Default::default()
         };
-        assert!(matches!(fit_equation_error(&rec, &spec, &o2), Err(CalibrationError::Unsupported(_))));
+        assert!(matches!(
+            fit_equation_error(&rec, &spec, &o2),
+            Err(CalibrationError::Unsupported(_))
+        ));
         // duplicate known
         let dup = FitSpec::mass_known(1.0).with(Known::Mass(2.0));
-        assert!(matches!(fit_equation_error(&rec, &dup, &o), Err(CalibrationError::DuplicateKnown("mass"))));
+        assert!(matches!(
+            fit_equation_error(&rec, &dup, &o),
+            Err(CalibrationError::DuplicateKnown("mass"))
+        ));
     }
 
     #[test]
@@ -353,14 +400,16 @@ mod tests {
         let p = bench_params();
         let rec = runup(&p, 1600.0, 8.0, None, probe());
         // nothing fixed
-        let e = fit_equation_error(&rec, &FitSpec::free(), &EquationErrorOptions::default()).unwrap_err();
+        let e = fit_equation_error(&rec, &FitSpec::free(), &EquationErrorOptions::default())
+            .unwrap_err();
         println!("[a] free spec: {e}");
         assert!(matches!(e, CalibrationError::ScaleNotIdentifiable { .. }));
         assert!(e.to_string().contains("mass") && e.to_string().contains("stiffness"));
         // one speed, 1200 rpm steady
         let w = 1200.0 * RPM;
         // start on the steady-state orbit so that no transient is present
-        let zs = p.unbalance_vector() * w * w / Complex64::new(p.stiffness - p.mass * w * w, p.damping * w);
+        let zs = p.unbalance_vector() * w * w
+            / Complex64::new(p.stiffness - p.mass * w * w, p.damping * w);
         let vs = zs * Complex64::new(0.0, w);
         let opts = SimulationOptions {
             dt: 1.0 / FS,
@@ -378,13 +427,28 @@ mod tests {
         });
         let e = fit_equation_error(&steady, &spec, &EquationErrorOptions::default()).unwrap_err();
         println!("[a] one speed, mass+stiffness free: {e}");
-        assert!(matches!(e, CalibrationError::MassStiffnessAtOneSpeed { .. }));
-        assert!(e.to_string().contains("mass and stiffness cannot both be identified from a record at one speed"));
-        let e = fit_equation_error(&steady, &FitSpec::mass_known(p.mass), &EquationErrorOptions::default()).unwrap_err();
+        assert!(matches!(
+            e,
+            CalibrationError::MassStiffnessAtOneSpeed { .. }
+        ));
+        assert!(e
+            .to_string()
+            .contains("mass and stiffness cannot both be identified from a record at one speed"));
+        let e = fit_equation_error(
+            &steady,
+            &FitSpec::mass_known(p.mass),
+            &EquationErrorOptions::default(),
+        )
+        .unwrap_err();
         println!("[a] one speed, mass known, unbalance free: {e}");
         assert!(matches!(e, CalibrationError::NotIdentifiable { .. }));
         // with the unbalance and the mass known it is fine
-        let fit = fit_equation_error(&steady, &spec.with(Known::Mass(p.mass)), &EquationErrorOptions::default()).unwrap();
+        let fit = fit_equation_error(
+            &steady,
+            &spec.with(Known::Mass(p.mass)),
+            &EquationErrorOptions::default(),
+        )
+        .unwrap();
         println!(
             "[a] one speed, U and m known: k {:+.3} %, c {:+.3} %",
             pct(fit.params.stiffness, p.stiffness),
@@ -395,8 +459,18 @@ mod tests {
             single_speed_span: 0.0,
             ..Default::default()
         };
-        let r = fit_equation_error(&clean_steady, &FitSpec::free().with(Known::Unbalance { magnitude: p.unbalance, phase: p.unbalance_phase }), &o);
-        println!("[a] one speed, span check off, noise-free: {:?}", r.as_ref().map(|f| f.diagnostics.scaled_condition_number));
+        let r = fit_equation_error(
+            &clean_steady,
+            &FitSpec::free().with(Known::Unbalance {
+                magnitude: p.unbalance,
+                phase: p.unbalance_phase,
+            }),
+            &o,
+        );
+        println!(
+            "[a] one speed, span check off, noise-free: {:?}",
+            r.as_ref().map(|f| f.diagnostics.scaled_condition_number)
+        );
         assert!(matches!(r, Err(CalibrationError::IllConditioned { .. })));
     }
 }

@@ -61,8 +61,8 @@
 //! weighted mean of the window offsets (SE from their scatter).
 
 use super::{
-    check_speed_span, diagnostics, solve_layout, to_lateral_fit, CalibrationError, FitSpec, Layout,
-    LateralFit, ProbeRecord, Result, RunoutModel,
+    check_speed_span, diagnostics, solve_layout, to_lateral_fit, CalibrationError, FitSpec,
+    LateralFit, Layout, ProbeRecord, Result, RunoutModel,
 };
 use nalgebra::DVector;
 use rustfft::num_complex::Complex64;
@@ -191,7 +191,11 @@ fn validate(opts: &FrequencyFitOptions) -> Result<()> {
         ));
     }
     if opts.envelope_order > 3 {
-        return Err(super::out_of_range("FrequencyFitOptions::envelope_order", opts.envelope_order as f64, "0, 1, 2 or 3"));
+        return Err(super::out_of_range(
+            "FrequencyFitOptions::envelope_order",
+            opts.envelope_order as f64,
+            "0, 1, 2 or 3",
+        ));
     }
     if opts.sweep_correction && opts.envelope_order == 0 {
         return Err(super::out_of_range(
@@ -201,14 +205,26 @@ fn validate(opts: &FrequencyFitOptions) -> Result<()> {
         ));
     }
     if !(opts.tolerance > 0.0 && opts.tolerance < 1.0) {
-        return Err(super::out_of_range("FrequencyFitOptions::tolerance", opts.tolerance, "(0, 1)"));
+        return Err(super::out_of_range(
+            "FrequencyFitOptions::tolerance",
+            opts.tolerance,
+            "(0, 1)",
+        ));
     }
     if opts.max_iterations == 0 {
-        return Err(super::out_of_range("FrequencyFitOptions::max_iterations", 0.0, "[1, inf)"));
+        return Err(super::out_of_range(
+            "FrequencyFitOptions::max_iterations",
+            0.0,
+            "[1, inf)",
+        ));
     }
     if let Some(s) = opts.min_speed {
         if !(s.is_finite() && s > 0.0) {
-            return Err(super::out_of_range("FrequencyFitOptions::min_speed", s, "(0, inf) rad/s"));
+            return Err(super::out_of_range(
+                "FrequencyFitOptions::min_speed",
+                s,
+                "(0, inf) rad/s",
+            ));
         }
     }
     if !(opts.single_speed_span.is_finite() && opts.single_speed_span >= 0.0) {
@@ -219,7 +235,11 @@ fn validate(opts: &FrequencyFitOptions) -> Result<()> {
         ));
     }
     if !(opts.max_condition > 1.0) {
-        return Err(super::out_of_range("FrequencyFitOptions::max_condition", opts.max_condition, "(1, inf]"));
+        return Err(super::out_of_range(
+            "FrequencyFitOptions::max_condition",
+            opts.max_condition,
+            "(1, inf]",
+        ));
     }
     Ok(())
 }
@@ -234,7 +254,11 @@ pub fn extract_1x(rec: &ProbeRecord, opts: &FrequencyFitOptions) -> Result<Vec<O
     let n = rec.len();
     let max_speed = sp.iter().fold(0.0f64, |a, &b| a.max(b));
     if max_speed <= 0.0 {
-        return Err(super::out_of_range("record max speed", max_speed, "(0, inf) rad/s (forward rotation)"));
+        return Err(super::out_of_range(
+            "record max speed",
+            max_speed,
+            "(0, inf) rad/s (forward rotation)",
+        ));
     }
     let min_speed = opts.min_speed.unwrap_or(0.1 * max_speed);
     let nb = opts.envelope_order + 2; // envelope coefficients + offset
@@ -299,10 +323,11 @@ pub fn extract_1x(rec: &ProbeRecord, opts: &FrequencyFitOptions) -> Result<Vec<O
             sw += sp[i];
             swt += sp[i] * tau;
         }
-        let coef = complex_solve(g.clone(), rhs).ok_or_else(|| CalibrationError::NotIdentifiable {
-            parameters: "1X amplitude and offset".into(),
-            reason: format!("singular window fit at t = {tc:.4} s"),
-        })?;
+        let coef =
+            complex_solve(g.clone(), rhs).ok_or_else(|| CalibrationError::NotIdentifiable {
+                parameters: "1X amplitude and offset".into(),
+                reason: format!("singular window fit at t = {tc:.4} s"),
+            })?;
         let mut e0 = vec![Complex64::new(0.0, 0.0); nb];
         e0[0] = Complex64::new(1.0, 0.0);
         let ginv0 = complex_solve(g, e0).ok_or_else(|| CalibrationError::NotIdentifiable {
@@ -330,8 +355,16 @@ pub fn extract_1x(rec: &ProbeRecord, opts: &FrequencyFitOptions) -> Result<Vec<O
         } else {
             (sw / s0, 0.0)
         };
-        let dz = if opts.envelope_order >= 1 { coef[1] / h } else { Complex64::new(0.0, 0.0) };
-        let ddz = if opts.envelope_order >= 2 { coef[2] * (2.0 / (h * h)) } else { Complex64::new(0.0, 0.0) };
+        let dz = if opts.envelope_order >= 1 {
+            coef[1] / h
+        } else {
+            Complex64::new(0.0, 0.0)
+        };
+        let ddz = if opts.envelope_order >= 2 {
+            coef[2] * (2.0 / (h * h))
+        } else {
+            Complex64::new(0.0, 0.0)
+        };
         bins.push(OneXBin {
             t_center: tc,
             speed: w_c,
@@ -353,7 +386,11 @@ pub fn extract_1x(rec: &ProbeRecord, opts: &FrequencyFitOptions) -> Result<Vec<O
 /// (formulation b). Errors as for
 /// [`crate::calibrate::equation_error::fit_equation_error`], plus
 /// [`CalibrationError::NotConverged`] when SK does not reach `tolerance`.
-pub fn fit_frequency(rec: &ProbeRecord, spec: &FitSpec, opts: &FrequencyFitOptions) -> Result<FrequencyFit> {
+pub fn fit_frequency(
+    rec: &ProbeRecord,
+    spec: &FitSpec,
+    opts: &FrequencyFitOptions,
+) -> Result<FrequencyFit> {
     let start = Instant::now();
     spec.resolve()?;
     let bins = extract_1x(rec, opts)?;
@@ -365,7 +402,11 @@ pub fn fit_frequency(rec: &ProbeRecord, spec: &FitSpec, opts: &FrequencyFitOptio
 }
 
 /// SK fit on already extracted bins (see [`fit_frequency`]).
-pub fn fit_frequency_bins(bins: &[OneXBin], spec: &FitSpec, opts: &FrequencyFitOptions) -> Result<FrequencyFit> {
+pub fn fit_frequency_bins(
+    bins: &[OneXBin],
+    spec: &FitSpec,
+    opts: &FrequencyFitOptions,
+) -> Result<FrequencyFit> {
     let start = Instant::now();
     validate(opts)?;
     let known = spec.resolve()?;
@@ -423,11 +464,20 @@ pub fn fit_frequency_bins(bins: &[OneXBin], spec: &FitSpec, opts: &FrequencyFitO
     }
     let base_w: Vec<f64> = bins
         .iter()
-        .map(|b| if b.unit_se > 0.0 { 1.0 / b.unit_se } else { 0.0 })
+        .map(|b| {
+            if b.unit_se > 0.0 {
+                1.0 / b.unit_se
+            } else {
+                0.0
+            }
+        })
         .collect();
     let denom = |th: &[f64], b: &OneXBin| -> f64 {
         let (m, c, k) = (th[0], th[1], th[2]);
-        let d = Complex64::new(k - m * b.speed * b.speed, c * b.speed + if sc { m * b.accel } else { 0.0 });
+        let d = Complex64::new(
+            k - m * b.speed * b.speed,
+            c * b.speed + if sc { m * b.accel } else { 0.0 },
+        );
         d.norm()
     };
     let mut weights = DVector::zeros(2 * nb);
@@ -515,7 +565,11 @@ pub fn fit_frequency_bins(bins: &[OneXBin], spec: &FitSpec, opts: &FrequencyFitO
             tolerance: opts.tolerance,
         });
     }
-    let lay = if layout.has_runout && iterations > 1 { &tied } else { &layout };
+    let lay = if layout.has_runout && iterations > 1 {
+        &tied
+    } else {
+        &layout
+    };
     let diag = diagnostics(
         lay,
         &asm,
@@ -532,8 +586,16 @@ pub fn fit_frequency_bins(bins: &[OneXBin], spec: &FitSpec, opts: &FrequencyFitO
     }
     if sw > 0.0 {
         let mean = so / sw;
-        let var_x = bins.iter().map(|b| (b.offset.re - mean.re).powi(2)).sum::<f64>() / (nb.max(2) - 1) as f64;
-        let var_y = bins.iter().map(|b| (b.offset.im - mean.im).powi(2)).sum::<f64>() / (nb.max(2) - 1) as f64;
+        let var_x = bins
+            .iter()
+            .map(|b| (b.offset.re - mean.re).powi(2))
+            .sum::<f64>()
+            / (nb.max(2) - 1) as f64;
+        let var_y = bins
+            .iter()
+            .map(|b| (b.offset.im - mean.im).powi(2))
+            .sum::<f64>()
+            / (nb.max(2) - 1) as f64;
         fit.probe.offset_x = mean.re;
         fit.probe.offset_y = mean.im;
         fit.probe_std_errors.offset_x = (var_x / nb as f64).sqrt();
@@ -602,10 +664,22 @@ mod tests {
                         let ns = 8;
                         for seed in 0..ns {
                             let rec = add_noise(&clean, snr, 100 + seed);
-                            let o = FrequencyFitOptions { revolutions_per_bin: revs, envelope_order: order, min_speed: Some(ms * 1600.0 * RPM), ..Default::default() };
+                            let o = FrequencyFitOptions {
+                                revolutions_per_bin: revs,
+                                envelope_order: order,
+                                min_speed: Some(ms * 1600.0 * RPM),
+                                ..Default::default()
+                            };
                             let f = fit_frequency(&rec, &spec, &o).unwrap().fit.params;
-                            let e = [pct(f.stiffness, p.stiffness), pct(f.damping, p.damping), pct(f.unbalance, p.unbalance)];
-                            for q in 0..3 { worst[q] = worst[q].max(e[q].abs()); mean[q] += e[q] / ns as f64; }
+                            let e = [
+                                pct(f.stiffness, p.stiffness),
+                                pct(f.damping, p.damping),
+                                pct(f.unbalance, p.unbalance),
+                            ];
+                            for q in 0..3 {
+                                worst[q] = worst[q].max(e[q].abs());
+                                mean[q] += e[q] / ns as f64;
+                            }
                         }
                         println!("[b] revs {revs} order {order} min {ms}: mean k {:+.3} c {:+.3} U {:+.3} | worst k {:.3} c {:.3} U {:.3}", mean[0], mean[1], mean[2], worst[0], worst[1], worst[2]);
                     }
@@ -651,7 +725,10 @@ mod tests {
             let sim = simulate(&f, &prof, &opts).unwrap();
             let rr_clean = relative_rms(&sim, &clean).unwrap();
             let rr_noisy = relative_rms(&sim, &rec).unwrap();
-            println!("[b] {snr} dB rerun: relative RMS vs clean {:.4}, vs noisy record {:.4}", rr_clean, rr_noisy);
+            println!(
+                "[b] {snr} dB rerun: relative RMS vs clean {:.4}, vs noisy record {:.4}",
+                rr_clean, rr_noisy
+            );
             assert!(rr_clean < 0.05);
         }
     }
@@ -675,7 +752,13 @@ mod tests {
         assert!(pct(f.params.mass, p.mass).abs() < 2.0);
         assert!(pct(f.params.stiffness, p.stiffness).abs() < 2.0);
         assert!(pct(f.params.damping, p.damping).abs() < 2.0);
-        let f = fit_frequency(&rec, &FitSpec::free().with(Known::Stiffness(p.stiffness)), &o).unwrap().fit;
+        let f = fit_frequency(
+            &rec,
+            &FitSpec::free().with(Known::Stiffness(p.stiffness)),
+            &o,
+        )
+        .unwrap()
+        .fit;
         println!(
             "[b] 30 dB, k known: m {:+.3} %, c {:+.3} %, U {:+.3} %",
             pct(f.params.mass, p.mass),
@@ -725,13 +808,20 @@ mod tests {
             casing: None,
             probe: probe(),
         };
-        let steady = add_noise(&simulate(&p, &SpeedProfile::Constant(w), &opts).unwrap(), 30.0, 3);
+        let steady = add_noise(
+            &simulate(&p, &SpeedProfile::Constant(w), &opts).unwrap(),
+            30.0,
+            3,
+        );
         let spec = FitSpec::free().with(Known::Unbalance {
             magnitude: p.unbalance,
             phase: p.unbalance_phase,
         });
         let e = fit_frequency(&steady, &spec, &FrequencyFitOptions::default()).unwrap_err();
         println!("[b] one speed: {e}");
-        assert!(matches!(e, CalibrationError::MassStiffnessAtOneSpeed { .. }));
+        assert!(matches!(
+            e,
+            CalibrationError::MassStiffnessAtOneSpeed { .. }
+        ));
     }
 }

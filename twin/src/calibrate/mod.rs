@@ -403,7 +403,13 @@ pub struct JeffcottParams {
 
 impl JeffcottParams {
     /// Parameters from a damping ratio `ζ`: `c = 2ζ√(k m)`.
-    pub fn from_damping_ratio(mass: f64, stiffness: f64, zeta: f64, unbalance: f64, phase: f64) -> Self {
+    pub fn from_damping_ratio(
+        mass: f64,
+        stiffness: f64,
+        zeta: f64,
+        unbalance: f64,
+        phase: f64,
+    ) -> Self {
         Self {
             mass,
             damping: 2.0 * zeta * (stiffness * mass).sqrt(),
@@ -438,7 +444,11 @@ impl JeffcottParams {
             return Err(out_of_range("unbalance", self.unbalance, "[0, inf) kg m"));
         }
         if !self.unbalance_phase.is_finite() {
-            return Err(out_of_range("unbalance_phase", self.unbalance_phase, "finite rad"));
+            return Err(out_of_range(
+                "unbalance_phase",
+                self.unbalance_phase,
+                "finite rad",
+            ));
         }
         Ok(())
     }
@@ -564,7 +574,11 @@ impl FitSpec {
                         return Err(CalibrationError::DuplicateKnown("unbalance"));
                     }
                     if !(magnitude.is_finite() && magnitude > 0.0) {
-                        return Err(out_of_range("Known::Unbalance magnitude", magnitude, "(0, inf) kg m"));
+                        return Err(out_of_range(
+                            "Known::Unbalance magnitude",
+                            magnitude,
+                            "(0, inf) kg m",
+                        ));
                     }
                     if !phase.is_finite() {
                         return Err(out_of_range("Known::Unbalance phase", phase, "finite rad"));
@@ -577,7 +591,10 @@ impl FitSpec {
         }
         if !scale_fixed {
             let names = ["mass", "damping", "stiffness", "unbalance"];
-            let free: Vec<&str> = (0..4).filter(|&i| v[i].is_none()).map(|i| names[i]).collect();
+            let free: Vec<&str> = (0..4)
+                .filter(|&i| v[i].is_none())
+                .map(|i| names[i])
+                .collect();
             return Err(CalibrationError::ScaleNotIdentifiable {
                 free: join_names(&free),
             });
@@ -669,7 +686,13 @@ impl Layout {
                 "Known::Unbalance together with RunoutModel::OncePerRev (the fitted 1X term is U - R m, which a known U does not fix linearly); fix the mass, stiffness or damping instead".into(),
             ));
         }
-        let mut names = vec!["mass", "damping", "stiffness", "unbalance_cos", "unbalance_sin"];
+        let mut names = vec![
+            "mass",
+            "damping",
+            "stiffness",
+            "unbalance_cos",
+            "unbalance_sin",
+        ];
         let mut known: Vec<Option<f64>> = spec.to_vec();
         let mut lower = vec![0.0, 0.0, 0.0, f64::NEG_INFINITY, f64::NEG_INFINITY];
         if has_offset {
@@ -694,7 +717,9 @@ impl Layout {
         self.names.len()
     }
     fn free(&self) -> Vec<usize> {
-        (0..self.len()).filter(|&i| self.known[i].is_none()).collect()
+        (0..self.len())
+            .filter(|&i| self.known[i].is_none())
+            .collect()
     }
 }
 
@@ -866,7 +891,12 @@ fn to_lateral_fit(layout: &Layout, asm: &Assembled, diag: FitDiagnostics) -> Lat
     }
 }
 
-fn diagnostics(layout: &Layout, asm: &Assembled, covariance: String, elapsed_s: f64) -> FitDiagnostics {
+fn diagnostics(
+    layout: &Layout,
+    asm: &Assembled,
+    covariance: String,
+    elapsed_s: f64,
+) -> FitDiagnostics {
     let sol = &asm.sol;
     let rows = sol.residual.len();
     let active_bounds = sol
@@ -978,7 +1008,11 @@ impl LowPass {
     fn validate(&self, dt: f64) -> Result<()> {
         let nyq = 0.5 / dt;
         if !(self.pass_hz.is_finite() && self.pass_hz > 0.0) {
-            return Err(out_of_range("LowPass::pass_hz", self.pass_hz, "(0, stop_hz) Hz"));
+            return Err(out_of_range(
+                "LowPass::pass_hz",
+                self.pass_hz,
+                "(0, stop_hz) Hz",
+            ));
         }
         if !(self.stop_hz > self.pass_hz && self.stop_hz <= nyq) {
             return Err(out_of_range(
@@ -998,11 +1032,7 @@ impl LowPass {
 /// see the same filter `H`, so any linear time-invariant equation that the
 /// raw signals satisfy is satisfied exactly by the filtered ones (away from
 /// the record ends, see [`LowPass::edge_samples`]).
-pub fn spectral_derivatives(
-    z: &[Complex64],
-    dt: f64,
-    lp: &LowPass,
-) -> Result<[Vec<Complex64>; 3]> {
+pub fn spectral_derivatives(z: &[Complex64], dt: f64, lp: &LowPass) -> Result<[Vec<Complex64>; 3]> {
     lp.validate(dt)?;
     let n = z.len();
     if n < 4 {
@@ -1131,7 +1161,11 @@ impl SpeedProfile {
                 } else {
                     let tau = t - i as f64 * dt;
                     let a = (speed[i + 1] - speed[i]) / dt;
-                    (cum[i] + speed[i] * tau + 0.5 * a * tau * tau, speed[i] + a * tau, a)
+                    (
+                        cum[i] + speed[i] * tau + 0.5 * a * tau * tau,
+                        speed[i] + a * tau,
+                        a,
+                    )
                 }
             }
         }
@@ -1150,10 +1184,18 @@ impl SpeedProfile {
                 duration,
             } => {
                 if !(start.is_finite() && end.is_finite()) {
-                    return Err(out_of_range("SpeedProfile::LinearRamp speeds", start + end, "finite rad/s"));
+                    return Err(out_of_range(
+                        "SpeedProfile::LinearRamp speeds",
+                        start + end,
+                        "finite rad/s",
+                    ));
                 }
                 if !(duration.is_finite() && *duration > 0.0) {
-                    return Err(out_of_range("SpeedProfile::LinearRamp duration", *duration, "(0, inf) s"));
+                    return Err(out_of_range(
+                        "SpeedProfile::LinearRamp duration",
+                        *duration,
+                        "(0, inf) s",
+                    ));
                 }
                 Ok(Vec::new())
             }
@@ -1202,7 +1244,11 @@ pub struct SimulationOptions {
 /// Integrate the Jeffcott equations (module docs) with classical RK4 and
 /// return the probe record (`x`, `y` = disc centre + probe errors; `speed`
 /// from the profile; `t0 = 0`).
-pub fn simulate(params: &JeffcottParams, profile: &SpeedProfile, opts: &SimulationOptions) -> Result<ProbeRecord> {
+pub fn simulate(
+    params: &JeffcottParams,
+    profile: &SpeedProfile,
+    opts: &SimulationOptions,
+) -> Result<ProbeRecord> {
     params.validate()?;
     let cum = profile.validate()?;
     if !(opts.dt.is_finite() && opts.dt > 0.0) {
@@ -1214,10 +1260,18 @@ pub fn simulate(params: &JeffcottParams, profile: &SpeedProfile, opts: &Simulati
     check_finite("SimulationOptions::initial", &opts.initial)?;
     if let Some(cs) = &opts.casing {
         if !(cs.clearance.is_finite() && cs.clearance > 0.0) {
-            return Err(out_of_range("Casing::clearance", cs.clearance, "(0, inf) m"));
+            return Err(out_of_range(
+                "Casing::clearance",
+                cs.clearance,
+                "(0, inf) m",
+            ));
         }
         if !(cs.stiffness.is_finite() && cs.stiffness >= 0.0) {
-            return Err(out_of_range("Casing::stiffness", cs.stiffness, "[0, inf) N/m"));
+            return Err(out_of_range(
+                "Casing::stiffness",
+                cs.stiffness,
+                "[0, inf) N/m",
+            ));
         }
         if !(cs.friction.is_finite() && cs.friction >= 0.0) {
             return Err(out_of_range("Casing::friction", cs.friction, "[0, inf)"));
@@ -1273,7 +1327,9 @@ pub fn simulate(params: &JeffcottParams, profile: &SpeedProfile, opts: &Simulati
             let k3 = rhs(t0 + 0.5 * h, s3);
             let s4: [f64; 4] = std::array::from_fn(|q| s[q] + h * k3[q]);
             let k4 = rhs(t0 + h, s4);
-            s = std::array::from_fn(|q| s[q] + h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q]));
+            s = std::array::from_fn(|q| {
+                s[q] + h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q])
+            });
         }
         t = (i + 1) as f64 * opts.dt;
         if s.iter().any(|v| !v.is_finite()) {
@@ -1362,7 +1418,13 @@ pub(crate) mod testkit {
     pub const RPM: f64 = 2.0 * PI / 60.0;
 
     /// Run-up 0 → `rpm_end` over `duration` s at 2 kHz (RK4 with 10 substeps).
-    pub fn runup(params: &JeffcottParams, rpm_end: f64, duration: f64, casing: Option<Casing>, probe: ProbeErrors) -> ProbeRecord {
+    pub fn runup(
+        params: &JeffcottParams,
+        rpm_end: f64,
+        duration: f64,
+        casing: Option<Casing>,
+        probe: ProbeErrors,
+    ) -> ProbeRecord {
         let n = (duration * FS).round() as usize;
         let prof = SpeedProfile::LinearRamp {
             start: 0.0,
@@ -1427,13 +1489,16 @@ mod tests {
         };
         for snr in [30.0, 10.0] {
             for form in ["a", "b"] {
-                let (mut ek, mut ec, mut eu, mut sk, mut sc, mut su) = (vec![], vec![], vec![], 0.0, 0.0, 0.0);
+                let (mut ek, mut ec, mut eu, mut sk, mut sc, mut su) =
+                    (vec![], vec![], vec![], 0.0, 0.0, 0.0);
                 for seed in 0..ns {
                     let rec = add_noise(&clean, snr, 500 + seed);
                     let f = if form == "a" {
                         fit_equation_error(&rec, &spec, &EquationErrorOptions::default()).unwrap()
                     } else {
-                        fit_frequency(&rec, &spec, &FrequencyFitOptions::default()).unwrap().fit
+                        fit_frequency(&rec, &spec, &FrequencyFitOptions::default())
+                            .unwrap()
+                            .fit
                     };
                     ek.push(pct(f.params.stiffness, p.stiffness));
                     ec.push(pct(f.params.damping, p.damping));
@@ -1477,7 +1542,9 @@ mod tests {
         let dt = 1e-3;
         let n = 4000;
         let w = 2.0 * PI * 13.0;
-        let z: Vec<Complex64> = (0..n).map(|i| Complex64::from_polar(1.0, w * i as f64 * dt)).collect();
+        let z: Vec<Complex64> = (0..n)
+            .map(|i| Complex64::from_polar(1.0, w * i as f64 * dt))
+            .collect();
         let lp = LowPass {
             pass_hz: 30.0,
             stop_hz: 60.0,
@@ -1498,7 +1565,10 @@ mod tests {
         let e = FitSpec::free().resolve().unwrap_err();
         let s = e.to_string();
         assert!(s.contains("mass") && s.contains("stiffness"), "{s}");
-        let e = FitSpec::free().with(Known::Damping(0.0)).resolve().unwrap_err();
+        let e = FitSpec::free()
+            .with(Known::Damping(0.0))
+            .resolve()
+            .unwrap_err();
         assert!(matches!(e, CalibrationError::ScaleNotIdentifiable { .. }));
         let e = FitSpec::mass_known(-1.0).resolve().unwrap_err();
         assert!(e.to_string().contains("Known::Mass = -1"), "{e}");
@@ -1517,13 +1587,19 @@ mod tests {
             probe: ProbeErrors::default(),
         };
         let rec = simulate(&p, &SpeedProfile::Constant(w), &opts).unwrap();
-        let zs = p.unbalance_vector() * w * w / Complex64::new(p.stiffness - p.mass * w * w, p.damping * w);
+        let zs = p.unbalance_vector() * w * w
+            / Complex64::new(p.stiffness - p.mass * w * w, p.damping * w);
         let phi = rec.phase();
         let z = rec.z();
         // after 8 s the transient (time constant ~0.25 s) is gone
         for i in 16000..20000 {
             let model = zs * Complex64::from_polar(1.0, phi[i]);
-            assert!((z[i] - model).norm() < 1e-6 * zs.norm(), "{} vs {}", z[i], model);
+            assert!(
+                (z[i] - model).norm() < 1e-6 * zs.norm(),
+                "{} vs {}",
+                z[i],
+                model
+            );
         }
     }
 }

@@ -52,9 +52,7 @@
 //!   is what callers threshold.
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
-};
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
 /// Errors of the least-squares wrapper. Every variant names the offending
@@ -90,7 +88,9 @@ pub enum QpError {
         value: f64,
     },
     /// `lower > upper` for a parameter.
-    #[error("bounds of parameter `{name}`: lower = {lower} > upper = {upper}; allowed: lower <= upper")]
+    #[error(
+        "bounds of parameter `{name}`: lower = {lower} > upper = {upper}; allowed: lower <= upper"
+    )]
     InvalidBounds {
         /// Parameter name.
         name: String,
@@ -595,7 +595,10 @@ impl LsqSolution {
         }
         let g = n / group_rows;
         if g <= p {
-            return Err(QpError::TooFewRows { value: g, params: p });
+            return Err(QpError::TooFewRows {
+                value: g,
+                params: p,
+            });
         }
         let w = |r: usize| pb.weights.map_or(1.0, |w| w[r]);
         // scores
@@ -622,7 +625,10 @@ impl LsqSolution {
                 *v = Complex64::new(1.0, 0.0);
             }
             fft.process(&mut kern);
-            let fejer: Vec<f64> = kern.iter().map(|v| v.norm_sqr() / (lag + 1) as f64).collect();
+            let fejer: Vec<f64> = kern
+                .iter()
+                .map(|v| v.norm_sqr() / (lag + 1) as f64)
+                .collect();
             let spectra: Vec<Vec<Complex64>> = (0..p)
                 .map(|j| {
                     let mut b = vec![Complex64::new(0.0, 0.0); m];
@@ -728,7 +734,12 @@ mod tests {
         let ata = a.transpose() * &a;
         let atb = a.transpose() * &b;
         let x = ata.clone().lu().solve(&atb).unwrap();
-        assert!((&sol.x - &x).norm() < 1e-10 * x.norm(), "{} vs {}", sol.x, x);
+        assert!(
+            (&sol.x - &x).norm() < 1e-10 * x.norm(),
+            "{} vs {}",
+            sol.x,
+            x
+        );
         assert!(sol.polished);
         assert_eq!(sol.dof, 47);
         assert!(sol.std_errors.iter().all(|s| s.is_finite() && *s > 0.0));
@@ -758,7 +769,10 @@ mod tests {
             let rc = sol.robust_covariance(&pb, 1, lag).unwrap();
             for j in 0..2 {
                 let ratio = (rc[(j, j)] / sol.covariance[(j, j)]).sqrt();
-                assert!((ratio - 1.0).abs() < 0.15, "lag {lag} param {j}: ratio {ratio}");
+                assert!(
+                    (ratio - 1.0).abs() < 0.15,
+                    "lag {lag} param {j}: ratio {ratio}"
+                );
             }
         }
     }

@@ -147,8 +147,7 @@ pub fn fluid_load(p: &RigParams) -> Result<FluidLoad> {
                     "must be finite and ≥ 0".into(),
                 );
             }
-            if !(f.resonance_band.is_finite() && f.resonance_band > 0.0 && f.resonance_band < 1.0)
-            {
+            if !(f.resonance_band.is_finite() && f.resonance_band > 0.0 && f.resonance_band < 1.0) {
                 return out_of_range(
                     "fluid.resonance_band",
                     f.resonance_band,
@@ -240,7 +239,9 @@ impl SurfaceShape {
         self.modes
             .iter()
             .zip(q)
-            .map(|(&(xi, a), qn)| a * hydro::bessel_j1(xi * r / self.radius) * (qn[0] * c + qn[1] * s))
+            .map(|(&(xi, a), qn)| {
+                a * hydro::bessel_j1(xi * r / self.radius) * (qn[0] * c + qn[1] * s)
+            })
             .sum()
     }
 }
@@ -322,8 +323,11 @@ mod tests {
         let scale = 1.0 / (b * a * (c - a * a));
         // ∫0^z1 (b z (c − z²))² dz = b² (c² z³/3 − 2c z⁵/5 + z⁷/7).
         let z1: f64 = 0.1;
-        let integral =
-            scale * scale * b * b * (c * c * z1.powi(3) / 3.0 - 2.0 * c * z1.powi(5) / 5.0 + z1.powi(7) / 7.0);
+        let integral = scale
+            * scale
+            * b
+            * b
+            * (c * c * z1.powi(3) / 3.0 - 2.0 * c * z1.powi(5) / 5.0 + z1.powi(7) / 7.0);
         let r = 0.5 * p.shaft.diameter;
         let exact = 1004.0 * std::f64::consts::PI * r * r * integral;
         assert!((m - exact).abs() < 1e-9 * exact, "{m} vs {exact}");
@@ -347,13 +351,17 @@ mod tests {
                 for j in 0..nt {
                     let t = j as f64 * std::f64::consts::TAU / nt as f64;
                     let eta = shape.elevation(&q, r, t);
-                    integral += eta * eta * r * (w / nr as f64) * (std::f64::consts::TAU / nt as f64);
+                    integral +=
+                        eta * eta * r * (w / nr as f64) * (std::f64::consts::TAU / nt as f64);
                 }
             }
             let surface = 0.5 * rho * g * integral;
             let m = &modes.modes[n];
             let spring = 0.5 * m.mass * m.omega * m.omega * (q[n][0].powi(2) + q[n][1].powi(2));
-            assert!((surface / spring - 1.0).abs() < 1e-6, "mode {n}: {surface} vs {spring}");
+            assert!(
+                (surface / spring - 1.0).abs() < 1e-6,
+                "mode {n}: {surface} vs {spring}"
+            );
         }
     }
 
@@ -373,7 +381,10 @@ mod tests {
         assert!(e.contains("fluid.density"), "{e}");
         // Ω within 2 % of ω11 = 6.01 rad/s.
         let e = water(&|p| p.fluid.excitation_frequency = 6.0);
-        assert!(e.contains("fluid.excitation_frequency") && e.contains("singular"), "{e}");
+        assert!(
+            e.contains("fluid.excitation_frequency") && e.contains("singular"),
+            "{e}"
+        );
         let e = water(&|p| p.tank.width = 0.1);
         assert!(e.contains("tank.width") && e.contains("casing"), "{e}");
         let mut p = presets::bench();

@@ -83,7 +83,8 @@ impl BitRock {
         let (weight, penetration, force) = match p.weight_model {
             WeightModel::None => (0.0, 0.0, Vector3::zeros()),
             WeightModel::Paper => {
-                let w1 = p.rock_stiffness * p.cut_depth * (1.0 - (2.0 * PI * p.cut_frequency * t).sin());
+                let w1 =
+                    p.rock_stiffness * p.cut_depth * (1.0 - (2.0 * PI * p.cut_frequency * t).sin());
                 ((p.weight + w1).max(0.0), 0.0, Vector3::zeros())
             }
             WeightModel::Rock => match self.rock_force(bit) {

@@ -15,9 +15,9 @@ mod torsion_spring;
 pub use bit_rock::{BitContact, BitRock};
 pub use motor_torque::MotorTorque;
 pub use rub::{contact_force, Rub, RubForce, RubPair};
-pub use spin_friction::{FrictionOutcome, SpinFriction};
 pub use shaft_spring::ShaftSpring;
 pub use slosh::FluidSlosh;
+pub use spin_friction::{FrictionOutcome, SpinFriction};
 pub use torsion_spring::TorsionSpring;
 
 use crate::model::{Drive, RigModel};

@@ -109,13 +109,31 @@ mod tests {
     fn holds_within_the_static_limit_and_slides_beyond() {
         // J = 0.5 kg m² (gain 2), a 4 N m drive: held with −4 N m.
         let o = resolve(&F, 0.0, 8.0, 2.0, None);
-        assert_eq!(o, FrictionOutcome { torque: -4.0, stuck: true });
+        assert_eq!(
+            o,
+            FrictionOutcome {
+                torque: -4.0,
+                stuck: true
+            }
+        );
         // A 12 N m drive exceeds the 10 N m limit: it slides against the drive with 6 N m.
         let o = resolve(&F, 0.0, 24.0, 2.0, None);
-        assert_eq!(o, FrictionOutcome { torque: -6.0, stuck: false });
+        assert_eq!(
+            o,
+            FrictionOutcome {
+                torque: -6.0,
+                stuck: false
+            }
+        );
         // Sliding backwards: friction acts forwards.
         let o = resolve(&F, -3.0, 24.0, 2.0, None);
-        assert_eq!(o, FrictionOutcome { torque: 6.0, stuck: false });
+        assert_eq!(
+            o,
+            FrictionOutcome {
+                torque: 6.0,
+                stuck: false
+            }
+        );
     }
 
     #[test]
@@ -127,6 +145,12 @@ mod tests {
         assert!((speed + dt * gain * o.torque).abs() < 1e-15);
         // At 1 rad/s stopping in one step would need 500 N m: it slides with −6 N m.
         let o = resolve(&F, 1.0, 0.0, gain, Some(dt));
-        assert_eq!(o, FrictionOutcome { torque: -6.0, stuck: false });
+        assert_eq!(
+            o,
+            FrictionOutcome {
+                torque: -6.0,
+                stuck: false
+            }
+        );
     }
 }

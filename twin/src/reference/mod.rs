@@ -25,7 +25,7 @@
 
 pub mod dopri5;
 
-use crate::forces::{spin_friction, FrictionOutcome, ForceSet};
+use crate::forces::{spin_friction, ForceSet, FrictionOutcome};
 use crate::model::{Drive, RigModel};
 use crate::stations::{LumpedForces, LumpedShaft, LumpedState, Station, StationSet, WrenchSet};
 use dopri5::OdeSystem;
