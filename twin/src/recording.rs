@@ -192,6 +192,35 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
         })
 }
 
+/// Writes a recording named `name` with the layout `blueprint` to `path` atomically: the layout
+/// first, then what `log` logs, to `path.partial`, renamed once flushed; on an error the partial
+/// file is removed. The derived recordings (Campbell, sweep, calibration) are written through it.
+pub(crate) fn write_rrd_atomically(
+    path: &Path,
+    name: String,
+    blueprint: Blueprint,
+    log: impl FnOnce(&RecordingStream) -> RecResult,
+) -> Result<()> {
+    let partial = partial_path(path);
+    let result = (|| -> RecResult {
+        let rec = rerun::RecordingStreamBuilder::new(APP_ID)
+            .recording_name(name)
+            .with_default_blueprint(blueprint)
+            .save(&partial)?;
+        rec.flush_blocking()?;
+        log(&rec)?;
+        rec.flush_blocking()?;
+        Ok(())
+    })();
+    match result {
+        Ok(()) => std::fs::rename(&partial, path).map_err(|e| output_error(path, e)),
+        Err(e) => {
+            let _ = std::fs::remove_file(&partial);
+            Err(output_error(path, e))
+        }
+    }
+}
+
 /// Writes the recording to `path` atomically: to `path.partial`, then renamed once flushed.
 pub fn write_recording(
     path: &Path,

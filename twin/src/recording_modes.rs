@@ -6,7 +6,7 @@
 
 use crate::error::Result;
 use crate::modal::CampbellTable;
-use crate::recording::{output_error, partial_path, rgb, APP_ID, GIT_COMMIT, VERSION};
+use crate::recording::{rgb, write_rrd_atomically, GIT_COMMIT, VERSION};
 use rerun::blueprint::{Blueprint, Horizontal, TextDocumentView, TimeSeriesView};
 use rerun::{RecordingStream, TimeColumn};
 use std::path::Path;
@@ -21,39 +21,26 @@ pub fn write_campbell_recording(
     table: &CampbellTable,
     text_md: &str,
 ) -> Result<()> {
-    let partial = partial_path(path);
-    let err = |e: &dyn std::fmt::Display| output_error(path, e);
-    let result = (|| -> std::result::Result<(), Box<dyn std::error::Error + Send + Sync>> {
-        let rec = rerun::RecordingStreamBuilder::new(APP_ID)
-            .recording_name(format!("{name} (Campbell diagram)"))
-            .with_default_blueprint(Blueprint::new(Horizontal::new([
-                TimeSeriesView::new("Natural frequencies [Hz] against spin speed [rpm]")
-                    .with_origin("/campbell")
-                    .into(),
-                TextDocumentView::new("Modes and critical speeds")
-                    .with_origin("/campbell/table")
-                    .into(),
-            ])))
-            .save(&partial)?;
-        rec.flush_blocking()?;
-        log_all(&rec, table, text_md)?;
-        rec.flush_blocking()?;
-        Ok(())
-    })();
-    match result {
-        Ok(()) => std::fs::rename(&partial, path).map_err(|e| err(&e)),
-        Err(e) => {
-            let _ = std::fs::remove_file(&partial);
-            Err(err(&e))
-        }
-    }
+    write_rrd_atomically(
+        path,
+        format!("{name} (Campbell diagram)"),
+        Blueprint::new(Horizontal::new([
+            TimeSeriesView::new("Natural frequencies [Hz] against spin speed [rpm]")
+                .with_origin("/campbell")
+                .into(),
+            TextDocumentView::new("Modes and critical speeds")
+                .with_origin("/campbell/table")
+                .into(),
+        ])),
+        |rec| log_all(rec, table, text_md),
+    )
 }
 
 fn log_all(
     rec: &RecordingStream,
     table: &CampbellTable,
     text_md: &str,
-) -> std::result::Result<(), Box<dyn std::error::Error + Send + Sync>> {
+) -> crate::recording::RecResult {
     let rpm: Vec<i64> = table
         .speeds
         .iter()

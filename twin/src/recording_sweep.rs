@@ -7,7 +7,7 @@
 //! `/sweep/notes` how to read them.
 
 use crate::error::Result;
-use crate::recording::{output_error, partial_path, rgb, APP_ID, GIT_COMMIT, VERSION};
+use crate::recording::{rgb, write_rrd_atomically, GIT_COMMIT, VERSION};
 use crate::recording_analysis::colormap;
 use rerun::blueprint::{Blueprint, Horizontal, Spatial2DView, TextDocumentView, TimeSeriesView};
 use rerun::TimeColumn;
@@ -33,70 +33,68 @@ pub fn write_sweep_recording(
     columns: &[SweepColumn],
     f_max_hz: f64,
 ) -> Result<()> {
-    let partial = partial_path(path);
-    let result = (|| -> std::result::Result<(), Box<dyn std::error::Error + Send + Sync>> {
-        let rec = rerun::RecordingStreamBuilder::new(APP_ID)
-            .recording_name(format!("{name} (speed sweep)"))
-            .with_default_blueprint(Blueprint::new(Horizontal::new([
-                TimeSeriesView::new("Bifurcation: X once per revolution [m] against speed [rpm]")
-                    .with_origin("/sweep/poincare")
-                    .into(),
-                Spatial2DView::new("Waterfall of X: speed → (columns), frequency ↑")
-                    .with_origin("/sweep/waterfall")
-                    .into(),
-                TextDocumentView::new("Notes")
-                    .with_origin("/sweep/notes")
-                    .into(),
-            ])))
-            .save(&partial)?;
-        rec.flush_blocking()?;
-        let rpm: Vec<i64> = columns.iter().map(|c| c.rpm.round() as i64).collect();
-        rec.log_static(
-            "/sweep/poincare/x",
-            &rerun::SeriesPoints::new()
-                .with_names(["X once per revolution [m]"])
-                .with_colors([rgb(31, 119, 180)])
-                .with_marker_sizes([2.0]),
-        )?;
-        let lengths: Vec<usize> = columns.iter().map(|c| c.poincare_x.len()).collect();
-        rec.send_columns(
-            "/sweep/poincare/x",
-            [TimeColumn::new_sequence("spin_rpm", rpm.iter().copied())],
-            rerun::Scalars::new(columns.iter().flat_map(|c| c.poincare_x.iter().copied()))
-                .columns(lengths)?,
-        )?;
-        let (cols, bins) = (
-            columns.len(),
-            columns.first().map_or(0, |c| c.spectrum.len()),
-        );
-        if cols > 0 && bins > 0 {
-            let peak = columns
-                .iter()
-                .flat_map(|c| c.spectrum.iter())
-                .fold(0.0f64, |m, &a| m.max(a));
-            let mut pixels = vec![0u8; 3 * cols * bins];
-            for (c, col) in columns.iter().enumerate() {
-                for (b, &a) in col.spectrum.iter().enumerate().take(bins) {
-                    let db = if peak > 0.0 && a > 0.0 {
-                        20.0 * (a / peak).log10()
-                    } else {
-                        -WATERFALL_DB_RANGE
-                    };
-                    let y = bins - 1 - b;
-                    pixels[3 * (y * cols + c)..3 * (y * cols + c) + 3]
-                        .copy_from_slice(&colormap(1.0 + db / WATERFALL_DB_RANGE));
-                }
-            }
+    write_rrd_atomically(
+        path,
+        format!("{name} (speed sweep)"),
+        Blueprint::new(Horizontal::new([
+            TimeSeriesView::new("Bifurcation: X once per revolution [m] against speed [rpm]")
+                .with_origin("/sweep/poincare")
+                .into(),
+            Spatial2DView::new("Waterfall of X: speed → (columns), frequency ↑")
+                .with_origin("/sweep/waterfall")
+                .into(),
+            TextDocumentView::new("Notes")
+                .with_origin("/sweep/notes")
+                .into(),
+        ])),
+        |rec| {
+            let rpm: Vec<i64> = columns.iter().map(|c| c.rpm.round() as i64).collect();
             rec.log_static(
-                "/sweep/waterfall/image",
-                &rerun::Image::from_rgb24(pixels, [cols as u32, bins as u32]),
+                "/sweep/poincare/x",
+                &rerun::SeriesPoints::new()
+                    .with_names(["X once per revolution [m]"])
+                    .with_colors([rgb(31, 119, 180)])
+                    .with_marker_sizes([2.0]),
             )?;
-        }
-        let (first, last) = (
-            columns.first().map_or(0.0, |c| c.rpm),
-            columns.last().map_or(0.0, |c| c.rpm),
-        );
-        rec.log_static(
+            let lengths: Vec<usize> = columns.iter().map(|c| c.poincare_x.len()).collect();
+            rec.send_columns(
+                "/sweep/poincare/x",
+                [TimeColumn::new_sequence("spin_rpm", rpm.iter().copied())],
+                rerun::Scalars::new(columns.iter().flat_map(|c| c.poincare_x.iter().copied()))
+                    .columns(lengths)?,
+            )?;
+            let (cols, bins) = (
+                columns.len(),
+                columns.first().map_or(0, |c| c.spectrum.len()),
+            );
+            if cols > 0 && bins > 0 {
+                let peak = columns
+                    .iter()
+                    .flat_map(|c| c.spectrum.iter())
+                    .fold(0.0f64, |m, &a| m.max(a));
+                let mut pixels = vec![0u8; 3 * cols * bins];
+                for (c, col) in columns.iter().enumerate() {
+                    for (b, &a) in col.spectrum.iter().enumerate().take(bins) {
+                        let db = if peak > 0.0 && a > 0.0 {
+                            20.0 * (a / peak).log10()
+                        } else {
+                            -WATERFALL_DB_RANGE
+                        };
+                        let y = bins - 1 - b;
+                        pixels[3 * (y * cols + c)..3 * (y * cols + c) + 3]
+                            .copy_from_slice(&colormap(1.0 + db / WATERFALL_DB_RANGE));
+                    }
+                }
+                rec.log_static(
+                    "/sweep/waterfall/image",
+                    &rerun::Image::from_rgb24(pixels, [cols as u32, bins as u32]),
+                )?;
+            }
+            let (first, last) = (
+                columns.first().map_or(0.0, |c| c.rpm),
+                columns.last().map_or(0.0, |c| c.rpm),
+            );
+            rec.log_static(
             "/sweep/notes",
             &rerun::TextDocument::from_markdown(format!(
                 "# Speed sweep of {name}\n\ntwin {VERSION}, commit `{GIT_COMMIT}`\n\n\
@@ -108,14 +106,7 @@ pub fn write_sweep_recording(
                  in dB re the maximum, −{WATERFALL_DB_RANGE} dB (black) to 0 dB (pale yellow)\n"
             )),
         )?;
-        rec.flush_blocking()?;
-        Ok(())
-    })();
-    match result {
-        Ok(()) => std::fs::rename(&partial, path).map_err(|e| output_error(path, e)),
-        Err(e) => {
-            let _ = std::fs::remove_file(&partial);
-            Err(output_error(path, e))
-        }
-    }
+            Ok(())
+        },
+    )
 }
