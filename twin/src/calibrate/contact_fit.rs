@@ -519,60 +519,6 @@ mod tests {
     }
 
     #[test]
-    #[ignore]
-    fn explore_contact_lowpass() {
-        let p = contact_params();
-        let clean = runup(&p, 1600.0, 8.0, Some(casing()), probe());
-        // contact episodes
-        let z = clean.z();
-        let o = Complex64::new(80e-6, -45e-6);
-        let mut episodes = 0;
-        let mut inside = false;
-        for q in &z {
-            let c = (q - o).norm() > 1e-3;
-            if c && !inside {
-                episodes += 1;
-            }
-            inside = c;
-        }
-        println!("[c] contact episodes: {episodes}");
-        let fmax = 1600.0 / 60.0;
-        for (pa, st) in [(1.15, 1.6), (1.5, 2.5), (2.0, 4.0), (3.0, 6.0), (9.4, 15.0)] {
-            let lp = LowPass {
-                pass_hz: pa * fmax,
-                stop_hz: st * fmax,
-            };
-            let o = ContactFitOptions {
-                lowpass: Some(lp),
-                ..Default::default()
-            };
-            let f0 = fit_contact(&clean, &p, &probe(), &o).unwrap();
-            let mut worst = [0.0f64; 2];
-            let mut mean = [0.0f64; 2];
-            let ns = 6;
-            for seed in 0..ns {
-                let rec = add_noise(&clean, 30.0, 200 + seed);
-                let f = fit_contact(&rec, &p, &probe(), &o).unwrap();
-                let e = [pct(f.stiffness, 2e5), (f.clearance - 1e-3) * 1e6];
-                for q in 0..2 {
-                    worst[q] = worst[q].max(e[q].abs());
-                    mean[q] += e[q] / ns as f64;
-                }
-            }
-            println!("[c] lowpass {pa}-{st} x fmax: noise-free K {:+.3} % d {:+.3} um | 30 dB mean K {:+.3} % d {:+.3} um, worst K {:.3} d {:.3}", pct(f0.stiffness, 2e5), (f0.clearance - 1e-3) * 1e6, mean[0], mean[1], worst[0], worst[1]);
-        }
-        for snr in [20.0, 10.0] {
-            for seed in 0..3 {
-                let rec = add_noise(&clean, snr, 300 + seed);
-                match fit_contact(&rec, &p, &probe(), &ContactFitOptions::default()) {
-                    Ok(f) => report(&format!("{snr} dB seed {seed}, default"), &f),
-                    Err(e) => println!("[c] {snr} dB seed {seed}: {e}"),
-                }
-            }
-        }
-    }
-
-    #[test]
     fn contact_runup() {
         let p = contact_params();
         let clean = runup(&p, 1600.0, 8.0, Some(casing()), probe());

@@ -270,41 +270,6 @@ mod tests {
     }
 
     #[test]
-    #[ignore]
-    fn explore_lowpass() {
-        let p = bench_params();
-        let clean = runup(&p, 1600.0, 8.0, None, probe());
-        let spec = FitSpec::mass_known(p.mass);
-        let fmax = 1600.0 / 60.0;
-        for (pa, st) in [(1.15, 1.6), (1.05, 1.3), (1.3, 2.0), (2.0, 3.0), (0.9, 1.2)] {
-            let mut worst = [0.0f64; 3];
-            let mut mean = [0.0f64; 3];
-            let ns = 8;
-            for seed in 0..ns {
-                let rec = add_noise(&clean, 10.0, 100 + seed);
-                let o = EquationErrorOptions {
-                    lowpass: Some(LowPass {
-                        pass_hz: pa * fmax,
-                        stop_hz: st * fmax,
-                    }),
-                    ..Default::default()
-                };
-                let f = fit_equation_error(&rec, &spec, &o).unwrap().params;
-                let e = [
-                    pct(f.stiffness, p.stiffness),
-                    pct(f.damping, p.damping),
-                    pct(f.unbalance, p.unbalance),
-                ];
-                for q in 0..3 {
-                    worst[q] = worst[q].max(e[q].abs());
-                    mean[q] += e[q] / ns as f64;
-                }
-            }
-            println!("[a] lowpass {pa}-{st} x fmax: mean k {:+.3} c {:+.3} U {:+.3} | worst k {:.3} c {:.3} U {:.3}", mean[0], mean[1], mean[2], worst[0], worst[1], worst[2]);
-        }
-    }
-
-    #[test]
     fn noise_free_is_exact() {
         let p = bench_params();
         let rec = runup(&p, 1600.0, 8.0, None, probe());

@@ -650,45 +650,6 @@ mod tests {
     }
 
     #[test]
-    #[ignore]
-    fn explore_bins() {
-        let p = bench_params();
-        let clean = runup(&p, 1600.0, 8.0, None, probe());
-        let spec = FitSpec::mass_known(p.mass);
-        for snr in [10.0] {
-            for revs in [8.0, 10.0, 12.0, 16.0] {
-                for order in [3usize] {
-                    for ms in [0.1] {
-                        let mut worst = [0.0f64; 3];
-                        let mut mean = [0.0f64; 3];
-                        let ns = 8;
-                        for seed in 0..ns {
-                            let rec = add_noise(&clean, snr, 100 + seed);
-                            let o = FrequencyFitOptions {
-                                revolutions_per_bin: revs,
-                                envelope_order: order,
-                                min_speed: Some(ms * 1600.0 * RPM),
-                                ..Default::default()
-                            };
-                            let f = fit_frequency(&rec, &spec, &o).unwrap().fit.params;
-                            let e = [
-                                pct(f.stiffness, p.stiffness),
-                                pct(f.damping, p.damping),
-                                pct(f.unbalance, p.unbalance),
-                            ];
-                            for q in 0..3 {
-                                worst[q] = worst[q].max(e[q].abs());
-                                mean[q] += e[q] / ns as f64;
-                            }
-                        }
-                        println!("[b] revs {revs} order {order} min {ms}: mean k {:+.3} c {:+.3} U {:+.3} | worst k {:.3} c {:.3} U {:.3}", mean[0], mean[1], mean[2], worst[0], worst[1], worst[2]);
-                    }
-                }
-            }
-        }
-    }
-
-    #[test]
     fn runup_30db_and_10db() {
         let p = bench_params();
         let clean = runup(&p, 1600.0, 8.0, None, probe());
