@@ -647,7 +647,7 @@ fn run_modes(
         )));
     }
     let range = match speeds {
-        Some(text) => modes::parse_speeds(text).map_err(input)?,
+        Some(text) => modes::parse_speeds("--speeds", text).map_err(input)?,
         None => (
             0.0,
             (2.0 * spec.drive.max_speed() / twin::model::RPM).max(3000.0),
@@ -672,12 +672,7 @@ fn run_sweep(
     dir: &Path,
 ) -> Result<(), Failure> {
     let scenario = load(Some(path)).map_err(input)?;
-    let (from, to) = modes::parse_speeds(speed).map_err(|e| {
-        input(anyhow::anyhow!(
-            "{}",
-            e.to_string().replace("--speeds", "--speed")
-        ))
-    })?;
+    let (from, to) = modes::parse_speeds("--speed", speed).map_err(input)?;
     if !(1..=100_000).contains(&steps) {
         return Err(input(anyhow::anyhow!(
             "--steps = {steps} is out of range (allowed: 1 to 100000)"

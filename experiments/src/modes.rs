@@ -20,21 +20,19 @@ pub const FE_ELEMENTS: usize = 32;
 /// Modes tracked on the Campbell diagram.
 pub const CAMPBELL_MODES: usize = 6;
 
-/// Parses `FROM..TO` [rpm].
-pub fn parse_speeds(text: &str) -> Result<(f64, f64)> {
+/// Parses `FROM..TO` [rpm] given to the option `flag` (named in the errors).
+pub fn parse_speeds(flag: &str, text: &str) -> Result<(f64, f64)> {
     let (a, b) = text
         .split_once("..")
-        .with_context(|| format!("--speeds {text}: expected FROM..TO in rpm, e.g. 0..10000"))?;
+        .with_context(|| format!("{flag} {text}: expected FROM..TO in rpm, e.g. 0..10000"))?;
     let parse = |v: &str| {
         v.trim()
             .parse::<f64>()
-            .with_context(|| format!("--speeds {text}: `{v}` is not a number"))
+            .with_context(|| format!("{flag} {text}: `{v}` is not a number"))
     };
     let (from, to) = (parse(a)?, parse(b)?);
     if !(from.is_finite() && to.is_finite() && from >= 0.0 && to > from && to <= 1.0e6) {
-        anyhow::bail!(
-            "--speeds {text}: need 0 ≤ FROM < TO ≤ 1e6 rpm (got FROM = {from}, TO = {to})"
-        );
+        anyhow::bail!("{flag} {text}: need 0 ≤ FROM < TO ≤ 1e6 rpm (got FROM = {from}, TO = {to})");
     }
     Ok((from, to))
 }

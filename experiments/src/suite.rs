@@ -68,6 +68,9 @@ pub struct Run {
     pub output: RunOutput,
     /// Its figures.
     pub summary: RunSummary,
+    /// The NWSST analysis of the Fig. 12–14 runs (computed once, for the recording, the claim and
+    /// the plot).
+    pub analysis: Option<twin::analyze::Analysis>,
 }
 
 /// The scenario of an entry, shortened for the quick variant.
@@ -103,18 +106,22 @@ fn run_entry(entry: &'static Entry, quick: bool, dir: &Path) -> Result<Run> {
     let json = serde_json::to_string_pretty(&summary)?;
     std::fs::write(recording.with_extension("json"), json)
         .with_context(|| format!("cannot write the summary of {}", entry.name))?;
-    if entry.name.contains("nwsst") {
+    let analysis = if entry.name.contains("nwsst") {
         let analysis = nwsst_of(&output, entry.name)?;
         twin::recording_analysis::write_analysis_recording(
             &dir.join(format!("{}.analysis.rrd", entry.name)),
             &analysis,
         )?;
-    }
+        Some(analysis)
+    } else {
+        None
+    };
     Ok(Run {
         entry,
         spec,
         output,
         summary,
+        analysis,
     })
 }
 
@@ -379,10 +386,7 @@ pub fn claims(runs: &[Run]) -> Vec<Claim> {
         find(runs, "fig12_nwsst_air"),
         find(runs, "fig13_nwsst_water"),
     ) {
-        if let (Ok(a), Ok(w)) = (
-            nwsst_of(&air.output, "air"),
-            nwsst_of(&water.output, "water"),
-        ) {
+        if let (Some(a), Some(w)) = (&air.analysis, &water.analysis) {
             let f1x = air.spec.drive.max_speed() / std::f64::consts::TAU;
             let ridges = |r: &twin::analyze::Analysis| {
                 r.report
@@ -402,8 +406,8 @@ pub fn claims(runs: &[Run]) -> Vec<Claim> {
             };
             // Friction is perceived where the disc touches and a non-synchronous ridge shows.
             let (na, nw) = (
-                non_synchronous(&a) && air.summary.contact_fraction > 0.0,
-                non_synchronous(&w) && water.summary.contact_fraction > 0.0,
+                non_synchronous(a) && air.summary.contact_fraction > 0.0,
+                non_synchronous(w) && water.summary.contact_fraction > 0.0,
             );
             out.push(Claim {
                 id: "fig12_friction_seen_in_fluid",
@@ -576,9 +580,8 @@ fn plots(dir: &Path, run: &Run) -> Result<Vec<(String, String)>> {
             .map(|(&t, &v)| (t, Some(v)))
             .collect(),
     };
-    if run.entry.name.contains("nwsst") {
-        let a = nwsst_of(&run.output, run.entry.name)?;
-        let img = twin::recording_analysis::tf_image(&a);
+    if let Some(a) = &run.analysis {
+        let img = twin::recording_analysis::tf_image(a);
         let w = &a.nwsst.wsst;
         let (f0, f1) = (
             w.freqs_hz.first().copied().unwrap_or(1.0),

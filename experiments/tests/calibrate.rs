@@ -101,34 +101,8 @@ fn calibrate_recovers_the_twins_parameters() {
         let report: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(dir.path().join("cal.json")).unwrap())
                 .unwrap();
-        let e = &report["equation_error"];
-        let rig_truth = &truth.rig;
-        let p = rig_truth.params();
-        let cases = [
-            (
-                "stiffness",
-                e["stiffness_n_per_m"][0].as_f64().unwrap(),
-                rig_truth.lateral_stiffness(0.0),
-            ),
-            (
-                "damping",
-                e["damping_n_s_per_m"][0].as_f64().unwrap(),
-                rig_truth.lateral_damping,
-            ),
-            (
-                "unbalance",
-                e["unbalance_kg_m"][0].as_f64().unwrap(),
-                p.imbalance.mass * p.imbalance.radius,
-            ),
-        ];
-        for (name, got, want) in cases {
-            let err = got / want - 1.0;
-            println!(
-                "  {name}: {got:.6e} (truth {want:.6e}), error {:+.3} %",
-                100.0 * err
-            );
-            assert!(err.abs() < tol, "{snr} dB {name}: {err}");
-        }
+        assert_recovered(&report, &truth, tol, &format!("{snr} dB"));
+        let p = truth.rig.params();
         let rms = report["rerun_relative_rms"].as_f64().unwrap();
         assert!(
             rms < if snr > 20.0 { 0.05 } else { 0.35 },
@@ -161,6 +135,30 @@ fn calibrate_recovers_the_twins_parameters() {
     let msg = String::from_utf8_lossy(&o.stderr);
     assert!(msg.contains("cannot be identified"), "{msg}");
     assert!(!dir.path().join("x.toml").exists());
+}
+
+/// Asserts that the report's stiffness, damping and unbalance are within `tol` of the truth's.
+fn assert_recovered(report: &serde_json::Value, truth: &twin::RunSpec, tol: f64, label: &str) {
+    let e = &report["equation_error"];
+    let rig = &truth.rig;
+    let p = rig.params();
+    for (name, key, want) in [
+        ("stiffness", "stiffness_n_per_m", rig.lateral_stiffness(0.0)),
+        ("damping", "damping_n_s_per_m", rig.lateral_damping),
+        (
+            "unbalance",
+            "unbalance_kg_m",
+            p.imbalance.mass * p.imbalance.radius,
+        ),
+    ] {
+        let got = e[key][0].as_f64().unwrap();
+        let err = got / want - 1.0;
+        println!(
+            "  {label} {name}: {got:.6e} (truth {want:.6e}), error {:+.3} %",
+            100.0 * err
+        );
+        assert!(err.abs() < tol, "{label} {name}: {err}");
+    }
 }
 
 fn run_fit(dir: &Path, fit: &str) -> serde_json::Value {
@@ -259,27 +257,5 @@ fn calibrate_with_probe_runout() {
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("cal.json")).unwrap())
             .unwrap();
-    let e = &report["equation_error"];
-    let p = spec.rig.params();
-    for (name, got, want) in [
-        (
-            "stiffness",
-            e["stiffness_n_per_m"][0].as_f64().unwrap(),
-            spec.rig.lateral_stiffness(0.0),
-        ),
-        (
-            "damping",
-            e["damping_n_s_per_m"][0].as_f64().unwrap(),
-            spec.rig.lateral_damping,
-        ),
-        (
-            "unbalance",
-            e["unbalance_kg_m"][0].as_f64().unwrap(),
-            p.imbalance.mass * p.imbalance.radius,
-        ),
-    ] {
-        let err = got / want - 1.0;
-        println!("  {name}: error {:+.3} %", 100.0 * err);
-        assert!(err.abs() < 0.02, "{name}: {err}");
-    }
+    assert_recovered(&report, &spec, 0.02, "30 dB with run-out");
 }
