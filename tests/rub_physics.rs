@@ -241,3 +241,72 @@ fn prestressed_ring_stiffens_both_sides() {
         assert!(both);
     }
 }
+
+/// A rub screw turned in past the shaft's surface (clearance c < 0, held by its preload δ_ax ≥ −c)
+/// presses the shaft aside at rest. With the screw along +x the interference at rest is
+/// p0 = δ_ax − c and the shaft settles where its spring balances the contact, mapped to the disc
+/// coordinate by the lumped shape s at the screw: K0 X = −s K_s (p0 + s X), so
+/// X = −s K_s p0 / (K0 + s² K_s). Damped (ζ = 0.2, friction off, no spin), after 0.6 s the
+/// transient is below e^{−15}: both dynamics settle on the closed form within 1e-6.
+#[test]
+fn turned_in_rub_screw_presses_the_shaft_to_its_static_equilibrium() {
+    let (c, preload) = (-1.0e-4, 1.0e-4);
+    let text = format!(
+        "preset = \"bench\"\n[imbalance]\nmass = 0.0\n[damping]\nlateral_ratio = 0.2\n\
+         [rub_screw]\nclearance = {c}\npreload = {preload}\n[rub_screw.contact]\nfriction = 0.0\n\
+         [drive]\nprofile = \"constant\"\nspeed_rpm = 0.0\n\
+         [simulation]\nduration = 0.6\ndt = 2e-5\nsample_dt = 1e-4\n"
+    );
+    for model in MODELS {
+        let (spec, out) = run_toml(&text, model);
+        let p = spec.rig.params();
+        let s = spec.rig.rub_screw_shape;
+        let (k0, ks) = (p.shaft.lateral_stiffness, p.rub_screw.contact.stiffness);
+        let expected = -s * ks * (preload - c) / (k0 + s * s * ks);
+        let n = out.signals.len();
+        let (x, y) = (out.signals.x[n - 1], out.signals.y[n - 1]);
+        let force = out.signals.rub_screw.normal_force[n - 1];
+        println!(
+            "{model:?}: X = {x:.9e} m (closed form {expected:.9e}), Y = {y:.1e} m, screw F_N = {force:.4} N \
+             (K_s(p0 + sX) = {:.4} N)",
+            ks * (preload - c + s * expected)
+        );
+        assert!((x / expected - 1.0).abs() < 1e-6, "{model:?}");
+        assert!(y.abs() < 1e-12 * expected.abs().max(1.0));
+        // F_N = K_s(p0 + sX) is a small difference of large terms: its tolerance is the one on
+        // X carried through, s K_s · 1e-6 |X|.
+        let f_expected = ks * (preload - c + s * expected);
+        assert!((force - f_expected).abs() < s * ks * 1e-6 * expected.abs());
+    }
+}
+
+/// A disc thrown past a (deliberately soft) casing reaches the tank's wall: the run stops there
+/// with a clear error naming the wall, in both dynamics, and keeps its signals up to then. The
+/// rectangular bench tank's nearest wall (y = ±0.125 m) is 0.0875 m from the rim at rest; the
+/// disc starts at 20 m/s along y, so the free orbit (20/ω_n ≈ 0.13 m) would carry it past.
+#[test]
+fn disc_striking_the_tank_wall_stops_the_run() {
+    let text = "preset = \"bench\"\n[tank]\nheight = 0.5\n[casing]\nclearance = 0.05\n\
+                [casing.contact]\nstiffness = 1.0\n[drive]\nprofile = \"constant\"\nspeed_rpm = 0.0\n\
+                [simulation]\nduration = 0.05\ndt = 1e-5\nsample_dt = 1e-5\nmax_displacement = 1.0\n\
+                [simulation.initial]\nvy = 20.0\n";
+    for model in MODELS {
+        let scenario = twin::Scenario::from_toml(text, "tank wall", "test").unwrap();
+        let spec = twin::RunSpec::new(&scenario, Some(model)).unwrap();
+        let out = twin::sim::run(&spec, &mut |_| {}).unwrap();
+        let e = out
+            .failure
+            .as_ref()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        let n = out.signals.len();
+        let y = out.signals.y[n - 1];
+        println!(
+            "{model:?}: stopped at t = {:.5} s, Y = {y:.5} m: {e}",
+            out.signals.time[n - 1]
+        );
+        assert!(e.contains("tank wall"), "{model:?}: {e}");
+        // The rim (R_d = 37.5 mm) is at the wall, to within one sample's travel (20 m/s · 1e-5 s).
+        assert!((y + 0.0375 - 0.125).abs() < 2e-4, "{model:?}: {y}");
+    }
+}

@@ -1,4 +1,5 @@
-//! Contact queries of the rig's pairs: disc–casing bore, shaft–rub-screw tip, bit–rock.
+//! Contact queries of the rig's pairs: disc–casing bore, shaft–rub-screw tip, bit–rock, disc–tank
+//! walls.
 //!
 //! In: the moving body's pose and velocities in the world frame. Out: a `Contact` with the signed
 //! gap, the contact point on the moving body, the unit normal (from the moving body toward the
@@ -16,10 +17,23 @@
 //!   capsule against the screw's ball tip; the bit's rounded end, a ball of the shaft radius,
 //!   against the rock cuboid): exact for convex shapes.
 
-use crate::RigGeometry;
+use crate::{RigGeometry, TankKind};
 use parry3d_f64::math::{Pose, Rotation, Vector};
 use parry3d_f64::query;
-use parry3d_f64::shape::{Ball, Capsule};
+use parry3d_f64::shape::{Ball, Capsule, SupportMap};
+use std::f64::consts::FRAC_PI_2;
+
+/// Unit horizontal direction of a point's offset from the shaft axis; a point on the axis takes
+/// +x by convention (a centred disc touches all around).
+fn offset_direction(p: Vector) -> Vector {
+    let offset = Vector::new(p.x, p.y, 0.0);
+    let r = offset.length();
+    if r > 0.0 {
+        offset / r
+    } else {
+        Vector::X
+    }
+}
 
 /// Pose and velocities of a moving body at a station, in the world frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -150,44 +164,113 @@ impl RigGeometry {
     /// maximised on each rim circle (u·a ≥ 0 and ≤ 0) by a grid and bisection on the derivative.
     pub fn casing_contact(&self, disc: &BodyState) -> Option<Contact> {
         let d = &self.dims;
+        let support = self.disc_farthest_from_axis(disc);
+        if (support.z - d.disc_height).abs() > 0.5 * d.casing_length {
+            return None;
+        }
+        Some(self.against_bore(disc, support, self.casing_bore_radius))
+    }
+
+    /// The disc's point farthest from the shaft axis (see [`RigGeometry::casing_contact`]).
+    fn disc_farthest_from_axis(&self, disc: &BodyState) -> Vector {
         let centre = disc.position;
-        let offset = Vector::new(centre.x, centre.y, 0.0);
-        let r = offset.length();
-        // The direction of the offset; a centred disc touches all around: take +x by convention.
-        let dir = if r > 0.0 { offset / r } else { Vector::X };
         let axis = disc.rotation * Vector::Z;
         let radius = self.disc.radius;
         let tilt = Vector::new(axis.x, axis.y, 0.0).length();
-        let support = if tilt < UNTILTED {
-            let radial = dir - axis * dir.dot(axis);
-            centre + radial.normalize() * radius
-        } else {
-            let half = self.disc.half_height;
-            let mut best = (f64::NEG_INFINITY, 0.0, 1.0);
-            for side in [1.0, -1.0] {
-                let (value, psi) = maximise_rim_reach(centre, axis, radius, side * half);
-                if value > best.0 {
-                    best = (value, psi, side);
-                }
-            }
-            let (_, psi, side) = best;
-            let u = Vector::new(psi.cos(), psi.sin(), 0.0);
-            let radial = u - axis * u.dot(axis);
-            centre + radial.normalize() * radius + axis * (side * half)
-        };
-        let half_ring = 0.5 * d.casing_length;
-        if (support.z - d.disc_height).abs() > half_ring {
-            return None;
+        if tilt < UNTILTED {
+            let radial = offset_direction(centre) - axis * offset_direction(centre).dot(axis);
+            return centre + radial.normalize() * radius;
         }
-        let radial = Vector::new(support.x, support.y, 0.0);
+        let half = self.disc.half_height;
+        let mut best = (f64::NEG_INFINITY, 0.0, 1.0);
+        for side in [1.0, -1.0] {
+            let (value, psi) = maximise_rim_reach(centre, axis, radius, side * half);
+            if value > best.0 {
+                best = (value, psi, side);
+            }
+        }
+        let (_, psi, side) = best;
+        let u = Vector::new(psi.cos(), psi.sin(), 0.0);
+        let radial = u - axis * u.dot(axis);
+        centre + radial.normalize() * radius + axis * (side * half)
+    }
+
+    /// A disc point against a bore of radius `bore` about the shaft axis.
+    fn against_bore(&self, disc: &BodyState, point: Vector, bore: f64) -> Contact {
+        let radial = Vector::new(point.x, point.y, 0.0);
         let reach = radial.length();
-        let normal = if reach > 0.0 { radial / reach } else { dir };
-        Some(Contact {
-            gap: self.casing_bore_radius - reach,
-            point: support,
+        let normal = if reach > 0.0 {
+            radial / reach
+        } else {
+            offset_direction(disc.position)
+        };
+        Contact {
+            gap: bore - reach,
+            point,
             normal,
-            relative_velocity: disc.velocity_at(support),
-        })
+            relative_velocity: disc.velocity_at(point),
+        }
+    }
+
+    /// The disc against the tank's side walls. `None` when the disc's contact point lies above
+    /// the tank's walls or below its floor.
+    ///
+    /// Representations: a cylindrical tank is a bore of radius W (parry has no hollow cylinder),
+    /// queried exactly as the casing (the disc's farthest point from the axis). A rectangular
+    /// tank's walls are planes (x = ±width/2, y = ±breadth/2): the disc's support point along
+    /// each wall's outward normal (parry's `SupportMap` of the disc's `Cylinder`, exact) gives
+    /// that wall's gap, and the nearest wall is the contact. The tests check both against parry's
+    /// queries: the cylinder against fine TriMeshes, the box against its wall plates
+    /// ([`crate::tank_wall_plates`]).
+    pub fn tank_wall_contact(&self, disc: &BodyState) -> Option<Contact> {
+        let d = &self.dims;
+        let contact = match d.tank_kind {
+            TankKind::Cylindrical => {
+                let support = self.disc_farthest_from_axis(disc);
+                self.against_bore(disc, support, d.tank_width)
+            }
+            TankKind::Rectangular => {
+                let pose = self.world_from_disc_body(disc);
+                let axis = disc.rotation * Vector::Z;
+                let untilted = Vector::new(axis.x, axis.y, 0.0).length() < UNTILTED;
+                let (hx, hy) = (0.5 * d.tank_width, 0.5 * d.tank_breadth);
+                let mut best: Option<Contact> = None;
+                for (normal, half) in [
+                    (Vector::X, hx),
+                    (-Vector::X, hx),
+                    (Vector::Y, hy),
+                    (-Vector::Y, hy),
+                ] {
+                    // An untilted disc touches a wall all along its rim line: take the point in
+                    // its mid-plane, as for the casing (parry's support point is on a rim edge).
+                    let point = if untilted {
+                        disc.position + normal * self.disc.radius
+                    } else {
+                        self.disc.support_point(&pose, normal)
+                    };
+                    let gap = half - point.dot(normal);
+                    if best.is_none_or(|b| gap < b.gap) {
+                        best = Some(Contact {
+                            gap,
+                            point,
+                            normal,
+                            relative_velocity: disc.velocity_at(point),
+                        });
+                    }
+                }
+                best?
+            }
+        };
+        let (floor, top) = (d.tank_floor, d.tank_floor + d.tank_height);
+        (contact.point.z >= floor && contact.point.z <= top).then_some(contact)
+    }
+
+    /// Pose of the disc's parry `Cylinder` (axis along its local y) for a disc body state.
+    pub fn world_from_disc_body(&self, disc: &BodyState) -> Pose {
+        Pose::from_parts(
+            disc.position,
+            disc.rotation * Rotation::from_rotation_x(FRAC_PI_2),
+        )
     }
 
     /// The disc's rim point opposite its farthest reach, against the bore: the second contact of a

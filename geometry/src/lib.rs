@@ -50,7 +50,8 @@ pub struct RigDimensions {
     pub rub_screw_height: f64,
     /// Direction of the rub screw from the shaft axis in the x–y plane [rad].
     pub rub_screw_angle: f64,
-    /// Clearance between the screw tip and the shaft surface at rest [m].
+    /// Clearance between the screw tip and the shaft surface at rest [m]; negative when the screw
+    /// is turned in past the shaft's undeflected surface (it must stay short of the axis).
     pub rub_screw_clearance: f64,
     /// Tank shape.
     pub tank_kind: TankKind,
@@ -98,6 +99,39 @@ pub struct RigGeometry {
     pub rock: Cuboid,
 }
 
+/// Thickness of the tank's walls as drawn and as parry shapes [m].
+pub const TANK_WALL_THICKNESS: f64 = 0.01;
+
+/// The tank's side walls as parry shapes: for a rectangular tank, four plates (`Cuboid`s of
+/// `TANK_WALL_THICKNESS`, their inner faces at x = ±width/2 and y = ±breadth/2, over the tank's
+/// height) with their poses; a cylindrical tank has none (its wall is a bore of radius W, which
+/// parry cannot represent as a convex shape; [`RigGeometry::tank_wall_contact`] queries it
+/// exactly).
+pub fn tank_wall_plates(dims: &RigDimensions) -> Vec<(Pose, Cuboid)> {
+    match dims.tank_kind {
+        TankKind::Cylindrical => Vec::new(),
+        TankKind::Rectangular => {
+            let (hx, hy) = (0.5 * dims.tank_width, 0.5 * dims.tank_breadth);
+            let t = 0.5 * TANK_WALL_THICKNESS;
+            let (hz, zc) = (
+                0.5 * dims.tank_height,
+                dims.tank_floor + 0.5 * dims.tank_height,
+            );
+            let along_y = Cuboid::new(Vector::new(t, hy + 2.0 * t, hz));
+            let along_x = Cuboid::new(Vector::new(hx + 2.0 * t, t, hz));
+            [
+                (Vector::new(hx + t, 0.0, zc), along_y),
+                (Vector::new(-hx - t, 0.0, zc), along_y),
+                (Vector::new(0.0, hy + t, zc), along_x),
+                (Vector::new(0.0, -hy - t, zc), along_x),
+            ]
+            .into_iter()
+            .map(|(centre, plate)| (Pose::from_translation(centre), plate))
+            .collect()
+        }
+    }
+}
+
 impl RigGeometry {
     /// Builds and checks the geometry.
     pub fn new(dims: RigDimensions) -> Result<Self, GeometryError> {
@@ -112,6 +146,16 @@ impl RigGeometry {
                 field: "casing.clearance",
                 value: d.casing_clearance,
                 allowed: format!("the casing bore (R_disc + δ) must fit in the tank ({tank_half_x} m from the axis)"),
+            });
+        }
+        if d.shaft_radius + d.rub_screw_clearance <= 0.0 {
+            return Err(GeometryError::DoesNotFit {
+                field: "rub_screw.clearance",
+                value: d.rub_screw_clearance,
+                allowed: format!(
+                    "the screw tip must not pass the shaft axis: clearance > −r_s = {} m",
+                    -d.shaft_radius
+                ),
             });
         }
         let screw_reach =

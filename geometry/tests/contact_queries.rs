@@ -793,6 +793,9 @@ struct Overrides {
     rub_screw_angle: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     rub_screw_clearance: Option<f64>,
+    /// The presets' tanks end below the disc: the tank-wall cases raise their walls [m].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    tank_height: Option<f64>,
 }
 
 /// The contact law of a case, in the twin's `ContactParams` fields.
@@ -840,7 +843,7 @@ struct Expected {
 struct Case {
     id: String,
     category: String,
-    /// "casing", "rub_screw" or "rock".
+    /// "casing", "rub_screw", "rock" or "tank_wall".
     pair: String,
     preset: String,
     #[serde(default)]
@@ -896,6 +899,22 @@ fn casing_closed_form(d: &RigDimensions, s: &BodyState) -> Option<Contact> {
 /// P(θ) = c + t·a + R(cos θ e1 + sin θ e2), t = ±H (a convex body's farthest point is on them),
 /// found by a 720-point grid in θ and Newton on d|P_xy|²/dθ = 0.
 fn casing_tilted(d: &RigDimensions, s: &BodyState) -> Option<Contact> {
+    let (point, reach) = farthest_rim_point(d, s);
+    if (point.z - d.disc_height).abs() > 0.5 * d.casing_length {
+        return None;
+    }
+    Some(Contact {
+        gap: d.disc_radius + d.casing_clearance - reach,
+        point,
+        normal: Vector::new(point.x / reach, point.y / reach, 0.0),
+        relative_velocity: s.velocity + s.angular_velocity.cross(point - s.position),
+    })
+}
+
+/// The tilted disc's farthest point from the axis and its reach: the maximum of |P_xy| over the
+/// two rim circles P(θ) = c + t·a + R(cos θ e1 + sin θ e2), t = ±H (a convex body's farthest
+/// point is on them), by a 720-point grid in θ and Newton on d|P_xy|²/dθ = 0.
+fn farthest_rim_point(d: &RigDimensions, s: &BodyState) -> (Vector, f64) {
     let c = s.position;
     let a = s.rotation * Vector::Z;
     let e1 = s.rotation * Vector::X;
@@ -938,15 +957,62 @@ fn casing_tilted(d: &RigDimensions, s: &BodyState) -> Option<Contact> {
         }
     }
     let (reach, point) = best;
-    if (point.z - d.disc_height).abs() > 0.5 * d.casing_length {
-        return None;
-    }
+    (point, reach)
+}
+
+/// The disc against a cylindrical tank's wall of radius W (see `TANK_CYLINDER_SOURCE`,
+/// `TANK_TILTED_SOURCE`).
+fn tank_cylinder_expected(d: &RigDimensions, s: &BodyState) -> Option<Contact> {
+    let a = s.rotation * Vector::Z;
+    let c = s.position;
+    let (point, reach) = if a.x == 0.0 && a.y == 0.0 {
+        let r = (c.x * c.x + c.y * c.y).sqrt();
+        let u = Vector::new(c.x / r, c.y / r, 0.0);
+        (c + u * d.disc_radius, r + d.disc_radius)
+    } else {
+        farthest_rim_point(d, s)
+    };
+    tank_height_range(d, point)?;
     Some(Contact {
-        gap: d.disc_radius + d.casing_clearance - reach,
+        gap: d.tank_width - reach,
         point,
         normal: Vector::new(point.x / reach, point.y / reach, 0.0),
         relative_velocity: s.velocity + s.angular_velocity.cross(point - c),
     })
+}
+
+/// The disc against a rectangular tank's walls (see `TANK_BOX_SOURCE`).
+fn tank_box_expected(d: &RigDimensions, s: &BodyState) -> Option<Contact> {
+    let a = s.rotation * Vector::Z;
+    let c = s.position;
+    let walls = [
+        (Vector::X, 0.5 * d.tank_width),
+        (-Vector::X, 0.5 * d.tank_width),
+        (Vector::Y, 0.5 * d.tank_breadth),
+        (-Vector::Y, 0.5 * d.tank_breadth),
+    ];
+    let (gap, point, n) = walls
+        .into_iter()
+        .map(|(n, h)| {
+            let radial = n - a * a.dot(n);
+            let mut p = c + radial / radial.length() * d.disc_radius;
+            if a.dot(n) != 0.0 {
+                p += a * (a.dot(n).signum() * 0.5 * d.disc_thickness);
+            }
+            (h - p.dot(n), p, n)
+        })
+        .min_by(|x, y| x.0.total_cmp(&y.0))?;
+    tank_height_range(d, point)?;
+    Some(Contact {
+        gap,
+        point,
+        normal: n,
+        relative_velocity: s.velocity + s.angular_velocity.cross(point - c),
+    })
+}
+
+fn tank_height_range(d: &RigDimensions, point: Vector) -> Option<()> {
+    (point.z >= d.tank_floor && point.z <= d.tank_floor + d.tank_height).then_some(())
 }
 
 /// The shaft section's segment against the tip's centre (as `screw_expectation`, from the
@@ -1049,8 +1115,31 @@ impl Generator {
         tol_length: f64,
         tol_normal: f64,
     ) {
+        self.push_preloaded(
+            None, category, pair, preset, overrides, input, expected, analytic, source, tol_length,
+            tol_normal,
+        );
+    }
+
+    /// As `push`, with the preload δ_ax set instead of the law's turn.
+    #[allow(clippy::too_many_arguments)]
+    fn push_preloaded(
+        &mut self,
+        preload_override: Option<f64>,
+        category: &str,
+        pair: &str,
+        preset: &str,
+        overrides: Overrides,
+        input: Input,
+        expected: Option<Contact>,
+        analytic: bool,
+        source: &str,
+        tol_length: f64,
+        tol_normal: f64,
+    ) {
         let k = self.cases.len();
         let (law, preload) = self.law(preset, k);
+        let preload = preload_override.unwrap_or(preload);
         let expected = match expected {
             None => Expected {
                 contact: false,
@@ -1131,7 +1220,14 @@ fn state_of(input: &Input) -> BodyState {
 const EXACT: f64 = 1e-12;
 
 /// The expectations' sources, by the key the cases name.
-const SOURCES: [(&str, &str); 7] = [
+const SOURCES: [(&str, &str); 11] = [
+    ("tank_wall_cylindrical_closed_form", TANK_CYLINDER_SOURCE),
+    ("tank_wall_cylindrical_tilted_numerical", TANK_TILTED_SOURCE),
+    ("tank_wall_box_closed_form", TANK_BOX_SOURCE),
+    (
+        "tank_wall_above",
+        "closed form: the disc's contact point lies above the tank's walls",
+    ),
     ("casing_closed_form", CASING_SOURCE),
     ("casing_tilted_numerical", TILTED_SOURCE),
     (
@@ -1150,6 +1246,13 @@ const SOURCES: [(&str, &str); 7] = [
     ),
 ];
 
+const TANK_CYLINDER_SOURCE: &str = "closed form: gap = W − |c_xy| − R_d, point = c + \
+     R_d·c_xy/|c_xy| in the mid-plane, normal = c_xy/|c_xy|";
+const TANK_TILTED_SOURCE: &str = "numerical: max |P_xy| over the two rim circles as for the \
+     tilted casing, against W";
+const TANK_BOX_SOURCE: &str = "closed form: for each wall of outward normal n at h (x = ±width/2, \
+     y = ±breadth/2) the disc's support point c + R_d·(n − a(a·n))/|n − a(a·n)| + \
+     sign(a·n)·H·a (mid-plane when a ∥ z), gap = h − point·n; the least gap wins";
 const CASING_SOURCE: &str =
     "closed form: gap = R_d + δ − |c_xy| − R_d, point = c + R_d·c_xy/|c_xy| \
      in the mid-plane, normal = c_xy/|c_xy|; v_rel = v + ω × (p − c)";
@@ -1316,6 +1419,7 @@ fn generate() -> Golden {
             let ov = || Overrides {
                 rub_screw_angle: Some(angle),
                 rub_screw_clearance: Some(clearance),
+                tank_height: None,
             };
             let dir = Vector::new(angle.cos(), angle.sin(), 0.0);
             let lateral = Vector::new(-angle.sin(), angle.cos(), 0.0);
@@ -1386,6 +1490,7 @@ fn generate() -> Golden {
             Overrides {
                 rub_screw_angle: Some(angle),
                 rub_screw_clearance: None,
+                tank_height: None,
             },
             input,
             e,
@@ -1442,6 +1547,141 @@ fn generate() -> Golden {
             "rock_edge",
             PARRY_TOLERANCE,
             1e-9,
+        );
+    }
+    // -- Rub screw turned in past the shaft surface (negative clearance), held by its preload. --
+    for (k, (clearance, preload)) in [(-0.5e-3, 0.5e-3), (-1.0e-3, 1.5e-3), (-2.0e-3, 2.0e-3)]
+        .into_iter()
+        .enumerate()
+    {
+        let mut d = d0;
+        let angle = 0.7 * k as f64;
+        d.rub_screw_angle = angle;
+        d.rub_screw_clearance = clearance;
+        let dir = Vector::new(angle.cos(), angle.sin(), 0.0);
+        // At rest (the shaft on its axis), pressed further, pushed back to the preload's edge and
+        // beyond it (apart).
+        for shift in [0.0, 1e-4, clearance + preload - 1e-9, clearance - 1e-4] {
+            let pos = dir * shift + Vector::new(0.0, 0.0, d.rub_screw_height + 1e-4 * k as f64);
+            let input = gen.input(pos, 0.1 * k as f64, 0.0, 0.0, 90.0);
+            let e = screw_closed_form(&d, &state_of(&input));
+            gen.push_preloaded(
+                Some(preload),
+                "rub_screw_turned_in",
+                "rub_screw",
+                "bench",
+                Overrides {
+                    rub_screw_angle: Some(angle),
+                    rub_screw_clearance: Some(clearance),
+                    tank_height: None,
+                },
+                input,
+                e,
+                true,
+                "rub_screw_closed_form",
+                EXACT * 0.3,
+                1e-12,
+            );
+        }
+    }
+    // -- Tank walls: the paper's cylinder and the bench's box, walls raised over the disc. --
+    for preset in ["paper", "bench"] {
+        let mut d = preset_dims(preset);
+        let tank_height = 0.45;
+        d.tank_height = tank_height;
+        let ov = || Overrides {
+            tank_height: Some(tank_height),
+            ..Overrides::default()
+        };
+        let cylindrical = d.tank_kind == TankKind::Cylindrical;
+        let expected = |d: &RigDimensions, s: &BodyState| {
+            if cylindrical {
+                tank_cylinder_expected(d, s)
+            } else {
+                tank_box_expected(d, s)
+            }
+        };
+        let (source, tilted_source) = if cylindrical {
+            (
+                "tank_wall_cylindrical_closed_form",
+                "tank_wall_cylindrical_tilted_numerical",
+            )
+        } else {
+            ("tank_wall_box_closed_form", "tank_wall_box_closed_form")
+        };
+        for i in 0..24 {
+            let phi = i as f64 * TAU / 24.0 + 0.03;
+            let dir = Vector::new(phi.cos(), phi.sin(), 0.0);
+            // The wall the ray along `dir` meets first, and the cosine to its normal.
+            let (wall, cosine) = if cylindrical {
+                (d.tank_width, 1.0)
+            } else {
+                let (tx, ty) = (
+                    0.5 * d.tank_width / dir.x.abs(),
+                    0.5 * d.tank_breadth / dir.y.abs(),
+                );
+                if tx < ty {
+                    (tx, dir.x.abs())
+                } else {
+                    (ty, dir.y.abs())
+                }
+            };
+            let gap = [0.02, 0.7e-9, -0.7e-9, -1e-4][i % 4];
+            let tilt = if i % 3 == 2 { 1e-3 } else { 0.0 };
+            // The centre's offset along `dir` that leaves `gap` to that wall (untilted).
+            let r = wall - (d.disc_radius + gap) / cosine;
+            let pos = dir * r + Vector::new(0.0, 0.0, d.disc_height);
+            let spin = gen.rng.range(0.0, TAU);
+            let input = gen.input(pos, spin, tilt, 0.3 * i as f64, 120.0);
+            let e = expected(&d, &state_of(&input));
+            let category = match (tilt > 0.0, e.is_some_and(|c| c.gap > 0.0)) {
+                (true, _) => "tank_wall_tilted",
+                (false, true) => "tank_wall_apart",
+                (false, false) => "tank_wall_touch",
+            };
+            let (src, tol_length, tol_normal) = if tilt > 0.0 {
+                (tilted_source, 2.0 * EXACT, 1e-9)
+            } else {
+                (source, EXACT, 1e-14)
+            };
+            gen.push(
+                category,
+                "tank_wall",
+                preset,
+                ov(),
+                input,
+                e,
+                true,
+                src,
+                tol_length,
+                tol_normal,
+            );
+        }
+        // Above the walls: the tank as the preset has it.
+        let input = gen.input(
+            Vector::new(
+                0.01,
+                0.0,
+                preset_dims(preset).tank_floor + preset_dims(preset).tank_height + 0.05,
+            ),
+            0.0,
+            0.0,
+            0.0,
+            50.0,
+        );
+        let e = expected(&preset_dims(preset), &state_of(&input));
+        assert!(e.is_none());
+        gen.push(
+            "tank_wall_above",
+            "tank_wall",
+            preset,
+            Overrides::default(),
+            input,
+            e,
+            true,
+            "tank_wall_above",
+            EXACT,
+            1e-14,
         );
     }
     let mut presets = BTreeMap::new();
@@ -1564,12 +1804,16 @@ fn golden_vectors() {
         if let Some(c) = case.overrides.rub_screw_clearance {
             d.rub_screw_clearance = c;
         }
+        if let Some(h) = case.overrides.tank_height {
+            d.tank_height = h;
+        }
         let g = RigGeometry::new(d).unwrap();
         let s = state_of(&case.input);
         let got = match case.pair.as_str() {
             "casing" => g.casing_contact(&s),
             "rub_screw" => g.rub_screw_contact(&s),
             "rock" => g.rock_contact(&s),
+            "tank_wall" => g.tank_wall_contact(&s),
             p => panic!("pair {p}"),
         };
         let e = &case.expected;

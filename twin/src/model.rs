@@ -72,6 +72,32 @@ fn positive(field: &str, value: f64, unit: &'static str) -> Result<f64> {
     }
 }
 
+/// A pair's clearance against its preload: a clearance ≤ 0 (the shapes touch or overlap at rest)
+/// needs a preload, and the overlap at rest may not exceed it.
+fn clearance_within_preload(pair: &str, clearance: f64, preload: f64) -> Result<f64> {
+    finite(&format!("{pair}.clearance"), clearance, "m")?;
+    if clearance > 0.0 {
+        return Ok(clearance);
+    }
+    let allowed = if preload > 0.0 {
+        format!(
+            "≥ −{pair}.preload = {} m: the shapes may overlap at rest by at most the preload",
+            -preload
+        )
+    } else {
+        format!("> 0 m without a preload ({pair}.preload = 0): the shapes would touch at rest")
+    };
+    if preload > 0.0 && clearance >= -preload {
+        return Ok(clearance);
+    }
+    Err(TwinError::OutOfRange {
+        field: format!("{pair}.clearance"),
+        value: clearance,
+        unit: "m",
+        allowed,
+    })
+}
+
 fn non_negative(field: &str, value: f64, unit: &'static str) -> Result<f64> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)
@@ -116,7 +142,7 @@ impl RigModel {
     pub fn new(params: RigParams) -> Result<Self> {
         let p = &params;
         let length = positive("shaft.length", p.shaft.length, "m")?;
-        positive("shaft.diameter", p.shaft.diameter, "m")?;
+        let shaft_radius = 0.5 * positive("shaft.diameter", p.shaft.diameter, "m")?;
         let k0 = positive("shaft.lateral_stiffness", p.shaft.lateral_stiffness, "N/m")?;
         let kz = positive("shaft.axial_stiffness", p.shaft.axial_stiffness, "N/m")?;
         let kt = positive(
@@ -200,8 +226,8 @@ impl RigModel {
                 ),
             });
         }
-        positive("casing.clearance", p.casing.clearance, "m")?;
         let preload = non_negative("casing.preload", p.casing.preload, "m")?;
+        clearance_within_preload("casing", p.casing.clearance, preload)?;
         // δ_ax > δ is eq 11's third case: a ring prestressed all around, modelled with the far
         // side's contact as well (`forces::rub`). The shapes themselves never overlap at rest
         // (δ > 0); the preload only shifts where contact starts.
@@ -224,7 +250,27 @@ impl RigModel {
         }
         positive("casing.length", p.casing.length, "m")?;
         within("rub_screw.height", p.rub_screw.height, "m", 0.0, length)?;
-        positive("rub_screw.clearance", p.rub_screw.clearance, "m")?;
+        let screw_preload = non_negative("rub_screw.preload", p.rub_screw.preload, "m")?;
+        clearance_within_preload("rub_screw", p.rub_screw.clearance, screw_preload)?;
+        if p.rub_screw.clearance <= -shaft_radius {
+            return Err(TwinError::OutOfRange {
+                field: "rub_screw.clearance".into(),
+                value: p.rub_screw.clearance,
+                unit: "m",
+                allowed: format!(
+                    "> −r_s = {} m: the screw cannot protrude past the shaft axis",
+                    -shaft_radius
+                ),
+            });
+        }
+        if screw_preload > shaft_radius {
+            return Err(TwinError::OutOfRange {
+                field: "rub_screw.preload".into(),
+                value: screw_preload,
+                unit: "m",
+                allowed: format!("at most the shaft radius, {shaft_radius} m"),
+            });
+        }
         finite("rub_screw.angle", p.rub_screw.angle, "rad")?;
         positive("tank.width", p.tank.width, "m")?;
         positive("tank.breadth", p.tank.breadth, "m")?;
@@ -1016,6 +1062,48 @@ mod tests {
         let mut p = presets::paper();
         p.casing.preload = p.casing.clearance; // eq 11's flush case is allowed
         assert!(RigModel::new(p).is_ok());
+        // A rub screw turned in past the shaft surface: needs a preload covering the overlap, and
+        // must stay short of the shaft axis.
+        let screw = |clearance: f64, preload: f64| {
+            let mut p = presets::bench();
+            p.rub_screw.clearance = clearance;
+            p.rub_screw.preload = preload;
+            RigModel::new(p).map(|_| ()).map_err(|e| e.to_string())
+        };
+        assert!(screw(-1e-4, 1e-4).is_ok());
+        assert!(screw(-1e-4, 3e-4).is_ok());
+        let e = screw(-1e-4, 0.0).unwrap_err();
+        assert!(
+            e.contains("rub_screw.clearance") && e.contains("without a preload"),
+            "{e}"
+        );
+        let e = screw(0.0, 0.0).unwrap_err();
+        assert!(e.contains("rub_screw.clearance"), "{e}");
+        let e = screw(-2e-4, 1e-4).unwrap_err();
+        assert!(
+            e.contains("rub_screw.clearance") && e.contains("at most the preload"),
+            "{e}"
+        );
+        let e = screw(-6e-3, 8e-3).unwrap_err();
+        assert!(
+            e.contains("rub_screw.clearance") && e.contains("past the shaft axis"),
+            "{e}"
+        );
+        let e = screw(1e-3, -1e-4).unwrap_err();
+        assert!(e.contains("rub_screw.preload"), "{e}");
+        // The casing follows the same rule: a bore at or inside the rim needs a preload.
+        let mut p = presets::paper();
+        p.casing.clearance = -1e-5;
+        p.casing.preload = 2e-5;
+        assert!(RigModel::new(p).is_ok());
+        let mut p = presets::paper();
+        p.casing.clearance = -3e-5;
+        p.casing.preload = 2e-5;
+        let e = RigModel::new(p).unwrap_err().to_string();
+        assert!(
+            e.contains("casing.clearance") && e.contains("at most the preload"),
+            "{e}"
+        );
         let mut p = presets::bench();
         p.rub_screw.contact.friction = -0.1;
         assert!(RigModel::new(p)

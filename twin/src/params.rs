@@ -194,8 +194,15 @@ pub struct CasingParams {
 pub struct RubScrewParams {
     /// Height of the screw axis above the bottom support [m] (Section 4.1: 240 mm).
     pub height: f64,
-    /// Radial clearance between the screw tip and the shaft surface at rest [m].
+    /// Radial clearance between the screw tip and the shaft surface at rest [m]. Negative when the
+    /// screw is turned in past the shaft's undeflected surface: then the shaft is pressed at rest,
+    /// and `preload` must cover the overlap.
     pub clearance: f64,
+    /// δ_ax of the screw's contact [m], as the casing's (eq 10 applied at the screw): contact when
+    /// the gap falls below δ_ax. A screw turned in (clearance < 0) needs δ_ax ≥ −clearance: the
+    /// drawn shapes may overlap at rest by at most the preload. Default 0.
+    #[serde(default)]
+    pub preload: f64,
     /// Direction of the screw from the shaft axis in the world x–y plane [rad].
     pub angle: f64,
     /// The contact law.
@@ -433,7 +440,14 @@ pub const FIELD_UNITS: &[(&str, &str)] = &[
         "\"coulomb\" (default) or \"paper\"",
     ),
     ("rub_screw.height", "m — above the bottom support"),
-    ("rub_screw.clearance", "m — tip to shaft surface at rest"),
+    (
+        "rub_screw.clearance",
+        "m — tip to shaft surface at rest (< 0: turned in, needs a preload)",
+    ),
+    (
+        "rub_screw.preload",
+        "m — δ_ax at the screw: contact when the gap < δ_ax (default 0)",
+    ),
     ("rub_screw.angle", "rad — direction from the shaft axis"),
     ("tank.shape", "\"cylindrical\" or \"rectangular\""),
     ("tank.width", "m — cylinder radius W, or box length along x"),

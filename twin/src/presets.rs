@@ -89,6 +89,7 @@ pub fn paper() -> RigParams {
         rub_screw: RubScrewParams {
             height: 0.240,
             clearance: 1.0e-3,
+            preload: 0.0,
             angle: 0.0,
             contact: paper_contact(),
         },
@@ -316,6 +317,7 @@ pub fn bench() -> RigParams {
         rub_screw: RubScrewParams {
             height: 0.240,
             clearance: 1.5e-3,
+            preload: 0.0,
             angle: 0.0,
             contact: bench_contact(),
         },

@@ -9,8 +9,10 @@ use crate::reference::dopri5::{Dopri5, Dopri5Options};
 use crate::reference::{LumpedOde, LumpedStep, MECH_STATES};
 use crate::scenario::ModelKind;
 use crate::signals::{DriveSample, Signals};
-use crate::stations::{LumpedShaft, LumpedState, StationSet, WrenchSet};
+use crate::stations::{LumpedShaft, LumpedState, Station, StationSet, WrenchSet};
+use geometry::BodyState;
 use nalgebra::Vector3;
+use parry3d_f64::math::Vector as GVector;
 use std::ops::ControlFlow;
 use std::time::Instant;
 
@@ -114,8 +116,9 @@ fn record_sample(
     });
 }
 
-/// Checks a sample for divergence: non-finite values or a runaway amplitude.
-fn check_sample(spec: &RunSpec, t: f64, q: &LumpedState) -> Result<()> {
+/// Checks a sample for divergence: non-finite values, a runaway amplitude, or the disc striking
+/// the tank's wall (the parry tank query; a rig can only get there by running away).
+fn check_sample(spec: &RunSpec, t: f64, q: &LumpedState, stations: &StationSet) -> Result<()> {
     let finite = q
         .disc
         .iter()
@@ -140,6 +143,24 @@ fn check_sample(spec: &RunSpec, t: f64, q: &LumpedState) -> Result<()> {
                 spec.sim.max_displacement
             ),
         });
+    }
+    let disc = &stations[Station::Disc as usize];
+    let body = BodyState::spinning(
+        GVector::new(disc.position.x, disc.position.y, disc.position.z),
+        GVector::new(disc.velocity.x, disc.velocity.y, disc.velocity.z),
+        disc.angle,
+        disc.spin_rate,
+    );
+    if let Some(wall) = spec.geometry.tank_wall_contact(&body) {
+        if wall.gap <= 0.0 {
+            return Err(TwinError::Diverged {
+                t,
+                reason: format!(
+                    "the disc struck the tank wall at ({:.4}, {:.4}, {:.4}) m (gap {:.3e} m)",
+                    wall.point.x, wall.point.y, wall.point.z, wall.gap
+                ),
+            });
+        }
     }
     Ok(())
 }
@@ -205,7 +226,7 @@ pub fn run_multibody(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
                 &wrenches,
                 friction,
             );
-            if let Err(e) = check_sample(spec, t, &q) {
+            if let Err(e) = check_sample(spec, t, &q, &stations) {
                 failure = Some(e);
                 break;
             }
@@ -294,7 +315,7 @@ pub fn run_reference(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
         if k % tick == 0 {
             progress(t);
         }
-        match check_sample(spec, t, &q) {
+        match check_sample(spec, t, &q, stations) {
             Ok(()) => ControlFlow::Continue(()),
             Err(e) => {
                 failure = Some(e);

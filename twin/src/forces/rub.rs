@@ -154,7 +154,7 @@ impl Rub {
         let p = model.params();
         let (law, preload) = match pair {
             RubPair::Casing => (p.casing.contact.clone(), p.casing.preload),
-            RubPair::RubScrew => (p.rub_screw.contact.clone(), 0.0),
+            RubPair::RubScrew => (p.rub_screw.contact.clone(), p.rub_screw.preload),
         };
         let d = &geometry.dims;
         let (centre, touch) = match pair {
@@ -166,7 +166,7 @@ impl Rub {
                 let tip = geometry.rub_screw_tip_in_world();
                 (
                     [tip.x, tip.y],
-                    d.shaft_radius + geometry::RUB_SCREW_TIP_RADIUS + APART_MARGIN,
+                    d.shaft_radius + geometry::RUB_SCREW_TIP_RADIUS + preload + APART_MARGIN,
                 )
             }
         };
@@ -211,7 +211,7 @@ impl Rub {
         let r = r2.sqrt();
         Some(match self.pair {
             RubPair::Casing => self.touch - r + self.preload + APART_MARGIN,
-            RubPair::RubScrew => r - self.touch + APART_MARGIN,
+            RubPair::RubScrew => r - self.touch + self.preload + APART_MARGIN,
         })
     }
 
