@@ -171,7 +171,7 @@ fn sloshing_exchanges_energy_and_creates_none() {
         assert_eq!(modes, 3);
         let tol = match model {
             ModelKind::Reference => 1e-6,
-            ModelKind::Multibody => 1e-3,
+            ModelKind::Multibody | ModelKind::Segmented => 1e-3,
         };
         assert!(drift < tol, "{model:?}: drift {drift}");
         assert!(lo < 0.5 * vibration, "{model:?}: no exchange");

@@ -144,7 +144,7 @@ fn energy_is_conserved_with_damping_off() {
         );
         match model {
             ModelKind::Reference => assert!(drift < 1e-6, "reference drift {drift}"),
-            ModelKind::Multibody => assert!(
+            ModelKind::Multibody | ModelKind::Segmented => assert!(
                 drift < 1e-4 && drift_vib < 0.1 && growth < 1.5,
                 "multibody drift {drift}, growth {growth}"
             ),

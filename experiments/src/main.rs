@@ -187,6 +187,8 @@ enum ModelArg {
     Multibody,
     /// The independent Lagrange model of the paper's equations (Dormand–Prince 5(4)).
     Reference,
+    /// The flexible shaft: a rapier3d multibody of `simulation.segments` rigid segments.
+    Segmented,
 }
 
 impl From<ModelArg> for ModelKind {
@@ -194,6 +196,7 @@ impl From<ModelArg> for ModelKind {
         match m {
             ModelArg::Multibody => ModelKind::Multibody,
             ModelArg::Reference => ModelKind::Reference,
+            ModelArg::Segmented => ModelKind::Segmented,
         }
     }
 }

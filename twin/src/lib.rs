@@ -25,6 +25,7 @@ pub mod recording_modes;
 pub mod recording_sweep;
 pub mod reference;
 pub mod scenario;
+pub mod segmented;
 pub mod signals;
 pub mod sim;
 pub mod stations;

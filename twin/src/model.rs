@@ -22,6 +22,10 @@ pub const RPM: f64 = 2.0 * PI / 60.0;
 /// Symplectic Euler is stable for ω·dt < 2 and its frequency error is ≈ (ω·dt)²/24: 1 % at 0.5.
 pub const MAX_OMEGA_DT: f64 = 0.5;
 
+/// Largest ω·dt of the segmented shaft's highest (unresolved) chain mode [-]: symplectic Euler's
+/// stability limit is 2.
+pub const SEGMENTED_OMEGA_DT: f64 = 1.6;
+
 /// The validated rig.
 #[derive(Clone, Debug)]
 pub struct RigModel {
@@ -154,6 +158,21 @@ impl RigModel {
         positive("shaft.youngs_modulus", p.shaft.youngs_modulus, "Pa")?;
         positive("shaft.shear_modulus", p.shaft.shear_modulus, "Pa")?;
         positive("shaft.density", p.shaft.density, "kg/m³")?;
+        positive("shaft.bearing_stiffness", p.shaft.bearing_stiffness, "N/m")?;
+        if let Some(h) = &p.hammer {
+            finite("hammer.impulse", h.impulse, "N s")?;
+            finite("hammer.angle", h.angle, "rad")?;
+            non_negative("hammer.time", h.time, "s")?;
+            within("hammer.duration", h.duration, "s", 1.0e-6, 1.0)?;
+        }
+        non_negative("shaft.bearing_damping", p.shaft.bearing_damping, "N s/m")?;
+        within(
+            "shaft.material_damping",
+            p.shaft.material_damping,
+            "s",
+            0.0,
+            1.0e-2,
+        )?;
         positive("disc.density", p.disc.density, "kg/m³")?;
         positive("disc.polar_inertia", p.disc.polar_inertia, "kg m²")?;
         let disc_radius = positive("disc.radius", p.disc.radius, "m")?;
@@ -703,7 +722,7 @@ impl Drive {
     }
 
     /// A prescribed profile through `(t [s], Ω [rad/s])` points with increasing times.
-    fn from_points(points: &[(f64, f64)]) -> Self {
+    pub(crate) fn from_points(points: &[(f64, f64)]) -> Self {
         let mut knots: Vec<Knot> = Vec::with_capacity(points.len());
         for &(t, omega) in points {
             let theta = match knots.last() {
@@ -792,6 +811,8 @@ pub struct SimSettings {
     pub samples: usize,
     /// Model to use.
     pub model: ModelKind,
+    /// N: rigid segments of the segmented shaft [-].
+    pub segments: usize,
     /// Reference integrator tolerances [-], [state units].
     pub rtol: f64,
     pub atol: f64,
@@ -904,12 +925,21 @@ impl RunSpec {
             finite(field, value, unit)?;
         }
         let model = model.unwrap_or(s.model);
+        if !(3..=201).contains(&s.segments) {
+            return Err(TwinError::OutOfRange {
+                field: "simulation.segments".into(),
+                value: s.segments as f64,
+                unit: "",
+                allowed: "a whole number of segments in [3, 201]".into(),
+            });
+        }
         let sim = SimSettings {
             duration,
             dt,
             steps_per_sample,
             samples,
             model,
+            segments: s.segments,
             rtol,
             atol,
             max_displacement,
@@ -928,6 +958,50 @@ impl RunSpec {
         Ok(spec)
     }
 
+    /// The segmented shaft's explicit bending springs and bottom bearing: symplectic Euler is
+    /// stable for ω dt < 2; its chain's highest mode (an unresolved segment rocking, far above
+    /// any physical interest) must stay below `SEGMENTED_OMEGA_DT` = 1.6.
+    fn check_segmented_step(&self) -> Result<()> {
+        let spec = shaft_spec(&self.rig);
+        let chain = crate::modal::Segmented::new(&spec, self.sim.segments).map_err(|e| {
+            TwinError::Inconsistent {
+                message: format!(
+                    "the segmented shaft (simulation.segments = {}): {e}",
+                    self.sim.segments
+                ),
+            }
+        })?;
+        let top = crate::modal::modes(&chain, 0.0)
+            .map_err(|e| TwinError::Inconsistent {
+                message: format!("the segmented shaft's modes: {e}"),
+            })?
+            .last()
+            .map_or(0.0, |m| m.omega);
+        let seg = chain.segment_inertia();
+        let bearing = (self.rig.params().shaft.bearing_stiffness * seg.length * seg.length
+            / (seg.transverse_inertia + 0.25 * seg.mass * seg.length * seg.length))
+            .sqrt();
+        let (element, omega) = if top >= bearing {
+            (
+                "the segmented shaft's highest bending mode (simulation.segments)",
+                top,
+            )
+        } else {
+            ("the bottom bearing (shaft.bearing_stiffness)", bearing)
+        };
+        if omega * self.sim.dt > SEGMENTED_OMEGA_DT {
+            return Err(TwinError::StepTooCoarse {
+                dt: self.sim.dt,
+                element: element.to_owned(),
+                omega,
+                omega_dt: omega * self.sim.dt,
+                limit: SEGMENTED_OMEGA_DT,
+                dt_max: SEGMENTED_OMEGA_DT / omega,
+            });
+        }
+        Ok(())
+    }
+
     /// Refuses a multibody step too coarse for the stiffest element, and a sampling interval
     /// too coarse to resolve it (Nyquist) for either model.
     fn check_time_step(&self) -> Result<()> {
@@ -939,8 +1013,11 @@ impl RunSpec {
                 ("".to_owned(), 0.0),
                 |acc, e| if e.1 > acc.1 { e } else { acc },
             );
+        if self.sim.model == ModelKind::Segmented {
+            self.check_segmented_step()?;
+        }
         let dt = match self.sim.model {
-            ModelKind::Multibody => self.sim.dt,
+            ModelKind::Multibody | ModelKind::Segmented => self.sim.dt,
             // The reference steps adaptively; its samples must still resolve the fastest mode.
             ModelKind::Reference => self.sim.sample_dt() / 4.0,
         };
@@ -954,7 +1031,7 @@ impl RunSpec {
                 omega_dt,
                 limit: MAX_OMEGA_DT,
                 dt_max: match self.sim.model {
-                    ModelKind::Multibody => dt_max,
+                    ModelKind::Multibody | ModelKind::Segmented => dt_max,
                     ModelKind::Reference => 4.0 * dt_max,
                 },
             });

@@ -22,6 +22,9 @@ pub struct RigParams {
     pub bit: BitParams,
     pub fluid: FluidParams,
     pub environment: EnvironmentParams,
+    /// A hammer tap (modal testing): a half-sine lateral force pulse at a station; none by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hammer: Option<HammerParams>,
 }
 
 /// The shaft and its lumped (5-DOF) elasticity.
@@ -44,6 +47,34 @@ pub struct ShaftParams {
     pub shear_modulus: f64,
     /// ρ: density of the shaft [kg/m³].
     pub density: f64,
+    /// k_b: lateral stiffness of the bottom bearing of the segmented shaft [N/m] (a force
+    /// element; the top end is pinned to the motor by a joint). The default 5e7 N/m is pinned for
+    /// the bench (1e7 N/m at both ends of the linear chain lowers the first three frequencies by
+    /// 0.07 / 0.28 / 0.68 %, 1e8 N/m by 0.007 / 0.03 / 0.07 %), and its mode stays below the
+    /// chain's highest, which sets the step.
+    #[serde(default = "default_bearing_stiffness")]
+    pub bearing_stiffness: f64,
+    /// c_b: lateral damping of the bottom bearing of the segmented shaft [N s/m]. Default 0.
+    #[serde(default)]
+    pub bearing_damping: f64,
+    /// β: the segmented shaft's material (internal, stiffness-proportional) damping [s]: each
+    /// bending joint damps its relative rotation rate with β EI/ℓ, a damping ratio βω/2 in a mode
+    /// of ω. The default 1e-6 s gives the bench's first three modes 7e-5 / 6e-4 / 1.3e-3 (steel's
+    /// loss factor is 1e-4 to 1e-3) and the chain's unresolved top mode (1.1e5 rad/s) 0.06, so
+    /// that what a sharp blow puts into it dies away.
+    #[serde(default = "default_material_damping")]
+    pub material_damping: f64,
+}
+
+fn default_material_damping() -> f64 {
+    1.0e-6
+}
+
+/// k_b of a pinned bottom bearing [N/m].
+pub const DEFAULT_BEARING_STIFFNESS: f64 = 5.0e7;
+
+fn default_bearing_stiffness() -> f64 {
+    DEFAULT_BEARING_STIFFNESS
 }
 
 /// The disc (the lumped moving mass of the 5-DOF model).
@@ -365,6 +396,18 @@ pub const FIELD_UNITS: &[(&str, &str)] = &[
     ("shaft.shear_modulus", "Pa — G"),
     ("shaft.density", "kg/m³ — ρ of the shaft"),
     (
+        "shaft.bearing_stiffness",
+        "N/m — k_b, bottom bearing of the segmented shaft (default 5e7: pinned)",
+    ),
+    (
+        "shaft.material_damping",
+        "s — β, segmented shaft's stiffness-proportional bending damping (default 1e-6)",
+    ),
+    (
+        "shaft.bearing_damping",
+        "N s/m — c_b, bottom bearing damping of the segmented shaft (default 0)",
+    ),
+    (
         "disc.mass",
         "kg — M, lumped moving mass (disc + shaft's participating mass)",
     ),
@@ -440,6 +483,14 @@ pub const FIELD_UNITS: &[(&str, &str)] = &[
         "\"coulomb\" (default) or \"paper\"",
     ),
     ("rub_screw.height", "m — above the bottom support"),
+    (
+        "hammer.station",
+        "\"rub_screw\" (default) or \"disc\": where a hammer tap hits",
+    ),
+    ("hammer.impulse", "N s — J of the tap"),
+    ("hammer.angle", "rad — direction of the tap in the x–y plane"),
+    ("hammer.time", "s — start of the tap"),
+    ("hammer.duration", "s — τ of the half-sine pulse (default 2e-4)"),
     (
         "rub_screw.clearance",
         "m — tip to shaft surface at rest (< 0: turned in, needs a preload)",
@@ -531,4 +582,43 @@ mod tests {
         walk("", &table, &mut count);
         assert_eq!(count, FIELD_UNITS.len());
     }
+}
+
+/// Where the hammer hits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HammerStation {
+    /// The disc's centre.
+    Disc,
+    /// The shaft at the rub screw's height.
+    RubScrew,
+}
+
+/// A hammer tap: F(t) = (π J / 2τ) sin(π (t − t0)/τ) for t0 ≤ t ≤ t0 + τ, lateral, along
+/// (cos angle, sin angle, 0); its impulse is J.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HammerParams {
+    /// The station hit.
+    #[serde(default = "default_hammer_station")]
+    pub station: HammerStation,
+    /// J: impulse [N s].
+    pub impulse: f64,
+    /// Direction of the force in the world x–y plane [rad].
+    #[serde(default)]
+    pub angle: f64,
+    /// t0: start of the pulse [s].
+    #[serde(default)]
+    pub time: f64,
+    /// τ: duration of the pulse [s] (0.2 ms: flat to a few kHz).
+    #[serde(default = "default_hammer_duration")]
+    pub duration: f64,
+}
+
+fn default_hammer_station() -> HammerStation {
+    HammerStation::RubScrew
+}
+
+fn default_hammer_duration() -> f64 {
+    2.0e-4
 }

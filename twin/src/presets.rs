@@ -51,6 +51,9 @@ pub fn paper() -> RigParams {
             youngs_modulus: steel::YOUNG_MODULUS,
             shear_modulus: steel::SHEAR_MODULUS,
             density: steel::DENSITY,
+            bearing_stiffness: crate::params::DEFAULT_BEARING_STIFFNESS,
+            bearing_damping: 0.0,
+            material_damping: 1.0e-6,
         },
         disc: DiscParams {
             mass: 16.845,
@@ -117,6 +120,7 @@ pub fn paper() -> RigParams {
             resonance_band: 0.02,
         },
         environment: EnvironmentParams { gravity: GRAVITY },
+        hammer: None,
     }
 }
 
@@ -277,6 +281,9 @@ pub fn bench() -> RigParams {
             youngs_modulus: steel::YOUNG_MODULUS,
             shear_modulus: SHEAR_MODULUS,
             density: steel::DENSITY,
+            bearing_stiffness: crate::params::DEFAULT_BEARING_STIFFNESS,
+            bearing_damping: 0.0,
+            material_damping: 1.0e-6,
         },
         disc: DiscParams {
             mass: disc_mass + shaft_participating_mass(shaft_mass_per_length, a, length),
@@ -350,6 +357,7 @@ pub fn bench() -> RigParams {
             resonance_band: 0.02,
         },
         environment: EnvironmentParams { gravity: GRAVITY },
+        hammer: None,
     }
 }
 

@@ -32,6 +32,10 @@ pub enum ModelKind {
     Multibody,
     /// The independent Lagrange model of the paper's equations, integrated by Dormand–Prince 5(4).
     Reference,
+    /// The flexible shaft as a rapier3d multibody of `simulation.segments` rigid segments
+    /// (`segmented.rs`): bending and torsion springs at the joints, the disc as a rigid body at
+    /// its station, the rub screw and the bit where they are on the shaft.
+    Segmented,
 }
 
 impl ModelKind {
@@ -40,6 +44,7 @@ impl ModelKind {
         match self {
             ModelKind::Multibody => "multibody",
             ModelKind::Reference => "reference",
+            ModelKind::Segmented => "segmented",
         }
     }
 }
@@ -142,6 +147,10 @@ pub struct SimulationSpec {
     pub sample_dt: Option<f64>,
     /// Which dynamics to use (the command line's `--model` overrides it).
     pub model: ModelKind,
+    /// N: rigid segments of the `segmented` shaft [-] (default 21, from the convergence study in
+    /// `modal/mod.rs`: the first three frequencies within 1 %; odd N puts a midspan disc at a
+    /// segment's centre).
+    pub segments: usize,
     /// Relative tolerance of the reference model's adaptive integrator [-].
     pub rtol: f64,
     /// Absolute tolerance of the reference model's adaptive integrator [state units].
@@ -161,6 +170,7 @@ impl Default for SimulationSpec {
             dt: 1.0e-4,
             sample_dt: None,
             model: ModelKind::Multibody,
+            segments: crate::modal::segmented::DEFAULT_SEGMENTS,
             rtol: 1.0e-8,
             atol: 1.0e-12,
             max_displacement: 0.05,

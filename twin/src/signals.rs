@@ -166,6 +166,9 @@ pub struct Signals {
     /// Sloshing: each mode's displacement relative to the disc, channels (x_1, y_1, x_2, y_2, …)
     /// [m]; empty without the `sloshing` fluid model.
     pub slosh: Vec<Vec<f64>>,
+    /// The segmented shaft's node positions, bottom to top, per sample (world, [m]); empty for
+    /// the lumped dynamics.
+    pub shaft_nodes: Vec<Vec<[f64; 3]>>,
 }
 
 impl Signals {
@@ -189,6 +192,7 @@ impl Signals {
             rub_screw: RubSignals::with_capacity(n),
             drive: DriveSignals::with_capacity(n),
             slosh: Vec::new(),
+            shaft_nodes: Vec::new(),
         }
     }
 
@@ -227,6 +231,11 @@ impl Signals {
         s.stuck.push(d.stuck);
         s.axial_load.push(d.axial_load);
         s.rub_torque.push(d.rub_torque);
+    }
+
+    /// Appends the segmented shaft's node positions of the latest sample [m].
+    pub fn push_shaft_nodes(&mut self, nodes: &[[f64; 3]]) {
+        self.shaft_nodes.push(nodes.to_vec());
     }
 
     /// Appends the sloshing modes' relative displacements of the latest sample.

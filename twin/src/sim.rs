@@ -8,6 +8,7 @@ use crate::multibody::RigMultibody;
 use crate::reference::dopri5::{Dopri5, Dopri5Options};
 use crate::reference::{LumpedOde, LumpedStep, MECH_STATES};
 use crate::scenario::ModelKind;
+use crate::segmented::{SegmentedMultibody, BIT_SLIP_SPEED};
 use crate::signals::{DriveSample, Signals};
 use crate::stations::{LumpedShaft, LumpedState, Station, StationSet, WrenchSet};
 use geometry::BodyState;
@@ -68,9 +69,9 @@ pub fn initial_state(spec: &RunSpec) -> LumpedState {
     }
 }
 
-/// Appends one sample: the lumped state, the total mechanical energy (kinetic + springs and
-/// contacts + gravity), the rub pairs' contact forces and the drive's signals. `wrenches` are the
-/// elements' at this state with the spin friction `friction` resolved.
+/// Appends one sample of the lumped dynamics: the lumped state, the total mechanical energy
+/// (kinetic + springs and contacts + gravity), the rub pairs' contact forces and the drive's
+/// signals. `wrenches` are the elements' at this state with the spin friction `friction` resolved.
 #[allow(clippy::too_many_arguments)]
 fn record_sample(
     signals: &mut Signals,
@@ -86,6 +87,42 @@ fn record_sample(
     let energy = rig.kinetic_energy(q)
         + rig.gravity_potential(q)
         + forces.potential_energy(t, stations, element_state);
+    let motor_torque = match (forces.motor_torque(stations), step.motion) {
+        (Some(torque), _) => torque,
+        // The kinematic motor applies what holds its profile: J_M θ̈ = T + Q_θ.
+        (None, Some((_, _, alpha))) => {
+            rig.motor_inertia() * alpha - step.shaft.generalized_forces(wrenches).motor_torque
+        }
+        (None, None) => 0.0,
+    };
+    push_sample(
+        signals,
+        rig,
+        forces,
+        t,
+        q,
+        stations,
+        element_state,
+        energy,
+        motor_torque,
+        friction,
+    );
+}
+
+/// Appends a sample whose energy and motor torque the dynamics computed.
+#[allow(clippy::too_many_arguments)]
+fn push_sample(
+    signals: &mut Signals,
+    rig: &crate::model::RigModel,
+    forces: &ForceSet,
+    t: f64,
+    q: &LumpedState,
+    stations: &StationSet,
+    element_state: &[f64],
+    energy: f64,
+    motor_torque: f64,
+    friction: Option<FrictionOutcome>,
+) {
     signals.push(t, q, energy);
     let mut rub_torque = 0.0;
     for (pair, f) in forces.rubs(stations) {
@@ -98,14 +135,6 @@ fn record_sample(
     }
     let bit = forces.bit(t, stations).unwrap_or_default();
     let friction = friction.unwrap_or_default();
-    let motor_torque = match (forces.motor_torque(stations), step.motion) {
-        (Some(torque), _) => torque,
-        // The kinematic motor applies what holds its profile: J_M θ̈ = T + Q_θ.
-        (None, Some((_, _, alpha))) => {
-            rig.motor_inertia() * alpha - step.shaft.generalized_forces(wrenches).motor_torque
-        }
-        (None, None) => 0.0,
-    };
     signals.push_drive(&DriveSample {
         motor_torque,
         torque_on_bit: -(friction.torque + bit.viscous_torque),
@@ -170,6 +199,7 @@ pub fn run(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<RunOutput> {
     match spec.sim.model {
         ModelKind::Multibody => run_multibody(spec, progress),
         ModelKind::Reference => run_reference(spec, progress),
+        ModelKind::Segmented => run_segmented(spec, progress),
     }
 }
 
@@ -246,6 +276,101 @@ pub fn run_multibody(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
     Ok(RunOutput {
         signals,
         model: ModelKind::Multibody,
+        steps: taken,
+        rejected_steps: 0,
+        wall_s: start.elapsed().as_secs_f64(),
+        failure,
+    })
+}
+
+/// Runs the segmented multibody (`segmented.rs`) at the fixed step `dt`. The bit's dry friction
+/// is regularised (`segmented::BIT_SLIP_SPEED`); the nodes' positions go to `signals.shaft_nodes`.
+pub fn run_segmented(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<RunOutput> {
+    let rig = &spec.rig;
+    let sim = &spec.sim;
+    let forces = ForceSet::for_segmented(rig, &spec.geometry, &spec.drive);
+    let mut mb = SegmentedMultibody::new(rig, &spec.drive, sim.dt, sim.segments)?;
+    let mut q0 = initial_state(spec);
+    if sim.start_at_equilibrium {
+        // The whole shaft's weight on the axial spring.
+        q0.disc.z += -mb.shaft_mass() * rig.gravity() / rig.params().shaft.axial_stiffness
+            - rig.static_sag();
+    }
+    mb.set_state(&q0)?;
+    let mut element_state = vec![0.0; forces.state_len()];
+    let mut element_rate = vec![0.0; forces.state_len()];
+    let mut stations = StationSet::default();
+    mb.kinematics(&mut stations);
+    forces.init_state(&stations, &mut element_state);
+    let mut wrenches = WrenchSet::default();
+    let mut signals = Signals::with_capacity(sim.samples + 1);
+    let mut nodes = Vec::new();
+    let steps = sim.steps();
+    let tick = (steps / PROGRESS_TICKS).max(1);
+    let mut failure = None;
+    let start = Instant::now();
+    let mut taken = 0u64;
+    for k in 0..=steps {
+        let t = k as f64 * sim.dt;
+        mb.kinematics(&mut stations);
+        let q = mb.state(&stations);
+        forces.apply(
+            t,
+            &stations,
+            &element_state,
+            &mut wrenches,
+            &mut element_rate,
+        );
+        let friction = forces.spin_friction(t, &stations).map(|f| {
+            let w = stations[f.station as usize].spin_rate;
+            let torque = -f.sliding * w / (w * w + BIT_SLIP_SPEED * BIT_SLIP_SPEED).sqrt();
+            wrenches[f.station as usize].torque.z += torque;
+            FrictionOutcome {
+                torque,
+                stuck: false,
+            }
+        });
+        if k % sim.steps_per_sample == 0 {
+            let energy = mb.energy() + forces.potential_energy(t, &stations, &element_state);
+            let motor_torque = match (forces.motor_torque(&stations), spec.drive.motion(t)) {
+                (Some(torque), _) => torque,
+                (None, Some((_, _, alpha))) => mb.motor_torque_to_hold(alpha),
+                (None, None) => 0.0,
+            };
+            push_sample(
+                &mut signals,
+                rig,
+                &forces,
+                t,
+                &q,
+                &stations,
+                &element_state,
+                energy,
+                motor_torque,
+                friction,
+            );
+            mb.nodes(&mut nodes);
+            signals.push_shaft_nodes(&nodes);
+            if let Err(e) = check_sample(spec, t, &q, &stations) {
+                failure = Some(e);
+                break;
+            }
+        }
+        if k == steps {
+            break;
+        }
+        if k % tick == 0 {
+            progress(t);
+        }
+        forces.advance(&mut element_state, &element_rate, sim.dt);
+        mb.apply(&stations, &wrenches);
+        let t_next = (k + 1) as f64 * sim.dt;
+        mb.step(spec.drive.motion(t_next).map(|m| m.0), sim.dt)?;
+        taken += 1;
+    }
+    Ok(RunOutput {
+        signals,
+        model: ModelKind::Segmented,
         steps: taken,
         rejected_steps: 0,
         wall_s: start.elapsed().as_secs_f64(),

@@ -56,6 +56,18 @@ pub struct StationKinematics {
     pub angle: f64,
     /// Spin rate about the world z axis [rad/s].
     pub spin_rate: f64,
+    /// Tilt of the shaft section: the horizontal part (x, y) of its unit axis in the world frame
+    /// [-] (zero for the lumped shaft, whose sections stay upright; the segmented shaft's
+    /// sections tilt with its bending).
+    pub tilt: [f64; 2],
+}
+
+impl StationKinematics {
+    /// The section's unit axis in the world frame.
+    pub fn axis(&self) -> Vector3<f64> {
+        let [x, y] = self.tilt;
+        Vector3::new(x, y, (1.0 - x * x - y * y).max(0.0).sqrt())
+    }
 }
 
 /// A force and a torque acting at a station, in the world frame.
@@ -147,12 +159,14 @@ impl LumpedShaft {
             velocity: Vector3::zeros(),
             angle: q.theta,
             spin_rate: q.theta_rate,
+            tilt: [0.0; 2],
         };
         out[Station::Disc as usize] = StationKinematics {
             position: ez * self.disc_height + q.disc,
             velocity: q.disc_velocity,
             angle: q.phi,
             spin_rate: q.phi_rate,
+            tilt: [0.0; 2],
         };
         let s = self.rub_screw_shape;
         out[Station::RubScrew as usize] = StationKinematics {
@@ -164,12 +178,14 @@ impl LumpedShaft {
             ),
             angle: q.phi,
             spin_rate: q.phi_rate,
+            tilt: [0.0; 2],
         };
         out[Station::Bit as usize] = StationKinematics {
             position: Vector3::new(0.0, 0.0, q.disc.z),
             velocity: Vector3::new(0.0, 0.0, q.disc_velocity.z),
             angle: q.phi,
             spin_rate: q.phi_rate,
+            tilt: [0.0; 2],
         };
     }
 

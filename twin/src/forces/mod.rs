@@ -4,7 +4,9 @@
 //! states of its own (sloshing modes will) whose rates it writes. Both dynamics call the same
 //! elements through `ForceSet`, so a force is written once.
 
+mod bearing;
 mod bit_rock;
+mod hammer;
 mod motor_torque;
 mod rub;
 mod shaft_spring;
@@ -12,7 +14,9 @@ mod slosh;
 pub mod spin_friction;
 mod torsion_spring;
 
+pub use bearing::Bearing;
 pub use bit_rock::{BitContact, BitRock};
+pub use hammer::Hammer;
 pub use motor_torque::MotorTorque;
 pub use rub::{contact_force, Rub, RubForce, RubPair};
 pub use shaft_spring::ShaftSpring;
@@ -126,6 +130,31 @@ impl ForceSet {
         }
         if let Some(modes) = &model.slosh {
             elements.push(Box::new(FluidSlosh::new(modes)));
+        }
+        if let Some(h) = &model.params().hammer {
+            elements.push(Box::new(Hammer::new(h)));
+        }
+        match drive.motor_law() {
+            None | Some(crate::model::MotorLaw::Free) => {}
+            Some(law) => elements.push(Box::new(MotorTorque::new(law))),
+        }
+        Self::new(elements)
+    }
+
+    /// The elements of the segmented shaft (`segmented.rs`), whose bending, torsion and axial
+    /// springs belong to the multibody: the bottom bearing, the two rub pairs at their stations,
+    /// the bit on the rock, and the motor's torque for a torque-driven drive.
+    pub fn for_segmented(model: &RigModel, geometry: &RigGeometry, drive: &Drive) -> Self {
+        let mut elements: Vec<Box<dyn ForceElement>> = vec![
+            Box::new(Bearing::new(model)),
+            Box::new(Rub::new(model, geometry, RubPair::Casing)),
+            Box::new(Rub::new(model, geometry, RubPair::RubScrew)),
+        ];
+        if let Some(bit) = BitRock::new(model, geometry) {
+            elements.push(Box::new(bit));
+        }
+        if let Some(h) = &model.params().hammer {
+            elements.push(Box::new(Hammer::new(h)));
         }
         match drive.motor_law() {
             None | Some(crate::model::MotorLaw::Free) => {}

@@ -185,18 +185,34 @@ impl Rub {
         self.pair
     }
 
+    /// The station's body: spinning about z, tilted onto the section's axis when it is tilted
+    /// (the segmented shaft), with the spin rate about that axis.
     fn body(k: &StationKinematics) -> BodyState {
-        BodyState::spinning(
+        let upright = BodyState::spinning(
             to_glam(&k.position),
             to_glam(&k.velocity),
             k.angle,
             k.spin_rate,
-        )
+        );
+        if k.tilt == [0.0; 2] {
+            return upright;
+        }
+        let axis = to_glam(&k.axis());
+        BodyState {
+            rotation: parry3d_f64::math::Rotation::from_rotation_arc(GVector::Z, axis)
+                * upright.rotation,
+            angular_velocity: axis * k.spin_rate,
+            ..upright
+        }
     }
 
-    /// The gap when the pair surely cannot touch, from the station's horizontal offset alone (the
-    /// stations spin about z without tilt, so this is exact); `None` when they may touch.
+    /// The gap when the pair surely cannot touch, from the station's horizontal offset alone
+    /// (exact for an upright section); `None` when they may touch, and for a tilted section
+    /// (which the full query handles).
     fn gap_if_apart(&self, k: &StationKinematics) -> Option<f64> {
+        if k.tilt != [0.0; 2] {
+            return None;
+        }
         // Contact needs the (untilted) reach past `touch` from the reference point `centre`.
         let (dx, dy) = (k.position.x - self.centre[0], k.position.y - self.centre[1]);
         let r2 = dx * dx + dy * dy;

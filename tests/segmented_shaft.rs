@@ -1,0 +1,182 @@
+//! The segmented shaft in the time domain (`simulation.model = "segmented"`) against independent
+//! models: the modal analysis of the same chain and the Euler–Bernoulli FE beam (`twin::modal`),
+//! the lumped rig, and beam statics.
+
+use rig_tests::*;
+use std::f64::consts::PI;
+use std::sync::OnceLock;
+use twin::modal::{modes, FeBeam, Segmented, DEFAULT_SEGMENTS};
+use twin::ModelKind;
+
+/// Hann-windowed DTFT magnitude of `v` (sampled at `dt`) at `f` [Hz], by direct summation.
+fn dtft(v: &[f64], dt: f64, f: f64) -> f64 {
+    let n = v.len();
+    let mean = v.iter().sum::<f64>() / n as f64;
+    let (mut re, mut im) = (0.0, 0.0);
+    for (k, x) in v.iter().enumerate() {
+        let w = 0.5 - 0.5 * (2.0 * PI * k as f64 / (n - 1) as f64).cos();
+        let (s, c) = (2.0 * PI * f * k as f64 * dt).sin_cos();
+        re += w * (x - mean) * c;
+        im -= w * (x - mean) * s;
+    }
+    re.hypot(im)
+}
+
+/// The peak of the windowed spectrum within `band` [Hz]: a 400-point scan, then golden-section
+/// refinement to 1e-4 Hz.
+fn peak(v: &[f64], dt: f64, band: (f64, f64)) -> f64 {
+    let (lo, hi) = band;
+    let step = (hi - lo) / 400.0;
+    let mut best = (lo, 0.0);
+    for i in 0..=400 {
+        let f = lo + i as f64 * step;
+        let a = dtft(v, dt, f);
+        if a > best.1 {
+            best = (f, a);
+        }
+    }
+    let (mut a, mut b) = (best.0 - step, best.0 + step);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    while b - a > 1e-4 {
+        let (c, d) = (b - g * (b - a), a + g * (b - a));
+        if dtft(v, dt, c) > dtft(v, dt, d) {
+            b = d;
+        } else {
+            a = c;
+        }
+    }
+    0.5 * (a + b)
+}
+
+/// The first three frequencies at rest [Hz] (each a degenerate x/y pair) of a linear rotor.
+fn rest_frequencies(rotor: &dyn twin::modal::LinearRotor) -> [f64; 3] {
+    let m = modes(rotor, 0.0).unwrap();
+    [0, 1, 2].map(|i| 0.5 * (m[2 * i].frequency_hz + m[2 * i + 1].frequency_hz))
+}
+
+/// The hammer-tap run of the bench's segmented shaft (see `hammer_tap_spectrum_shows_the_modal_frequencies`),
+/// run once for the tests that read it.
+fn tap_run() -> &'static (twin::RunSpec, twin::sim::RunOutput) {
+    static RUN: OnceLock<(twin::RunSpec, twin::sim::RunOutput)> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let text = "preset = \"bench\"\n[imbalance]\nmass = 0.0\n[damping]\nlateral_ratio = 0.0\n\
+                    [casing]\nclearance = 0.03\n[rub_screw]\nclearance = 0.02\n\
+                    [hammer]\nstation = \"rub_screw\"\nimpulse = 0.002\n\
+                    [drive]\nprofile = \"constant\"\nspeed_rpm = 0.0\n\
+                    [simulation]\nmodel = \"segmented\"\nduration = 0.5\ndt = 1.25e-5\nsample_dt = 1e-4\n";
+        run_toml(text, ModelKind::Segmented)
+    })
+}
+
+/// A hammer tap at the rub screw's station (240 mm: off the midspan, so that the disc-rocking
+/// mode, antisymmetric, is excited too) on the bench's segmented shaft at rest, undamped, the
+/// casing and the screw out of reach; 0.5 s sampled at 10 kHz. The node at a quarter of the span
+/// moves in all three modes. The peaks of its spectrum sit on the modal analysis of the same chain
+/// within 0.2 % (the shaft hangs from the motor: its weight's tension stiffens the first mode by
+/// about 0.1 %, which the linear chain leaves out; the bottom bearing's 5e7 N/m softens the third by
+/// 0.05 %) and on the Euler–Bernoulli FE reference within 1 %.
+#[test]
+fn hammer_tap_spectrum_shows_the_modal_frequencies() {
+    let (spec, out) = tap_run();
+    let nodes = &out.signals.shaft_nodes;
+    assert_eq!(nodes.len(), out.signals.len());
+    assert_eq!(nodes[0].len(), DEFAULT_SEGMENTS + 1);
+    let quarter = DEFAULT_SEGMENTS / 4;
+    let x: Vec<f64> = nodes.iter().map(|n| n[quarter][0]).collect();
+    let shaft = twin::model::shaft_spec(&spec.rig);
+    let chain = rest_frequencies(&Segmented::new(&shaft, DEFAULT_SEGMENTS).unwrap());
+    let fe = rest_frequencies(&FeBeam::new(&shaft, 32).unwrap());
+    for i in 0..3 {
+        let f = peak(&x, 1e-4, (0.9 * chain[i], 1.1 * chain[i]));
+        let (to_chain, to_fe) = (f / chain[i] - 1.0, f / fe[i] - 1.0);
+        println!(
+            "mode {}: tap {f:.3} Hz, chain N = {DEFAULT_SEGMENTS} {:.3} Hz ({:+.3} %), FE {:.3} Hz ({:+.3} %)",
+            i + 1,
+            chain[i],
+            100.0 * to_chain,
+            fe[i],
+            100.0 * to_fe
+        );
+        assert!(to_chain.abs() < 2e-3, "mode {}", i + 1);
+        assert!(to_fe.abs() < 1e-2, "mode {}", i + 1);
+    }
+    println!(
+        "{} steps in {:.2} s wall: {:.1} µs per step, real-time factor {:.3}",
+        out.steps,
+        out.wall_s,
+        1e6 * out.wall_s / out.steps as f64,
+        out.real_time_factor()
+    );
+}
+
+/// Lumped and segmented agree on the first mode when the lumped rig is the Rayleigh model of the
+/// same shaft: K0 = 48EI/L³ and M = m_disc + 17/35 m_shaft (the lumped multibody's free vibration,
+/// by zero crossings) against the tap's first peak at the disc, within 0.5 % (Rayleigh's estimate
+/// is 0.01 % above the exact beam; the tap carries the weight's tension).
+#[test]
+fn lumped_and_segmented_agree_on_the_first_mode() {
+    let (spec, out) = tap_run();
+    let shaft = twin::model::shaft_spec(&spec.rig);
+    let ei = shaft.bending_stiffness();
+    let l = shaft.length;
+    let k0 = 48.0 * ei / l.powi(3);
+    let m = shaft.disc.mass + 17.0 / 35.0 * shaft.shaft_mass();
+    let text = format!(
+        "preset = \"bench\"\n[shaft]\nlateral_stiffness = {k0}\n[disc]\nmass = {m}\n\
+         [imbalance]\nmass = 0.0\n[damping]\nlateral_ratio = 0.0\n[casing]\nclearance = 0.03\n\
+         [rub_screw]\nclearance = 0.02\n[drive]\nprofile = \"constant\"\nspeed_rpm = 0.0\n\
+         [simulation]\nduration = 1.0\ndt = 1e-5\nsample_dt = 1e-4\n[simulation.initial]\nx = 1e-5\n"
+    );
+    let (_, lumped) = run_toml(&text, ModelKind::Multibody);
+    let f_lumped = zero_crossing_frequency(&lumped.signals.time, &lumped.signals.x, 0.0);
+    let f_rayleigh = (k0 / m).sqrt() / (2.0 * PI);
+    let f_tap = peak(&out.signals.x, 1e-4, (20.0, 25.0));
+    println!(
+        "first mode: lumped (K0 = 48EI/L³ = {k0:.1} N/m, M = {m:.4} kg) {f_lumped:.3} Hz \
+         (closed form {f_rayleigh:.3} Hz), segmented tap {f_tap:.3} Hz ({:+.3} %)",
+        100.0 * (f_tap / f_lumped - 1.0)
+    );
+    assert!((f_lumped / f_rayleigh - 1.0).abs() < 1e-4);
+    assert!((f_tap / f_lumped - 1.0).abs() < 5e-3);
+}
+
+/// The rub screw acts where it is on the segmented shaft: turned in by 0.1 mm with a 0.1 mm
+/// preload (p0 = 0.2 mm at rest) it deflects the node at its height (240 mm, a joint at N = 21)
+/// to δ = K_s p0/(K_s + k_a), k_a = 3EIL/(a²b²) the pinned beam's stiffness under a load at a
+/// (b = L − a). Damped (ζ = 0.3, mass-proportional), friction off, no spin: after 0.3 s within 0.5 %
+/// (the chain's statics at a joint, the bearing's compliance and the weight's tension).
+#[test]
+fn rub_screw_presses_the_segmented_shaft_at_its_height() {
+    let (c, preload) = (-1.0e-4, 1.0e-4);
+    let text = format!(
+        "preset = \"bench\"\n[imbalance]\nmass = 0.0\n[damping]\nlateral_ratio = 0.3\n\
+         [casing]\nclearance = 0.03\n[rub_screw]\nclearance = {c}\npreload = {preload}\n\
+         [rub_screw.contact]\nfriction = 0.0\n[drive]\nprofile = \"constant\"\nspeed_rpm = 0.0\n\
+         [simulation]\nmodel = \"segmented\"\nduration = 0.3\ndt = 1.25e-5\nsample_dt = 1e-3\n"
+    );
+    let (spec, out) = run_toml(&text, ModelKind::Segmented);
+    let p = spec.rig.params();
+    let shaft = twin::model::shaft_spec(&spec.rig);
+    let (a, l) = (p.rub_screw.height, shaft.length);
+    let b = l - a;
+    let k_a = 3.0 * shaft.bending_stiffness() * l / (a * a * b * b);
+    let ks = p.rub_screw.contact.stiffness;
+    let p0 = preload - c;
+    let expected = -ks * p0 / (ks + k_a);
+    let nodes = out.signals.shaft_nodes.last().unwrap();
+    let node = nodes
+        .iter()
+        .min_by(|u, v| (u[2] - a).abs().total_cmp(&(v[2] - a).abs()))
+        .unwrap();
+    let force = *out.signals.rub_screw.normal_force.last().unwrap();
+    println!(
+        "screw station: x = {:.6e} m at z = {:.4} m (beam: {expected:.6e} m, {:+.3} %), F_N = {force:.3} N \
+         (K_s(p0 + δ) = {:.3} N)",
+        node[0],
+        node[2],
+        100.0 * (node[0] / expected - 1.0),
+        ks * (p0 + expected)
+    );
+    assert!((node[0] / expected - 1.0).abs() < 5e-3);
+    assert!(node[1].abs() < 1e-3 * expected.abs());
+}
