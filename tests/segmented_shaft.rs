@@ -180,3 +180,31 @@ fn rub_screw_presses_the_segmented_shaft_at_its_height() {
     assert!((node[0] / expected - 1.0).abs() < 5e-3);
     assert!(node[1].abs() < 1e-3 * expected.abs());
 }
+
+/// The liquid on the segmented shaft, by strip theory where it is wet: the bench's tank deepened
+/// to 0.5 m and filled to 0.35 m, so that the disc and most of the shaft are submerged. The first
+/// mode's wet/dry ratio against the lumped rig's √(m/(m + m_a)) (its strips weighted by the static
+/// shape squared, 0.935088 for this tank) within 0.5 %: the segmented shaft weights them by its
+/// true mode shape.
+#[test]
+fn submerged_shaft_carries_the_added_mass_where_it_is_wet() {
+    let (_, dry) = tap_run();
+    let text = "preset = \"bench\"\n[imbalance]\nmass = 0.0\n[damping]\nlateral_ratio = 0.0\n\
+                [casing]\nclearance = 0.03\n[rub_screw]\nclearance = 0.02\n\
+                [tank]\nheight = 0.5\n[fluid]\nmedium = \"water\"\nmodel = \"confined\"\nlevel = 0.35\n\
+                [hammer]\nstation = \"rub_screw\"\nimpulse = 0.002\n\
+                [drive]\nprofile = \"constant\"\nspeed_rpm = 0.0\n\
+                [simulation]\nmodel = \"segmented\"\nduration = 0.5\ndt = 1.25e-5\nsample_dt = 1e-4\n";
+    let (spec, wet) = run_toml(text, ModelKind::Segmented);
+    let f_dry = peak(&dry.signals.x, 1e-4, (20.0, 25.0));
+    let f_wet = peak(&wet.signals.x, 1e-4, (18.0, 24.0));
+    let m = spec.rig.moving_mass;
+    let lumped = (m / (m + spec.rig.lateral_added_mass)).sqrt();
+    println!(
+        "first mode dry {f_dry:.3} Hz, wet {f_wet:.3} Hz: ratio {:.6} (lumped strip theory {lumped:.6}, m_a = {:.4} kg)",
+        f_wet / f_dry,
+        spec.rig.lateral_added_mass
+    );
+    assert!((f_wet / f_dry / lumped - 1.0).abs() < 5e-3);
+    assert!(f_wet < f_dry);
+}

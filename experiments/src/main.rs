@@ -491,14 +491,15 @@ fn write_summary(
     } else {
         writeln!(
             out,
-            "  simulated       {:.3} s in {} steps of {:.1e} s",
+            "  simulated       {:.3} s in {} steps of {:.3e} s",
             s.duration_s, s.steps, s.dt_s
         )?;
     }
     writeln!(
         out,
-        "  wall time       {:.3} s  (real-time factor {:.1})",
-        s.wall_s, s.real_time_factor
+        "  wall time       {:.3} s  (real-time factor {})",
+        s.wall_s,
+        significant(s.real_time_factor)
     )?;
     writeln!(
         out,
@@ -838,4 +839,13 @@ fn run_calibrate(
         println!("  wrote {}", f.display());
     }
     Ok(())
+}
+
+/// A ratio with three significant digits (12.1, 0.0188).
+fn significant(v: f64) -> String {
+    if !v.is_finite() || v == 0.0 {
+        return format!("{v}");
+    }
+    let digits = (2 - v.abs().log10().floor() as i32).max(0) as usize;
+    format!("{v:.digits$}")
 }

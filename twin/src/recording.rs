@@ -779,16 +779,28 @@ fn log_rig_motion(
             .with_many_quaternion(quaternions)
             .columns_of_unit_batches()?,
     )?;
+    // The segmented shaft draws its nodes (deflections magnified like the disc's); the lumped
+    // one its static shape through the rub screw's station and the disc.
     let strips: Vec<Vec<[f32; 3]>> = idx
         .iter()
-        .map(|&i| {
-            let (x, y, z) = (scale * s.x[i], scale * s.y[i], z_drawn(i));
-            vec![
-                [0.0, 0.0, z as f32],
-                f32x3([screw_shape * x, screw_shape * y, p.rub_screw.height + z]),
-                f32x3([x, y, zd + z]),
-                [0.0, 0.0, p.shaft.length as f32],
-            ]
+        .map(|&i| match s.shaft_nodes.get(i) {
+            Some(nodes) => nodes
+                .iter()
+                .map(|n| {
+                    // Node heights follow the axial motion like the disc's.
+                    let rest = n[2] - (s.z[i] - z0);
+                    f32x3([scale * n[0], scale * n[1], rest + z_drawn(i) - z0])
+                })
+                .collect(),
+            None => {
+                let (x, y, z) = (scale * s.x[i], scale * s.y[i], z_drawn(i));
+                vec![
+                    [0.0, 0.0, z as f32],
+                    f32x3([screw_shape * x, screw_shape * y, p.rub_screw.height + z]),
+                    f32x3([x, y, zd + z]),
+                    [0.0, 0.0, p.shaft.length as f32],
+                ]
+            }
         })
         .collect();
     rec.log_static(

@@ -33,9 +33,14 @@
 //! ratio βω/2 that leaves the modes of interest nearly undamped and kills the chain's unresolved
 //! top modes; torsional, C_T/K_T times each joint's torsion stiffness (relative twist only).
 //!
+//! The liquid (`fluid.model = "confined"` or `"unbounded"`): strip theory where the body is wet,
+//! each segment's and the disc's strips as a point mass on that body at the strips' centre
+//! (`fluid::strip_added_mass_between`); it has no weight (an upward m_a g holds it) and no axial
+//! inertia (a negative armature −Σm_a on the axial slide).
+//!
 //! Not in this model: the axial load's softening of the lateral springs (eq 3: P0 = 100 N is 0.1 %
-//! of the bench's Euler load), the liquid's added mass (refused for now), and the exact stick of the
-//! bit (the bit's dry friction is regularised below `BIT_SLIP_SPEED`).
+//! of the bench's Euler load), the `paper` and `sloshing` fluid models (refused), and the exact
+//! stick of the bit (the bit's dry friction is regularised below `BIT_SLIP_SPEED`).
 
 use crate::error::{Result, TwinError};
 use crate::modal::{SegmentInertia, Segmented};
@@ -102,6 +107,9 @@ pub struct SegmentedMultibody {
     lateral_alpha: f64,
     /// The disc's mass with the imbalance [kg].
     disc_mass: f64,
+    /// The liquid's added mass on each segment, then on the disc [kg], and where it sits in the
+    /// body's frame [m].
+    added: Vec<(f64, Vector)>,
     disc_point: SegmentPoint,
     rub_screw_point: SegmentPoint,
     disc_height: f64,
@@ -114,10 +122,15 @@ impl SegmentedMultibody {
     /// Builds the chain of `segments` segments at rest, upright.
     pub fn new(model: &RigModel, drive: &Drive, dt: f64, segments: usize) -> Result<Self> {
         let p = model.params();
-        if model.lateral_added_mass > 0.0 || model.slosh.is_some() {
+        let strip_theory = matches!(
+            p.fluid.model,
+            crate::params::FluidModel::Confined | crate::params::FluidModel::Unbounded
+        );
+        if (model.lateral_added_mass > 0.0 && !strip_theory) || model.slosh.is_some() {
             return Err(TwinError::Inconsistent {
-                message: "simulation.model = \"segmented\" does not carry the liquid yet: use \
-                          fluid.medium = \"air\", or the multibody or reference model"
+                message: "simulation.model = \"segmented\" carries the liquid by strip theory \
+                          only: fluid.model = \"confined\" or \"unbounded\" (or the multibody \
+                          or reference model for \"paper\" and \"sloshing\")"
                     .into(),
             });
         }
@@ -141,19 +154,31 @@ impl SegmentedMultibody {
             MOTOR_LINK_MASS,
             Vector::new(j_m, j_m, j_m),
         )));
-        let segment_bodies: Vec<RigidBodyHandle> = (0..segments)
-            .map(|_| {
-                world.bodies.insert(body(MassProperties::new(
-                    Vector::new(0.0, 0.0, 0.5 * ell),
-                    inertia.mass,
-                    Vector::new(
-                        inertia.transverse_inertia,
-                        inertia.transverse_inertia,
-                        inertia.polar_inertia,
-                    ),
-                )))
-            })
-            .collect();
+        // The liquid's added mass by strip theory, where it is: a point mass on each wetted body
+        // (no weight: `apply` holds it up; no axial inertia: a negative armature on the slide).
+        let fluid =
+            |z0: f64, z1: f64, disc: bool| crate::fluid::strip_added_mass_between(p, z0, z1, disc);
+        let mut added = Vec::with_capacity(segments + 1);
+        let mut segment_bodies = Vec::with_capacity(segments);
+        for s in 0..segments {
+            let z0 = s as f64 * ell;
+            let (m_a, z_a) = fluid(z0, z0 + ell, false)?;
+            let mut props = MassProperties::new(
+                Vector::new(0.0, 0.0, 0.5 * ell),
+                inertia.mass,
+                Vector::new(
+                    inertia.transverse_inertia,
+                    inertia.transverse_inertia,
+                    inertia.polar_inertia,
+                ),
+            );
+            let at = Vector::new(0.0, 0.0, z_a - z0);
+            if m_a > 0.0 {
+                props += MassProperties::new(at, m_a, Vector::ZERO);
+            }
+            added.push((m_a, at));
+            segment_bodies.push(world.bodies.insert(body(props)));
+        }
         let d = &spec.disc;
         let [ex, ey] = model.imbalance_offset;
         let m_u = model.imbalance_mass();
@@ -165,6 +190,12 @@ impl SegmentedMultibody {
         if m_u > 0.0 {
             disc_props += MassProperties::new(Vector::new(ex, ey, 0.0), m_u, Vector::ZERO);
         }
+        let (m_a, z_a) = fluid(0.0, p.shaft.length, true)?;
+        let at = Vector::new(0.0, 0.0, z_a - p.disc.height);
+        if m_a > 0.0 {
+            disc_props += MassProperties::new(at, m_a, Vector::ZERO);
+        }
+        added.push((m_a, at));
         let disc = world.bodies.insert(body(disc_props));
 
         // rapier folds the additional mass properties in at the first step: do it now, so that
@@ -291,6 +322,8 @@ impl SegmentedMultibody {
             }
         }
         mb.damping_mut()[axial_dof] = model.axial_damping;
+        let added_total: f64 = added.iter().map(|a| a.0).sum();
+        mb.armature_mut()[axial_dof] = -added_total;
         let rub_height = p.rub_screw.height.clamp(0.0, p.shaft.length);
         let rub_segment = ((rub_height / ell).floor() as usize).min(segments - 1);
         Ok(SegmentedMultibody {
@@ -310,6 +343,7 @@ impl SegmentedMultibody {
             axial,
             lateral_alpha: model.lateral_damping / model.moving_mass,
             disc_mass: d.mass + m_u,
+            added,
             disc_point: SegmentPoint {
                 segment: disc_segment,
                 height: disc_xi * ell,
@@ -579,6 +613,20 @@ impl SegmentedMultibody {
                         -self.lateral_alpha * mass * Vector::new(v.x, v.y, 0.0),
                         false,
                     );
+                }
+            }
+        }
+        // The added mass has no weight: hold it up against the engine's gravity.
+        for (i, &(m_a, at)) in self.added.iter().enumerate() {
+            let h = if i < self.segments.len() {
+                self.segments[i]
+            } else {
+                self.disc
+            };
+            if m_a > 0.0 {
+                if let Some(rb) = self.world.bodies.get_mut(h) {
+                    let point = rb.position().transform_point(at);
+                    rb.add_force_at_point(Vector::new(0.0, 0.0, m_a * self.gravity), point, false);
                 }
             }
         }

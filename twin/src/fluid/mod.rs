@@ -246,6 +246,51 @@ impl SurfaceShape {
     }
 }
 
+/// The liquid's added mass on the lateral motion of a body between heights `z0` and `z1` [m]
+/// by strip theory, unweighted (the segmented shaft carries it where it is), with the centre of
+/// that mass [m]: the disc's strips (radius R_d) over its thickness when `disc`, the shaft's
+/// (radius d/2) outside the disc otherwise. (0, midpoint) in air, and for the `paper` and
+/// `sloshing` models, which are not strip theory.
+pub fn strip_added_mass_between(p: &RigParams, z0: f64, z1: f64, disc: bool) -> Result<(f64, f64)> {
+    let mid = 0.5 * (z0 + z1);
+    let confinement = match (p.fluid.medium, p.fluid.model) {
+        (Medium::Water, FluidModel::Confined) => Some(confinement_radius(p)),
+        (Medium::Water, FluidModel::Unbounded) => None,
+        _ => return Ok((0.0, mid)),
+    };
+    let per_metre = |r: f64| {
+        hydro::added_mass_per_length(p.fluid.density, r, confinement)
+            .map_err(|e| hydro_error("tank.width", "m", e))
+    };
+    let (m_shaft, m_disc) = (
+        per_metre(0.5 * p.shaft.diameter)?,
+        per_metre(p.disc.radius)?,
+    );
+    let a = p.disc.height;
+    let (d0, d1) = (a - 0.5 * p.disc.thickness, a + 0.5 * p.disc.thickness);
+    let (lo, hi) = (
+        z0.max(p.tank.floor.max(0.0)),
+        z1.min(p.fluid.level.min(p.shaft.length)),
+    );
+    let (mut mass, mut moment) = (0.0, 0.0);
+    let parts = if disc {
+        [(lo.max(d0), hi.min(d1), m_disc), (0.0, 0.0, 0.0)]
+    } else {
+        [(lo, hi.min(d0), m_shaft), (lo.max(d1), hi, m_shaft)]
+    };
+    for (u0, u1, m) in parts {
+        if u1 > u0 {
+            mass += m * (u1 - u0);
+            moment += m * 0.5 * (u1 * u1 - u0 * u0);
+        }
+    }
+    Ok(if mass > 0.0 {
+        (mass, moment / mass)
+    } else {
+        (0.0, mid)
+    })
+}
+
 /// Strip theory over the wetted shaft and disc, weighted by the lumped lateral shape squared [kg].
 fn strip_added_mass(p: &RigParams, confinement: Option<f64>) -> Result<f64> {
     let (l, a) = (p.shaft.length, p.disc.height);
