@@ -208,3 +208,83 @@ fn submerged_shaft_carries_the_added_mass_where_it_is_wet() {
     assert!((f_wet / f_dry / lumped - 1.0).abs() < 5e-3);
     assert!(f_wet < f_dry);
 }
+
+/// Hann-windowed DTFT magnitude of the complex whirl x + iy at `f` [Hz] (f > 0 forward, f < 0
+/// backward).
+fn dtft_whirl(x: &[f64], y: &[f64], dt: f64, f: f64) -> f64 {
+    let n = x.len();
+    let (mx, my) = (
+        x.iter().sum::<f64>() / n as f64,
+        y.iter().sum::<f64>() / n as f64,
+    );
+    let (mut re, mut im) = (0.0, 0.0);
+    for k in 0..n {
+        let w = 0.5 - 0.5 * (2.0 * PI * k as f64 / (n - 1) as f64).cos();
+        let (a, b) = (x[k] - mx, y[k] - my);
+        let (s, c) = (2.0 * PI * f * k as f64 * dt).sin_cos();
+        // (a + ib)(c − is)
+        re += w * (a * c + b * s);
+        im += w * (b * c - a * s);
+    }
+    re.hypot(im)
+}
+
+/// The gyroscopic split in the time domain: the same tap with the shaft spinning at 1600 rpm.
+/// In the full spectrum of a quarter-span node's whirl x + iy the disc-rocking pair appears as a
+/// backward line below and a forward line above its 207 Hz at rest, where the modal analysis of
+/// the same chain at that speed puts them (within 0.2 %).
+#[test]
+fn spinning_tap_splits_the_disc_rocking_pair() {
+    let text = "preset = \"bench\"\n[imbalance]\nmass = 0.0\n[damping]\nlateral_ratio = 0.0\n\
+                [casing]\nclearance = 0.03\n[rub_screw]\nclearance = 0.02\n\
+                [hammer]\nstation = \"rub_screw\"\nimpulse = 0.002\n\
+                [drive]\nprofile = \"constant\"\nspeed_rpm = 1600.0\n\
+                [simulation]\nmodel = \"segmented\"\nduration = 0.4\ndt = 1.25e-5\nsample_dt = 1e-4\n";
+    let (spec, out) = run_toml(text, ModelKind::Segmented);
+    let quarter = DEFAULT_SEGMENTS / 4;
+    let nodes = &out.signals.shaft_nodes;
+    let x: Vec<f64> = nodes.iter().map(|n| n[quarter][0]).collect();
+    let y: Vec<f64> = nodes.iter().map(|n| n[quarter][1]).collect();
+    let shaft = twin::model::shaft_spec(&spec.rig);
+    let chain = Segmented::new(&shaft, DEFAULT_SEGMENTS).unwrap();
+    let omega = 1600.0 * 2.0 * PI / 60.0;
+    let m = modes(&chain, omega).unwrap();
+    let (backward, forward) = (m[2].frequency_hz, m[3].frequency_hz);
+    let find = |lo: f64, hi: f64| {
+        // Golden-section on |DTFT| over [lo, hi] after a coarse scan.
+        let g = |f: f64| dtft_whirl(&x, &y, 1e-4, f);
+        let step = (hi - lo) / 200.0;
+        let mut best = (lo, 0.0);
+        for i in 0..=200 {
+            let f = lo + i as f64 * step;
+            let v = g(f);
+            if v > best.1 {
+                best = (f, v);
+            }
+        }
+        let (mut a, mut b) = (best.0 - step, best.0 + step);
+        let r = 0.5 * (5f64.sqrt() - 1.0);
+        while b - a > 1e-4 {
+            let (c, d) = (b - r * (b - a), a + r * (b - a));
+            if g(c) > g(d) {
+                b = d;
+            } else {
+                a = c;
+            }
+        }
+        0.5 * (a + b)
+    };
+    // Backward whirl is at negative frequencies of x + iy.
+    let f_back = -find(-1.05 * backward, -0.95 * backward);
+    let f_fwd = find(0.95 * forward, 1.05 * forward);
+    println!(
+        "1600 rpm: backward {f_back:.3} Hz (chain {backward:.3}, {:+.3} %), forward {f_fwd:.3} Hz \
+         (chain {forward:.3}, {:+.3} %); {:.1} µs per step",
+        100.0 * (f_back / backward - 1.0),
+        100.0 * (f_fwd / forward - 1.0),
+        1e6 * out.wall_s / out.steps as f64
+    );
+    assert!(f_back < 207.0 && f_fwd > 207.1);
+    assert!((f_back / backward - 1.0).abs() < 2e-3);
+    assert!((f_fwd / forward - 1.0).abs() < 2e-3);
+}
