@@ -561,6 +561,13 @@ mod tests {
         let mut p = crate::presets::paper();
         p.damping.lateral_coefficient = Some(1.0);
         p.damping.torsional_coefficient = Some(1.0);
+        p.hammer = Some(HammerParams {
+            station: HammerStation::Disc,
+            impulse: 1.0,
+            angle: 0.0,
+            time: 0.0,
+            duration: 1e-4,
+        });
         let table = toml::Table::try_from(&p).unwrap();
         fn walk(prefix: &str, table: &toml::Table, count: &mut usize) {
             for (key, value) in table {
