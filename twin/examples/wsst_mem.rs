@@ -1,7 +1,7 @@
 //! Peak-memory probe: one WSST (and optionally ridges) of 2^18 samples at
 //! fs = 10 kHz, band 20–2000 Hz, nv = 32. Run under `/usr/bin/time -v`.
 //!
-//! Usage: `wsst_mem [first|second] [refine] [pad] [ridge]`
+//! Usage: `wsst_mem [first|second] [refine] [pad] [reuse] [ridge] [quadratic]`
 use std::time::Instant;
 use twin::analysis::cwt::{CwtConfig, CwtWavelet};
 use twin::analysis::ridge::{JumpPenalty, RidgeConfig, RidgeTracker};
@@ -83,6 +83,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             t3.elapsed().as_secs_f64(),
             ridges[0].freq_hz.iter().sum::<f64>() / n as f64
         );
+    }
+    if has("quadratic") {
+        let rc = RidgeConfig {
+            count: 1,
+            penalty: JumpPenalty::Quadratic(0.5),
+            band_half_width: 4,
+        };
+        let mut tracker = RidgeTracker::new();
+        for _ in 0..3 {
+            let t3 = Instant::now();
+            let ridges = tracker.extract(&w, &rc)?;
+            println!(
+                "1 ridge (quadratic) {:.3} s, mean IF {:.2} Hz",
+                t3.elapsed().as_secs_f64(),
+                ridges[0].freq_hz.iter().sum::<f64>() / n as f64
+            );
+        }
     }
     Ok(())
 }

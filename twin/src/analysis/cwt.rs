@@ -18,11 +18,15 @@
 //! samples with the record centred (`(P − N)/2` samples on the left). With
 //! `min_pad = 0` and N a power of two there is no padding, i.e. the record is
 //! treated as periodic. One forward FFT of the padded record (f64) and one
-//! inverse FFT per row and per transform kind (f32, plans and buffers reused).
-//! Coefficients are stored as `Complex<f32>`, row-major `[row][sample]`.
+//! inverse FFT per row and per transform kind (f32, out of place; plans shared,
+//! work buffers reused per thread, rows computed in parallel with rayon, each
+//! row by exactly the same arithmetic whatever the thread, so results are
+//! bit-identical run to run). Coefficients are stored as `Complex<f32>`,
+//! row-major `[row][sample]`.
 
 use std::sync::Arc;
 
+use rayon::prelude::*;
 use rustfft::num_complex::Complex;
 use rustfft::{Fft, FftPlanner};
 
@@ -115,14 +119,21 @@ impl CwtWavelet {
 
     /// dψ̂/dξ (per rad); 0 for ξ ≤ 0.
     pub fn psi_hat_derivative(&self, xi: f64) -> f64 {
+        self.psi_hat_and_derivative(xi).1
+    }
+
+    /// `(ψ̂(ξ), dψ̂/dξ)` with one evaluation of ψ̂ (same values as
+    /// [`CwtWavelet::psi_hat`] and [`CwtWavelet::psi_hat_derivative`]).
+    pub(crate) fn psi_hat_and_derivative(&self, xi: f64) -> (f64, f64) {
         if xi <= 0.0 {
-            return 0.0;
+            return (0.0, 0.0);
         }
         let value = self.psi_hat(xi);
-        match *self {
+        let derivative = match *self {
             Self::Morlet { omega0 } => -(xi - omega0) * value,
             Self::Morse { gamma, beta } => (beta / xi - gamma * xi.powf(gamma - 1.0)) * value,
-        }
+        };
+        (value, derivative)
     }
 
     /// ξ range (rad) outside which ψ̂ < 2·`rel`; the lower end is 0 when ψ̂
@@ -328,8 +339,25 @@ pub struct Cwt {
     inverse: Arc<dyn Fft<f32>>,
     forward_buffer: Vec<Complex<f64>>,
     forward_scratch: Vec<Complex<f64>>,
-    inverse_scratch: Vec<Complex32>,
-    pub(crate) rows: Vec<Vec<Complex32>>,
+}
+
+/// Per-thread work space of [`Cwt::compute_rows`]: one filtered-spectrum
+/// buffer (destroyed by the out-of-place inverse FFT), one output row of P
+/// padded samples per transform kind, and the FFT scratch.
+#[derive(Debug, Clone)]
+pub(crate) struct RowWork {
+    input: Vec<Complex32>,
+    /// `kinds·P` samples: row `i` of the last [`Cwt::compute_rows`] call is
+    /// `rows[i·P..(i + 1)·P]` (the record is `[pad_left..pad_left + N]` of it).
+    pub(crate) rows: Vec<Complex32>,
+    scratch: Vec<Complex32>,
+}
+
+impl RowWork {
+    /// Row `i` (P padded samples) of the last computation.
+    pub(crate) fn row(&self, i: usize, padded_len: usize) -> &[Complex32] {
+        &self.rows[i * padded_len..(i + 1) * padded_len]
+    }
 }
 
 impl std::fmt::Debug for Cwt {
@@ -370,6 +398,17 @@ impl CwtMatrix {
 impl Cwt {
     /// Plan a CWT of records of `len` samples (`len >= 2`) with `config`.
     pub fn new(config: CwtConfig, len: usize) -> AnalysisResult<Self> {
+        Self::with_derivative(config, len, true)
+    }
+
+    /// As [`Cwt::new`]; the ψ̂' filters (needed only by the `TPsi` and
+    /// `DTPsi` kinds, i.e. by the second-order WSST) are stored only when
+    /// `derivative` is true (4 bytes per filter bin).
+    pub(crate) fn with_derivative(
+        config: CwtConfig,
+        len: usize,
+        derivative: bool,
+    ) -> AnalysisResult<Self> {
         config.validate()?;
         if len < 2 {
             return Err(AnalysisError::CountOutOfRange {
@@ -397,20 +436,38 @@ impl Cwt {
         let (xi_lo, xi_hi) = config.wavelet.support(FILTER_REL_CUTOFF);
         let half = padded_len / 2;
         let bin_step = 2.0 * std::f64::consts::PI / padded_len as f64;
+        // Rows' filters are independent: evaluated in parallel, concatenated
+        // in row order.
+        let wavelet = config.wavelet;
+        let per_row: Vec<(usize, Vec<f32>, Vec<f32>)> = scales
+            .par_iter()
+            .map(|&a| {
+                let start = ((xi_lo / (a * bin_step)).ceil() as usize).max(1);
+                let end = ((xi_hi / (a * bin_step)).floor() as usize).min(half);
+                let (values, mut derivatives): (Vec<f32>, Vec<f32>) = (start
+                    ..end.max(start - 1) + 1)
+                    .map(|m| {
+                        let (value, slope) =
+                            wavelet.psi_hat_and_derivative(a * bin_step * m as f64);
+                        (value as f32, slope as f32)
+                    })
+                    .unzip();
+                if !derivative {
+                    derivatives = Vec::new();
+                }
+                (start, values, derivatives)
+            })
+            .collect();
         let mut support_start = Vec::with_capacity(scales.len());
         let mut support_offset = Vec::with_capacity(scales.len() + 1);
-        let mut filter = Vec::new();
-        let mut filter_derivative = Vec::new();
-        for &a in &scales {
-            let start = ((xi_lo / (a * bin_step)).ceil() as usize).max(1);
-            let end = ((xi_hi / (a * bin_step)).floor() as usize).min(half);
+        let total: usize = per_row.iter().map(|r| r.1.len()).sum();
+        let mut filter = Vec::with_capacity(total);
+        let mut filter_derivative = Vec::with_capacity(if derivative { total } else { 0 });
+        for (start, values, derivatives) in per_row {
             support_start.push(start);
             support_offset.push(filter.len());
-            for m in start..end.max(start - 1) + 1 {
-                let xi = a * bin_step * m as f64;
-                filter.push(config.wavelet.psi_hat(xi) as f32);
-                filter_derivative.push(config.wavelet.psi_hat_derivative(xi) as f32);
-            }
+            filter.extend_from_slice(&values);
+            filter_derivative.extend_from_slice(&derivatives);
         }
         support_offset.push(filter.len());
         let mut planner64 = FftPlanner::<f64>::new();
@@ -432,10 +489,8 @@ impl Cwt {
             spectrum: vec![zero32; padded_len],
             forward_scratch: vec![Complex::new(0.0, 0.0); forward.get_inplace_scratch_len()],
             forward_buffer: vec![Complex::new(0.0, 0.0); padded_len],
-            inverse_scratch: vec![zero32; inverse.get_inplace_scratch_len()],
             forward,
             inverse,
-            rows: Vec::new(),
         })
     }
 
@@ -512,25 +567,58 @@ impl Cwt {
         Ok(())
     }
 
-    /// Compute row `k` of each transform in `kernels` into `self.rows[i]`
-    /// (P padded samples each; the record is `[pad_left..pad_left + N]`).
-    /// Requires a prior [`Cwt::load`].
-    pub(crate) fn compute_rows(&mut self, k: usize, kernels: &[Kernel]) {
+    /// A work space for [`Cwt::compute_rows`] with up to `kinds` transform kinds.
+    pub(crate) fn row_work(&self, kinds: usize) -> RowWork {
         let zero = Complex32::new(0.0, 0.0);
-        while self.rows.len() < kernels.len() {
-            self.rows.push(vec![zero; self.padded_len]);
+        RowWork {
+            input: vec![zero; self.padded_len],
+            rows: vec![zero; kinds * self.padded_len],
+            scratch: vec![zero; self.inverse.get_outofplace_scratch_len()],
         }
+    }
+
+    /// Compute row `k` of each transform in `kernels` into `work.rows`
+    /// (P padded samples each; the record is `[pad_left..pad_left + N]`).
+    /// Requires a prior [`Cwt::load`]; `work` from [`Cwt::row_work`] with at
+    /// least `kernels.len()` kinds. Takes `&self`, so rows can be computed on
+    /// several threads at once, each with its own `work`.
+    pub(crate) fn compute_rows(&self, k: usize, kernels: &[Kernel], work: &mut RowWork) {
+        self.compute_rows_direct(k, kernels, work, None);
+    }
+
+    /// As [`Cwt::compute_rows`]; when `first` is given (P samples), the first
+    /// kind's row is written there instead of into `work.rows` (saves a copy
+    /// when the record is not padded).
+    pub(crate) fn compute_rows_direct(
+        &self,
+        k: usize,
+        kernels: &[Kernel],
+        work: &mut RowWork,
+        mut first: Option<&mut [Complex32]>,
+    ) {
+        let zero = Complex32::new(0.0, 0.0);
+        let p = self.padded_len;
+        if work.rows.len() < kernels.len() * p {
+            work.rows.resize(kernels.len() * p, zero);
+        }
+        work.input.resize(p, zero);
         let start = self.support_start[k];
         let (o0, o1) = (self.support_offset[k], self.support_offset[k + 1]);
         let filter = &self.filter[o0..o1];
-        let derivative = &self.filter_derivative[o0..o1];
+        // Empty when planned without ψ̂' filters (then TPsi/DTPsi rows are 0).
+        let derivative = self.filter_derivative.get(o0..o1).unwrap_or(&[]);
         let spectrum = &self.spectrum[start..start + filter.len()];
         let bin_step = (2.0 * std::f64::consts::PI / self.padded_len as f64) as f32;
-        for (row, kernel) in self.rows.iter_mut().zip(kernels) {
-            // The band is overwritten below; only the rest needs zeroing.
-            row[..start].fill(zero);
-            row[start + filter.len()..].fill(zero);
-            let band = &mut row[start..start + filter.len()];
+        for (i, (row, kernel)) in work.rows.chunks_exact_mut(p).zip(kernels).enumerate() {
+            let row = match first.as_deref_mut() {
+                Some(direct) if i == 0 && direct.len() == p => direct,
+                _ => row,
+            };
+            // The out-of-place FFT uses its input as scratch: refill it whole.
+            let input = &mut work.input;
+            input[..start].fill(zero);
+            input[start + filter.len()..].fill(zero);
+            let band = &mut input[start..start + filter.len()];
             match kernel {
                 Kernel::Psi => {
                     for ((out, x), g) in band.iter_mut().zip(spectrum).zip(filter) {
@@ -551,6 +639,9 @@ impl Cwt {
                         *out = x * (-w * w * g);
                     }
                 }
+                Kernel::TPsi | Kernel::DTPsi if derivative.len() != band.len() => {
+                    band.fill(zero);
+                }
                 Kernel::TPsi => {
                     for ((out, x), d) in band.iter_mut().zip(spectrum).zip(derivative) {
                         *out = Complex32::new(x.im, -x.re) * *d;
@@ -566,7 +657,7 @@ impl Cwt {
                 }
             }
             self.inverse
-                .process_with_scratch(row, &mut self.inverse_scratch);
+                .process_outofplace_with_scratch(input, row, &mut work.scratch);
         }
     }
 
@@ -575,10 +666,14 @@ impl Cwt {
         self.load(signal)?;
         let (n, rows) = (self.len, self.n_rows());
         let mut data = vec![Complex32::new(0.0, 0.0); n * rows];
-        for (k, out) in data.chunks_exact_mut(n).enumerate() {
-            self.compute_rows(k, &[Kernel::Psi]);
-            out.copy_from_slice(&self.rows[0][self.pad_left..self.pad_left + n]);
-        }
+        let this = &*self;
+        data.par_chunks_exact_mut(n).enumerate().for_each_init(
+            || this.row_work(1),
+            |work, (k, out)| {
+                this.compute_rows(k, &[Kernel::Psi], work);
+                out.copy_from_slice(&work.rows[this.pad_left..this.pad_left + n]);
+            },
+        );
         Ok(CwtMatrix {
             freqs_hz: self.freqs_hz.clone(),
             n_cols: n,

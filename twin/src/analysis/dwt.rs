@@ -13,6 +13,8 @@
 //! (m for displacement). Samples are taken as equally spaced; time does not
 //! enter.
 
+use rayon::prelude::*;
+
 use super::error::{check_finite, AnalysisError, AnalysisResult};
 
 /// Largest level accepted by [`Dwt::wavedec`] (PyWavelets only warns beyond
@@ -247,22 +249,19 @@ impl Dwt {
             });
         }
         check_finite("data", data)?;
+        self.dwt_unchecked(data, approx, detail);
+        Ok(())
+    }
+
+    /// [`Dwt::dwt_into`] of non-empty, finite `data` (not re-checked).
+    fn dwt_unchecked(&self, data: &[f64], approx: &mut Vec<f64>, detail: &mut Vec<f64>) {
         let n_out = dwt_coeff_len(data.len(), self.filter_len(), self.mode);
         approx.clear();
         detail.clear();
         approx.resize(n_out, 0.0);
         detail.resize(n_out, 0.0);
-        match self.mode {
-            ExtensionMode::Symmetric => {
-                down_convolve_symmetric(data, &self.bank.dec_lo, approx);
-                down_convolve_symmetric(data, &self.bank.dec_hi, detail);
-            }
-            ExtensionMode::Periodization => {
-                down_convolve_periodization(data, &self.bank.dec_lo, approx);
-                down_convolve_periodization(data, &self.bank.dec_hi, detail);
-            }
-        }
-        Ok(())
+        let (lo, hi) = (&self.bank.dec_lo, &self.bank.dec_hi);
+        down_convolve_pair(self.mode, data, lo, hi, approx, detail);
     }
 
     /// Inverse of one level (`pywt.idwt(cA, cD)`): `2n − L + 2` samples for
@@ -304,8 +303,7 @@ impl Dwt {
                     });
                 }
                 out.resize(2 * n + 2 - 2 * half, 0.0);
-                up_convolve_valid(approx, &self.bank.rec_lo, out);
-                up_convolve_valid(detail, &self.bank.rec_hi, out);
+                up_convolve_valid_pair(approx, detail, &self.bank.rec_lo, &self.bank.rec_hi, out);
             }
             ExtensionMode::Periodization => {
                 if n == 0 {
@@ -316,8 +314,13 @@ impl Dwt {
                     });
                 }
                 out.resize(2 * n, 0.0);
-                up_convolve_periodization(approx, &self.bank.rec_lo, out);
-                up_convolve_periodization(detail, &self.bank.rec_hi, out);
+                up_convolve_periodization_pair(
+                    approx,
+                    detail,
+                    &self.bank.rec_lo,
+                    &self.bank.rec_hi,
+                    out,
+                );
             }
         }
         Ok(())
@@ -348,7 +351,9 @@ impl Dwt {
         let mut next = Vec::new();
         for _ in 0..level {
             let mut detail = Vec::new();
-            self.dwt_into(&approx, &mut next, &mut detail)?;
+            // `data` was checked above; every level's input is a finite
+            // combination of it.
+            self.dwt_unchecked(&approx, &mut next, &mut detail);
             std::mem::swap(&mut approx, &mut next);
             details.push(detail);
         }
@@ -445,100 +450,253 @@ fn symmetric_index(index: isize, n: usize) -> usize {
     }
 }
 
-/// `out[o] = Σ_j f[j]·x̃[2o + 1 − j]`, x̃ the symmetric extension of `data`.
-fn down_convolve_symmetric(data: &[f64], filter: &[f64], out: &mut [f64]) {
-    let n = data.len();
-    let taps = filter.len();
-    for (o, value) in out.iter_mut().enumerate() {
-        let i = 2 * o + 1;
-        let mut sum = 0.0;
-        if i >= taps - 1 && i < n {
-            let window = &data[i + 1 - taps..=i];
-            for (f, x) in filter.iter().zip(window.iter().rev()) {
-                sum += f * x;
-            }
-        } else {
-            for (j, f) in filter.iter().enumerate() {
-                sum += f * data[symmetric_index(i as isize - j as isize, n)];
-            }
+/// Outputs per parallel task of the convolutions; shorter bands run on the
+/// calling thread. Every output is computed by the same arithmetic (same
+/// summation order) whatever the split, so results do not depend on it.
+const PAR_CHUNK: usize = 1 << 14;
+
+/// Calls `$body` with `$taps` as a const generic filter length (even
+/// lengths 2..=20, the supported wavelets), else with the dynamic length.
+macro_rules! with_taps {
+    ($len:expr, $f:ident, ($($arg:expr),*)) => {
+        match $len {
+            2 => $f::<2>($($arg),*),
+            4 => $f::<4>($($arg),*),
+            6 => $f::<6>($($arg),*),
+            8 => $f::<8>($($arg),*),
+            10 => $f::<10>($($arg),*),
+            12 => $f::<12>($($arg),*),
+            14 => $f::<14>($($arg),*),
+            16 => $f::<16>($($arg),*),
+            18 => $f::<18>($($arg),*),
+            20 => $f::<20>($($arg),*),
+            _ => $f::<0>($($arg),*),
         }
-        *value = sum;
-    }
+    };
 }
 
-/// `out[o] = Σ_j f[j]·x̂[(L/2 + 2o − j) mod N']`, x̂ the record padded to even
-/// length N' by repeating its last sample.
-fn down_convolve_periodization(data: &[f64], filter: &[f64], out: &mut [f64]) {
+/// Both decomposition bands in one pass over `data` (the two sums of each
+/// output are formed in the same order as separate passes would):
+/// symmetric: `out[o] = Σ_j f[j]·x̃[2o + 1 − j]`, x̃ the half-sample symmetric
+/// extension of `data`; periodization: `out[o] = Σ_j f[j]·x̂[(L/2 + 2o − j) mod N']`,
+/// x̂ the record padded to even length N' by repeating its last sample.
+fn down_convolve_pair(
+    mode: ExtensionMode,
+    data: &[f64],
+    lo: &[f64],
+    hi: &[f64],
+    out_lo: &mut [f64],
+    out_hi: &mut [f64],
+) {
+    let taps = lo.len();
+    if out_lo.len() <= PAR_CHUNK {
+        with_taps!(taps, down_block, (mode, data, lo, hi, 0, out_lo, out_hi));
+        return;
+    }
+    out_lo
+        .par_chunks_mut(PAR_CHUNK)
+        .zip(out_hi.par_chunks_mut(PAR_CHUNK))
+        .enumerate()
+        .for_each(|(c, (a, d))| {
+            with_taps!(taps, down_block, (mode, data, lo, hi, c * PAR_CHUNK, a, d));
+        });
+}
+
+/// Outputs `first..first + out_lo.len()` of [`down_convolve_pair`]; `T` is
+/// the filter length when known at compile time (0: use `lo.len()`).
+fn down_block<const T: usize>(
+    mode: ExtensionMode,
+    data: &[f64],
+    lo: &[f64],
+    hi: &[f64],
+    first: usize,
+    out_lo: &mut [f64],
+    out_hi: &mut [f64],
+) {
     let n = data.len();
+    let taps = if T == 0 { lo.len() } else { T };
+    let (lo, hi) = (&lo[..taps], &hi[..taps]);
     let n_even = n + n % 2;
-    let taps = filter.len();
     let last = data[n - 1];
-    for (o, value) in out.iter_mut().enumerate() {
-        let i = taps / 2 + 2 * o;
-        let mut sum = 0.0;
+    let centre = |o: usize| match mode {
+        ExtensionMode::Symmetric => 2 * o + 1,
+        ExtensionMode::Periodization => taps / 2 + 2 * o,
+    };
+    // Interior outputs (whole filter window inside the record) in tiles of
+    // TILE: the lanes are different outputs, each summing its taps in the
+    // same order as the scalar loop below, so the compiler can vectorise
+    // across outputs without reassociating any sum.
+    const TILE: usize = 8;
+    let len = out_lo.len();
+    let mut m_start = 0;
+    while m_start < len && centre(first + m_start) < taps - 1 {
+        m_start += 1;
+    }
+    let mut m_end = m_start;
+    while m_end + TILE <= len && centre(first + m_end + TILE - 1) < n {
+        m_end += TILE;
+    }
+    for (t, (a, d)) in out_lo[m_start..m_end]
+        .chunks_exact_mut(TILE)
+        .zip(out_hi[m_start..m_end].chunks_exact_mut(TILE))
+        .enumerate()
+    {
+        let i0 = centre(first + m_start + t * TILE);
+        let (mut sum_lo, mut sum_hi) = ([0.0f64; TILE], [0.0f64; TILE]);
+        for (j, (fl, fh)) in lo.iter().zip(hi).enumerate() {
+            let base = i0 - j;
+            let x = &data[base..base + 2 * TILE - 1];
+            for k in 0..TILE {
+                sum_lo[k] += fl * x[2 * k];
+                sum_hi[k] += fh * x[2 * k];
+            }
+        }
+        a.copy_from_slice(&sum_lo);
+        d.copy_from_slice(&sum_hi);
+    }
+    for (m, (a, d)) in out_lo.iter_mut().zip(out_hi.iter_mut()).enumerate() {
+        if (m_start..m_end).contains(&m) {
+            continue;
+        }
+        let o = first + m;
+        let i = centre(o);
+        let (mut sum_lo, mut sum_hi) = (0.0, 0.0);
         if i >= taps - 1 && i < n {
             let window = &data[i + 1 - taps..=i];
-            for (f, x) in filter.iter().zip(window.iter().rev()) {
-                sum += f * x;
+            for ((fl, fh), x) in lo.iter().zip(hi).zip(window.iter().rev()) {
+                sum_lo += fl * x;
+                sum_hi += fh * x;
             }
         } else {
-            for (j, f) in filter.iter().enumerate() {
-                let m = (i as isize - j as isize).rem_euclid(n_even as isize) as usize;
-                sum += f * if m < n { data[m] } else { last };
+            for (j, (fl, fh)) in lo.iter().zip(hi).enumerate() {
+                let x = match mode {
+                    ExtensionMode::Symmetric => data[symmetric_index(i as isize - j as isize, n)],
+                    ExtensionMode::Periodization => {
+                        let m = (i as isize - j as isize).rem_euclid(n_even as isize) as usize;
+                        if m < n {
+                            data[m]
+                        } else {
+                            last
+                        }
+                    }
+                };
+                sum_lo += fl * x;
+                sum_hi += fh * x;
             }
         }
-        *value = sum;
+        *a = sum_lo;
+        *d = sum_hi;
     }
 }
 
-/// Adds the "valid" upsampled convolution: for `i = L/2−1 .. n`,
-/// `out[2(i−L/2+1)] += Σ_j f[2j]·c[i−j]`, `out[2(i−L/2+1)+1] += Σ_j f[2j+1]·c[i−j]`.
-fn up_convolve_valid(coeffs: &[f64], filter: &[f64], out: &mut [f64]) {
-    let half = filter.len() / 2;
-    for i in half - 1..coeffs.len() {
-        let o = 2 * (i + 1 - half);
-        let mut even = 0.0;
-        let mut odd = 0.0;
-        for j in 0..half {
-            let c = coeffs[i - j];
-            even += filter[2 * j] * c;
-            odd += filter[2 * j + 1] * c;
+/// Adds the "valid" upsampled convolutions of both bands: for
+/// `i = L/2−1 .. n`, `out[2(i−L/2+1)] += Σ_j f[2j]·c[i−j]`,
+/// `out[2(i−L/2+1)+1] += Σ_j f[2j+1]·c[i−j]`, first with (`approx`,
+/// `rec_lo`), then with (`detail`, `rec_hi`) — per output sample the same
+/// additions in the same order as two separate passes.
+fn up_convolve_valid_pair(
+    approx: &[f64],
+    detail: &[f64],
+    rec_lo: &[f64],
+    rec_hi: &[f64],
+    out: &mut [f64],
+) {
+    let taps = rec_lo.len();
+    // Output pairs (2p, 2p + 1) come from i = p + L/2 − 1.
+    let pairs = out.len() / 2;
+    if pairs <= PAR_CHUNK {
+        with_taps!(
+            taps,
+            up_valid_block,
+            (approx, detail, rec_lo, rec_hi, 0, out)
+        );
+        return;
+    }
+    out.par_chunks_mut(2 * PAR_CHUNK)
+        .enumerate()
+        .for_each(|(c, block)| {
+            with_taps!(
+                taps,
+                up_valid_block,
+                (approx, detail, rec_lo, rec_hi, c * PAR_CHUNK, block)
+            );
+        });
+}
+
+/// Output pairs `first..first + out.len()/2` of [`up_convolve_valid_pair`].
+fn up_valid_block<const T: usize>(
+    approx: &[f64],
+    detail: &[f64],
+    rec_lo: &[f64],
+    rec_hi: &[f64],
+    first: usize,
+    out: &mut [f64],
+) {
+    let taps = if T == 0 { rec_lo.len() } else { T };
+    let half = taps / 2;
+    let (rec_lo, rec_hi) = (&rec_lo[..taps], &rec_hi[..taps]);
+    for (m, pair) in out.chunks_exact_mut(2).enumerate() {
+        let i = first + m + half - 1;
+        let (mut even_lo, mut odd_lo, mut even_hi, mut odd_hi) = (0.0, 0.0, 0.0, 0.0);
+        let a = &approx[i + 1 - half..=i];
+        let d = &detail[i + 1 - half..=i];
+        for (j, (ca, cd)) in a.iter().rev().zip(d.iter().rev()).enumerate() {
+            even_lo += rec_lo[2 * j] * ca;
+            odd_lo += rec_lo[2 * j + 1] * ca;
+            even_hi += rec_hi[2 * j] * cd;
+            odd_hi += rec_hi[2 * j + 1] * cd;
         }
-        out[o] += even;
-        out[o + 1] += odd;
+        pair[0] += even_lo;
+        pair[1] += odd_lo;
+        pair[0] += even_hi;
+        pair[1] += odd_hi;
     }
 }
 
-/// Adds the periodic upsampled convolution of PyWavelets' periodization idwt:
-/// for `k = 0..n`, with `s = L/4` and `o0 = 1` if `L/2` is even else 0,
-/// `out[(o0+2k) mod 2n] += Σ_j f[2j]·c[(s+k−j) mod n]` and
-/// `out[(o0+2k+1) mod 2n] += Σ_j f[2j+1]·c[(s+k−j) mod n]`.
-fn up_convolve_periodization(coeffs: &[f64], filter: &[f64], out: &mut [f64]) {
-    let n = coeffs.len();
-    let half = filter.len() / 2;
-    let start = filter.len() / 4;
+/// Adds the periodic upsampled convolutions of PyWavelets' periodization
+/// idwt for both bands: for `k = 0..n`, with `s = L/4` and `o0 = 1` if `L/2`
+/// is even else 0, `out[(o0+2k) mod 2n] += Σ_j f[2j]·c[(s+k−j) mod n]` and
+/// `out[(o0+2k+1) mod 2n] += Σ_j f[2j+1]·c[(s+k−j) mod n]`, first with
+/// (`approx`, `rec_lo`) then with (`detail`, `rec_hi`); each output index is
+/// hit once per band, so adding both at once keeps the order of additions.
+fn up_convolve_periodization_pair(
+    approx: &[f64],
+    detail: &[f64],
+    rec_lo: &[f64],
+    rec_hi: &[f64],
+    out: &mut [f64],
+) {
+    let n = approx.len();
+    let half = rec_lo.len() / 2;
+    let start = rec_lo.len() / 4;
     let o0 = if half.is_multiple_of(2) { 1 } else { 0 };
     let len_out = 2 * n;
     for k in 0..n {
         let i = start + k;
-        let mut even = 0.0;
-        let mut odd = 0.0;
+        let (mut even_lo, mut odd_lo, mut even_hi, mut odd_hi) = (0.0, 0.0, 0.0, 0.0);
         if i >= half - 1 && i < n {
             for j in 0..half {
-                let c = coeffs[i - j];
-                even += filter[2 * j] * c;
-                odd += filter[2 * j + 1] * c;
+                let (ca, cd) = (approx[i - j], detail[i - j]);
+                even_lo += rec_lo[2 * j] * ca;
+                odd_lo += rec_lo[2 * j + 1] * ca;
+                even_hi += rec_hi[2 * j] * cd;
+                odd_hi += rec_hi[2 * j + 1] * cd;
             }
         } else {
             for j in 0..half {
-                let c = coeffs[(i as isize - j as isize).rem_euclid(n as isize) as usize];
-                even += filter[2 * j] * c;
-                odd += filter[2 * j + 1] * c;
+                let m = (i as isize - j as isize).rem_euclid(n as isize) as usize;
+                let (ca, cd) = (approx[m], detail[m]);
+                even_lo += rec_lo[2 * j] * ca;
+                odd_lo += rec_lo[2 * j + 1] * ca;
+                even_hi += rec_hi[2 * j] * cd;
+                odd_hi += rec_hi[2 * j + 1] * cd;
             }
         }
         let o = o0 + 2 * k;
-        out[o % len_out] += even;
-        out[(o + 1) % len_out] += odd;
+        out[o % len_out] += even_lo;
+        out[(o + 1) % len_out] += odd_lo;
+        out[o % len_out] += even_hi;
+        out[(o + 1) % len_out] += odd_hi;
     }
 }
 
@@ -642,6 +800,79 @@ mod tests {
         assert_eq!(dwt_max_level(1001, 4), 8);
         assert_eq!(dwt_coeff_len(37, 8, ExtensionMode::Symmetric), 22);
         assert_eq!(dwt_coeff_len(37, 8, ExtensionMode::Periodization), 19);
+    }
+
+    /// The fused, tiled, parallel convolutions give bit-identical bands to
+    /// the plain two-pass definitions (long records: interior tiles and
+    /// several parallel chunks).
+    #[test]
+    fn fused_convolutions_equal_reference_bitwise() {
+        fn reference(data: &[f64], f: &[f64], mode: ExtensionMode, n_out: usize) -> Vec<f64> {
+            let n = data.len();
+            let taps = f.len();
+            let n_even = n + n % 2;
+            (0..n_out)
+                .map(|o| {
+                    let i = match mode {
+                        ExtensionMode::Symmetric => 2 * o + 1,
+                        ExtensionMode::Periodization => taps / 2 + 2 * o,
+                    };
+                    let mut sum = 0.0;
+                    for (j, c) in f.iter().enumerate() {
+                        let x = match mode {
+                            ExtensionMode::Symmetric => {
+                                data[symmetric_index(i as isize - j as isize, n)]
+                            }
+                            ExtensionMode::Periodization => {
+                                let m =
+                                    (i as isize - j as isize).rem_euclid(n_even as isize) as usize;
+                                if m < n {
+                                    data[m]
+                                } else {
+                                    data[n - 1]
+                                }
+                            }
+                        };
+                        sum += c * x;
+                    }
+                    sum
+                })
+                .collect()
+        }
+        let mut state = 7u64;
+        let data: Vec<f64> = (0..(3 * PAR_CHUNK + 1234))
+            .map(|_| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            })
+            .collect();
+        for w in [
+            Wavelet::Db(1),
+            Wavelet::Db(4),
+            Wavelet::Sym(8),
+            Wavelet::Db(10),
+        ] {
+            for mode in [ExtensionMode::Symmetric, ExtensionMode::Periodization] {
+                for len in [data.len(), data.len() - 1, 2 * PAR_CHUNK + 17] {
+                    let x = &data[..len];
+                    let dwt = Dwt::new(w, mode).unwrap();
+                    let (a, d) = dwt.dwt(x).unwrap();
+                    let bank = w.filter_bank().unwrap();
+                    assert_eq!(
+                        a,
+                        reference(x, &bank.dec_lo, mode, a.len()),
+                        "{w:?} {mode:?}"
+                    );
+                    assert_eq!(
+                        d,
+                        reference(x, &bank.dec_hi, mode, d.len()),
+                        "{w:?} {mode:?}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -17,6 +17,8 @@
 //! otherwise parabolic interpolation of `ln|T|²` over the three rows around the
 //! ridge, on the log-frequency axis.
 
+use rayon::prelude::*;
+
 use super::error::{AnalysisError, AnalysisResult};
 use super::ssq::{fast_log2, Wsst};
 
@@ -24,6 +26,9 @@ use super::ssq::{fast_log2, Wsst};
 const ENERGY_FLOOR: f32 = 1e-12;
 /// Columns per block when building the cost matrix.
 const COST_BLOCK: usize = 64;
+/// Columns per chunk of the pipelined cost build (one chunk is built while
+/// the DP walks the previous one).
+const PIPE_COLS: usize = 4096;
 
 /// Jump penalty between consecutive samples of a ridge.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -93,9 +98,14 @@ pub struct RidgeTracker {
     back: Vec<u16>,
     previous: Vec<f64>,
     transformed: Vec<f64>,
-    arg: Vec<u16>,
     envelope_at: Vec<usize>,
     envelope_from: Vec<f64>,
+    /// `d[q] + λq²` of the quadratic distance transform.
+    lifted: Vec<f64>,
+    /// Lifted values of the lower envelope's parabolas.
+    stacked: Vec<f64>,
+    /// `1/(2λd)` for jumps of d rows (quadratic penalty).
+    inverse_span: Vec<f64>,
 }
 
 impl RidgeTracker {
@@ -123,40 +133,87 @@ impl RidgeTracker {
             }
         }
         let mut out = vec![0usize; n_cols];
-        let total = self.path_into(&transposed, n_rows, n_cols, penalty, &mut out);
+        let total = self.path_into(&mut transposed, n_rows, n_cols, penalty, &mut out, None);
         Ok((out, total))
     }
 
+    /// Dynamic programming over the column-major `cost` (`[b][k]`); with
+    /// `source`, `cost` is built from the transform while the DP runs: each
+    /// chunk of `PIPE_COLS` columns is built on one thread while the DP
+    /// walks the previous chunk on another (the DP is sequential in time).
     fn path_into(
         &mut self,
-        cost: &[f32],
+        cost: &mut [f32],
         n_rows: usize,
         n_cols: usize,
         penalty: JumpPenalty,
         out: &mut [usize],
+        source: Option<CostSource<'_>>,
     ) -> f64 {
         self.back.resize(n_rows * n_cols, 0);
-        for v in [&mut self.previous, &mut self.transformed] {
+        for v in [
+            &mut self.previous,
+            &mut self.transformed,
+            &mut self.lifted,
+            &mut self.stacked,
+        ] {
             v.resize(n_rows, 0.0);
         }
-        self.arg.resize(n_rows, 0);
+        self.envelope_at.resize(n_rows, 0);
+        self.envelope_from.resize(n_rows, 0.0);
+        if let JumpPenalty::Quadratic(lambda) = penalty {
+            self.inverse_span.clear();
+            self.inverse_span
+                .extend((0..n_rows).map(|d| 1.0 / (2.0 * lambda * d as f64)));
+        }
+        let chunk = PIPE_COLS * n_rows;
+        if let Some(src) = &source {
+            let first = chunk.min(cost.len());
+            src.fill_parallel(0, &mut cost[..first]);
+        }
         for (p, &c) in self.previous.iter_mut().zip(&cost[..n_rows]) {
             *p = c as f64;
         }
-        for b in 1..n_cols {
-            distance_transform(
-                penalty,
-                &self.previous,
-                &mut self.transformed,
-                &mut self.arg,
-                &mut self.envelope_at,
-                &mut self.envelope_from,
-            );
-            self.back[b * n_rows..(b + 1) * n_rows].copy_from_slice(&self.arg);
-            let column = &cost[b * n_rows..(b + 1) * n_rows];
-            for ((p, t), c) in self.previous.iter_mut().zip(&self.transformed).zip(column) {
-                *p = t + *c as f64;
+        let mut work = DistanceWork {
+            envelope_at: &mut self.envelope_at,
+            envelope_from: &mut self.envelope_from,
+            lifted: &mut self.lifted,
+            stacked: &mut self.stacked,
+            inverse_span: &self.inverse_span,
+        };
+        let (previous, transformed) = (&mut self.previous, &mut self.transformed);
+        let mut col0 = 0;
+        while col0 < n_cols {
+            let col1 = (col0 + PIPE_COLS).min(n_cols);
+            let (done, rest) = cost.split_at_mut(col1 * n_rows);
+            let this = &done[col0 * n_rows..];
+            let back = &mut self.back[col0 * n_rows..col1 * n_rows];
+            let work = &mut work;
+            let (previous, transformed) = (&mut *previous, &mut *transformed);
+            let mut dp = move || {
+                for (j, (column, arg)) in this
+                    .chunks_exact(n_rows)
+                    .zip(back.chunks_exact_mut(n_rows))
+                    .enumerate()
+                {
+                    if col0 + j == 0 {
+                        continue;
+                    }
+                    // D_b[k] = min_j D_{b−1}[j] + P(k − j) + c_b[k]; `arg` is
+                    // the column's back-pointer row.
+                    distance_transform(penalty, previous, column, transformed, arg, work);
+                    std::mem::swap(previous, transformed);
+                }
+            };
+            match &source {
+                Some(src) if !rest.is_empty() => {
+                    let next_len = chunk.min(rest.len());
+                    let next = &mut rest[..next_len];
+                    rayon::join(dp, || src.fill(col1, next));
+                }
+                _ => dp(),
             }
+            col0 = col1;
         }
         let (mut best, mut total) = (0usize, f64::INFINITY);
         for (k, &d) in self.previous.iter().enumerate() {
@@ -186,11 +243,12 @@ impl RidgeTracker {
         }
         let (n_rows, n_cols) = (wsst.n_rows(), wsst.n_cols);
         check_shape(wsst.data.len(), n_rows, n_cols)?;
+        // A maximum does not depend on the order of the reduction.
         let max_energy = wsst
             .data
-            .iter()
-            .map(|t| t.norm_sqr())
-            .fold(0.0f32, f32::max);
+            .par_chunks(1 << 16)
+            .map(|c| c.iter().map(|t| t.norm_sqr()).fold(0.0f32, f32::max))
+            .reduce(|| 0.0f32, f32::max);
         if !(max_energy > 0.0 && max_energy.is_finite()) {
             return Err(AnalysisError::OutOfRange {
                 field: "max |T|^2",
@@ -200,27 +258,27 @@ impl RidgeTracker {
         }
         let inv = 1.0 / max_energy;
         let removed = -(ENERGY_FLOOR.ln());
-        self.cost.clear();
-        // Column-major cost `[b][k]`, built in blocks of columns so that both
-        // the reads of T and the writes stay in cache. Polynomial log2 (error
-        // < 1e−4 bit): costs need no more precision.
-        let to_nepers = -std::f32::consts::LN_2;
-        self.cost.resize(n_rows * n_cols, 0.0);
-        for b0 in (0..n_cols).step_by(COST_BLOCK) {
-            let b1 = (b0 + COST_BLOCK).min(n_cols);
-            for k in 0..n_rows {
-                let row = &wsst.data[k * n_cols + b0..k * n_cols + b1];
-                for (i, t) in row.iter().enumerate() {
-                    self.cost[(b0 + i) * n_rows + k] =
-                        to_nepers * fast_log2(t.norm_sqr() * inv + ENERGY_FLOOR);
-                }
-            }
-        }
         let mut cost = std::mem::take(&mut self.cost);
+        cost.clear();
+        cost.resize(n_rows * n_cols, 0.0);
+        let mut source = Some(CostSource {
+            wsst,
+            inv,
+            n_rows,
+            n_cols,
+        });
         let mut ridges = Vec::with_capacity(config.count);
         for _ in 0..config.count {
             let mut rows = vec![0usize; n_cols];
-            let total = self.path_into(&cost, n_rows, n_cols, config.penalty, &mut rows);
+            // The first path builds the cost matrix as it goes.
+            let total = self.path_into(
+                &mut cost,
+                n_rows,
+                n_cols,
+                config.penalty,
+                &mut rows,
+                source.take(),
+            );
             for (b, &r) in rows.iter().enumerate() {
                 let lo = r.saturating_sub(config.band_half_width);
                 let hi = (r + config.band_half_width).min(n_rows - 1);
@@ -246,6 +304,46 @@ impl RidgeTracker {
     }
 }
 
+/// Builds the column-major cell cost `c = −ln(|T|²/max|T|² + 1e−12)`
+/// (nepers) of a transform, in blocks of `COST_BLOCK` columns so that both
+/// the reads of T and the transposed writes stay in cache. Polynomial log2
+/// (error < 1e−4 bit): costs need no more precision.
+struct CostSource<'a> {
+    wsst: &'a Wsst,
+    /// `1/max|T|²` (per signal unit²).
+    inv: f32,
+    n_rows: usize,
+    n_cols: usize,
+}
+
+impl CostSource<'_> {
+    /// Columns `b0..b0 + block.len()/n_rows` into `block` (`[b][k]`).
+    fn fill(&self, b0: usize, block: &mut [f32]) {
+        let (n_rows, n_cols) = (self.n_rows, self.n_cols);
+        let to_nepers = -std::f32::consts::LN_2;
+        for (j, sub) in block.chunks_mut(COST_BLOCK * n_rows).enumerate() {
+            let c0 = b0 + j * COST_BLOCK;
+            let width = sub.len() / n_rows;
+            for k in 0..n_rows {
+                let start = k * n_cols + c0;
+                let row = &self.wsst.data[start..start + width];
+                for (i, t) in row.iter().enumerate() {
+                    sub[i * n_rows + k] =
+                        to_nepers * fast_log2(t.norm_sqr() * self.inv + ENERGY_FLOOR);
+                }
+            }
+        }
+    }
+
+    /// As [`CostSource::fill`], blocks in parallel.
+    fn fill_parallel(&self, b0: usize, block: &mut [f32]) {
+        block
+            .par_chunks_mut(COST_BLOCK * self.n_rows)
+            .enumerate()
+            .for_each(|(j, sub)| self.fill(b0 + j * COST_BLOCK, sub));
+    }
+}
+
 fn check_shape(len: usize, n_rows: usize, n_cols: usize) -> AnalysisResult<()> {
     if n_rows == 0 || n_rows > super::cwt::MAX_CWT_ROWS {
         return Err(AnalysisError::CountOutOfRange {
@@ -264,48 +362,94 @@ fn check_shape(len: usize, n_rows: usize, n_cols: usize) -> AnalysisResult<()> {
     Ok(())
 }
 
-/// `out[k] = min_j d[j] + P(k − j)`, `arg[k]` the minimising j. O(len).
+/// Work buffers of [`distance_transform`] (`len` = rows each).
+struct DistanceWork<'a> {
+    envelope_at: &'a mut [usize],
+    envelope_from: &'a mut [f64],
+    lifted: &'a mut [f64],
+    /// Lifted value of each envelope entry (quadratic penalty only).
+    stacked: &'a mut [f64],
+    /// `1/(2λd)` for d = 0..len (quadratic penalty only).
+    inverse_span: &'a [f64],
+}
+
+/// `out[k] = min_j d[j] + P(k − j) + c[k]`, `arg[k]` the minimising j. O(len).
 fn distance_transform(
     penalty: JumpPenalty,
     d: &[f64],
+    c: &[f32],
     out: &mut [f64],
     arg: &mut [u16],
-    envelope_at: &mut Vec<usize>,
-    envelope_from: &mut Vec<f64>,
+    work: &mut DistanceWork<'_>,
 ) {
     let n = d.len();
+    let (c, out, arg) = (&c[..n], &mut out[..n], &mut arg[..n]);
     match penalty {
-        JumpPenalty::Quadratic(lambda) if lambda > 0.0 => {
-            // Felzenszwalb–Huttenlocher lower envelope of parabolas.
-            envelope_at.clear();
-            envelope_from.clear();
-            envelope_at.push(0);
-            envelope_from.push(f64::NEG_INFINITY);
+        JumpPenalty::Quadratic(lambda) if lambda > 0.0 && work.inverse_span.len() >= n => {
+            // Felzenszwalb–Huttenlocher lower envelope of the parabolas
+            // q ↦ d[v] + λ(q − v)²: `at[0..=top]` are the envelope's parabolas,
+            // `from[i]` where parabola `at[i]` starts to be the lowest. The
+            // intersection of the parabolas of v < q is at
+            // s = (d[q] + λq² − d[v] − λv²)/(2λ(q − v)).
+            let at = &mut work.envelope_at[..n];
+            let from = &mut work.envelope_from[..n];
+            let lifted = &mut work.lifted[..n];
+            let inverse_span = &work.inverse_span[..n];
+            for (q, (l, &dq)) in lifted.iter_mut().zip(d).enumerate() {
+                *l = dq + lambda * (q * q) as f64;
+            }
+            // The top of the stack is kept in registers (`v_top`, `l_top`,
+            // `f_top`), and each entry's lifted value is stacked with it
+            // (`stacked`), so the pop/push decisions do not wait on
+            // dependent loads.
+            let stacked = &mut work.stacked[..n];
+            let mut top = 0usize;
+            at[0] = 0;
+            from[0] = f64::NEG_INFINITY;
+            stacked[0] = lifted[0];
+            let (mut v_top, mut l_top, mut f_top) = (0usize, lifted[0], f64::NEG_INFINITY);
             for q in 1..n {
-                let fq = d[q] + lambda * (q * q) as f64;
+                let lq = lifted[q];
                 loop {
-                    let v = envelope_at[envelope_at.len() - 1];
-                    let s =
-                        (fq - (d[v] + lambda * (v * v) as f64)) / (2.0 * lambda * (q - v) as f64);
-                    if s <= envelope_from[envelope_from.len() - 1] && envelope_at.len() > 1 {
-                        envelope_at.pop();
-                        envelope_from.pop();
+                    let s = (lq - l_top) * inverse_span[q - v_top];
+                    if s <= f_top && top > 0 {
+                        top -= 1;
+                        v_top = at[top];
+                        l_top = stacked[top];
+                        f_top = from[top];
                     } else {
-                        envelope_at.push(q);
-                        envelope_from.push(s);
+                        top += 1;
+                        at[top] = q;
+                        from[top] = s;
+                        stacked[top] = lq;
+                        (v_top, l_top, f_top) = (q, lq, s);
                         break;
                     }
                 }
             }
-            let mut j = 0;
-            for q in 0..n {
-                while j + 1 < envelope_at.len() && envelope_from[j + 1] < q as f64 {
-                    j += 1;
+            // Parabola `at[j]` is the lowest for the integers q with
+            // from[j] < q ≤ from[j + 1] (q = 0 in the first one): fill the
+            // output segment by segment.
+            let mut q = 0usize;
+            for j in 0..=top {
+                let end = if j < top {
+                    let e = from[j + 1];
+                    if e < 0.0 {
+                        0
+                    } else {
+                        (e.floor() as usize).saturating_add(1).min(n)
+                    }
+                } else {
+                    n
+                };
+                let v = at[j];
+                let dv = d[v];
+                while q < end {
+                    let dq = q as f64 - v as f64;
+                    out[q] = dv + lambda * dq * dq + c[q] as f64;
+                    arg[q] = v as u16;
+                    q += 1;
                 }
-                let v = envelope_at[j];
-                let dq = q as f64 - v as f64;
-                out[q] = d[v] + lambda * dq * dq;
-                arg[q] = v as u16;
             }
         }
         _ => {
@@ -317,8 +461,8 @@ fn distance_transform(
             // −λk + min_{j>=k} (d[j] + λj)): two independent running minima
             // (interleaved in one loop, `a < b ? a : b` compiles to `minsd`),
             // then an elementwise combine.
-            envelope_from.resize(n, 0.0);
-            envelope_at.resize(n, 0);
+            let envelope_from = &mut work.envelope_from[..n];
+            let envelope_at = &mut work.envelope_at[..n];
             let (mut up, mut up_j) = (f64::INFINITY, 0u16);
             let (mut down, mut down_j) = (f64::INFINITY, 0usize);
             for i in 0..n {
@@ -337,7 +481,8 @@ fn distance_transform(
             for k in 0..n {
                 let candidate = envelope_from[k];
                 let take = candidate < out[k];
-                out[k] = if take { candidate } else { out[k] };
+                let best = if take { candidate } else { out[k] };
+                out[k] = best + c[k] as f64;
                 arg[k] = if take { envelope_at[k] as u16 } else { arg[k] };
             }
         }
@@ -362,8 +507,9 @@ pub fn instantaneous_frequency(
         wsst.energy.len() == wsst.data.len() && wsst.mean_freq_hz.len() == wsst.data.len();
     let nv = wsst.voices_per_octave as f64;
     let f_min = wsst.freqs_hz[0];
+    // Columns are independent: computed in parallel, collected in order.
     Ok(rows
-        .iter()
+        .par_iter()
         .enumerate()
         .map(|(b, &r)| {
             if refined {
@@ -478,6 +624,46 @@ pub(crate) mod tests {
             prop_assert!((path_cost(&cost, cols, &fast, p) - fast_total).abs() < 1e-6);
             // Random real costs: the optimum is unique almost surely.
             prop_assert_eq!(fast, slow);
+        }
+    }
+
+    /// The first ridge of `extract` (cost built in chunks while the DP runs)
+    /// equals `path` on the same cost matrix, across chunk boundaries.
+    #[test]
+    fn pipelined_cost_build_equals_path() {
+        let (rows, cols) = (23usize, 2 * PIPE_COLS + 123);
+        let noise = gaussian(2 * rows * cols, 99);
+        let data: Vec<crate::analysis::cwt::Complex32> = noise
+            .chunks_exact(2)
+            .map(|z| crate::analysis::cwt::Complex32::new(z[0] as f32, z[1] as f32))
+            .collect();
+        let max = data.iter().map(|t| t.norm_sqr()).fold(0.0f32, f32::max);
+        let cost: Vec<f32> = data
+            .iter()
+            .map(|t| -std::f32::consts::LN_2 * fast_log2(t.norm_sqr() * (1.0 / max) + ENERGY_FLOOR))
+            .collect();
+        let wsst = Wsst {
+            freqs_hz: (0..rows).map(|k| 20.0 * (k as f64 / 32.0).exp2()).collect(),
+            voices_per_octave: 32,
+            fs_hz: 10_000.0,
+            n_cols: cols,
+            data,
+            energy: Vec::new(),
+            mean_freq_hz: Vec::new(),
+            order: crate::analysis::ssq::SsqOrder::First,
+        };
+        for penalty in [JumpPenalty::Quadratic(0.5), JumpPenalty::L1(1.0)] {
+            let rc = RidgeConfig {
+                count: 1,
+                penalty,
+                band_half_width: 2,
+            };
+            let ridge = RidgeTracker::new().extract(&wsst, &rc).unwrap();
+            let (path, total) = RidgeTracker::new()
+                .path(&cost, rows, cols, penalty)
+                .unwrap();
+            assert_eq!(ridge[0].rows, path, "{penalty:?}");
+            assert_eq!(ridge[0].cost, total, "{penalty:?}");
         }
     }
 
