@@ -29,12 +29,17 @@ fn bench(c: &mut Criterion) {
             b.iter(|| black_box(casing.evaluate(black_box(&stations))))
         });
     }
+    // The shaft at the screw 2 µm into its 1 mm clearance (the disc moves 1/s as far).
+    let clearance = spec.rig.params().rub_screw.clearance;
     let q = LumpedState {
-        disc: Vector3::new(1.02e-3, 0.0, 0.0),
+        disc: Vector3::new((clearance + 2e-6) / spec.rig.rub_screw_shape, 0.0, 0.0),
         ..LumpedState::default()
     };
     let mut stations = StationSet::default();
     shaft.kinematics(&q, &mut stations);
+    if !screw.evaluate(&stations).in_contact() {
+        return;
+    }
     group.bench_function("rub_screw_in_contact", |b| {
         b.iter(|| black_box(screw.evaluate(black_box(&stations))))
     });
