@@ -24,7 +24,7 @@ use nalgebra::Vector3;
 use rapier3d_f64::prelude::*;
 
 /// Mass given to the motor link for its (locked) translations [kg]; it has no effect on the motion.
-const MOTOR_LINK_MASS: f64 = 1.0;
+pub(crate) const MOTOR_LINK_MASS: f64 = 1.0;
 
 /// Index of the z-rotation coordinate in a joint's spatial coordinates.
 const ANG_Z: usize = 5;
@@ -49,7 +49,8 @@ pub struct RigMultibody {
     prescribed: bool,
 }
 
-fn body(mass_props: MassProperties) -> RigidBody {
+/// A dynamic link body of the rig's multibodies: its mass properties, never asleep, fast spin allowed.
+pub(crate) fn body(mass_props: MassProperties) -> RigidBody {
     RigidBodyBuilder::dynamic()
         .additional_mass_properties(mass_props)
         .can_sleep(false)

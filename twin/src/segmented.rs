@@ -45,13 +45,11 @@
 use crate::error::{Result, TwinError};
 use crate::modal::{SegmentInertia, Segmented};
 use crate::model::{shaft_spec, Drive, RigModel};
+use crate::multibody::{body, MOTOR_LINK_MASS};
 use crate::presets::pinned_static_shape;
 use crate::stations::{LumpedState, Station, StationKinematics, StationSet, WrenchSet};
 use nalgebra::Vector3;
 use rapier3d_f64::prelude::*;
-
-/// Mass of the motor link's (locked) translations [kg]; no effect on the motion.
-const MOTOR_LINK_MASS: f64 = 1.0;
 
 /// Speed scale of the bit's regularised dry friction [rad/s]: the torque is the sliding torque
 /// times ω/√(ω² + ω_s²).
@@ -63,14 +61,6 @@ fn na(v: Vector) -> Vector3<f64> {
 
 fn glam(v: &Vector3<f64>) -> Vector {
     Vector::new(v.x, v.y, v.z)
-}
-
-fn body(mass_props: MassProperties) -> RigidBody {
-    RigidBodyBuilder::dynamic()
-        .additional_mass_properties(mass_props)
-        .can_sleep(false)
-        .allow_fast_rotation(true)
-        .build()
 }
 
 /// A point on a segment: the segment and the height of the point above its bottom node [m].
