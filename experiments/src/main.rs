@@ -520,6 +520,18 @@ fn write_summary(
         s.natural_frequencies_hz.axial,
         s.natural_frequencies_hz.torsional_locked
     )?;
+    if !s.bending_modes_hz.is_empty() {
+        let modes: Vec<String> = s
+            .bending_modes_hz
+            .iter()
+            .map(|f| format!("{f:.3} Hz"))
+            .collect();
+        writeln!(
+            out,
+            "  bending modes   {} (the segmented chain at rest)",
+            modes.join(", ")
+        )?;
+    }
     writeln!(
         out,
         "  energy change   {:.4e} J (drive work less dissipation)",

@@ -59,6 +59,10 @@ pub struct RunSummary {
     pub spectrum_window_s: [f64; 2],
     /// Linearised natural frequencies from the inputs [Hz].
     pub natural_frequencies_hz: NaturalFrequenciesHz,
+    /// The segmented shaft's first three bending frequencies at rest, from the modal analysis of
+    /// the same chain [Hz] (each a degenerate x/y pair); empty for the lumped dynamics.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub bending_modes_hz: Vec<f64>,
     /// Fraction of the samples with any contact (casing or rub screw) [-].
     pub contact_fraction: f64,
     /// The same per pair [-].
@@ -241,8 +245,28 @@ pub fn summarize(spec: &RunSpec, output: &RunOutput, spectra: &RunSpectra) -> Ru
             torsional_locked: hz(nf.torsional_locked),
             torsional_free: hz(nf.torsional_free),
         },
+        bending_modes_hz: bending_modes_hz(spec),
         energy_change_j,
         completed: output.failure.is_none(),
         failure: output.failure.as_ref().map(|e| e.to_string()),
     }
+}
+
+/// The first three bending frequencies at rest of a segmented run's chain [Hz]; empty otherwise.
+fn bending_modes_hz(spec: &RunSpec) -> Vec<f64> {
+    if spec.sim.model != crate::scenario::ModelKind::Segmented {
+        return Vec::new();
+    }
+    let shaft = crate::model::shaft_spec(&spec.rig);
+    let Ok(chain) = crate::modal::Segmented::new(&shaft, spec.sim.segments) else {
+        return Vec::new();
+    };
+    let Ok(modes) = crate::modal::modes(&chain, 0.0) else {
+        return Vec::new();
+    };
+    modes
+        .chunks(2)
+        .take(3)
+        .map(|pair| pair.iter().map(|m| m.frequency_hz).sum::<f64>() / pair.len() as f64)
+        .collect()
 }
