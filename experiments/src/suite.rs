@@ -416,9 +416,9 @@ pub fn claims(runs: &[Run]) -> Vec<Claim> {
                 twin: format!(
                     "at 1880 rpm (1X = {f1x:.2} Hz) the NWSST ridges lie at {} Hz in air (contact {:.1} %) and at {} Hz in \
                      water (contact {:.1} %)",
-                    ridges(&a),
+                    ridges(a),
                     100.0 * air.summary.contact_fraction,
-                    ridges(&w),
+                    ridges(w),
                     100.0 * water.summary.contact_fraction
                 ),
                 verdict: match (na, nw) {

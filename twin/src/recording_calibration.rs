@@ -74,7 +74,7 @@ pub fn write_overlay_recording(
             let mx: Vec<f64> = measured.0.iter().map(|v| v - offset.0).collect();
             let my: Vec<f64> = measured.1.iter().map(|v| v - offset.1).collect();
             log_series(
-                &rec,
+                rec,
                 "/measured/x",
                 "measured X [m]",
                 rgb(200, 200, 200),
@@ -82,7 +82,7 @@ pub fn write_overlay_recording(
                 &mx,
             )?;
             log_series(
-                &rec,
+                rec,
                 "/measured/y",
                 "measured Y [m]",
                 rgb(200, 200, 200),
@@ -90,7 +90,7 @@ pub fn write_overlay_recording(
                 &my,
             )?;
             log_series(
-                &rec,
+                rec,
                 "/twin/x",
                 "twin X [m]",
                 rgb(214, 39, 40),
@@ -98,7 +98,7 @@ pub fn write_overlay_recording(
                 &twin.0[..n],
             )?;
             log_series(
-                &rec,
+                rec,
                 "/twin/y",
                 "twin Y [m]",
                 rgb(31, 119, 180),
@@ -171,7 +171,7 @@ pub fn write_overlay_recording(
                     .map(|b| b.speed * 60.0 / std::f64::consts::TAU)
                     .collect();
                 log_series(
-                    &rec,
+                    rec,
                     "/bode/amplitude",
                     "1X amplitude [m]",
                     rgb(214, 39, 40),
@@ -179,7 +179,7 @@ pub fn write_overlay_recording(
                     &amplitude,
                 )?;
                 log_series(
-                    &rec,
+                    rec,
                     "/bode/phase",
                     "1X phase [rad]",
                     rgb(31, 119, 180),
@@ -187,7 +187,7 @@ pub fn write_overlay_recording(
                     &phase,
                 )?;
                 log_series(
-                    &rec,
+                    rec,
                     "/bode/speed_rpm",
                     "speed [rpm]",
                     rgb(120, 120, 120),
