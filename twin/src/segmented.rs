@@ -78,14 +78,17 @@ pub struct SegmentedMultibody {
     /// Segment bodies, bottom (s = 0) first.
     segments: Vec<RigidBodyHandle>,
     disc: RigidBodyHandle,
+    /// Link id of the motor.
     motor_link: usize,
     /// Link id of each segment, bottom first.
     segment_links: Vec<usize>,
+    /// Generalized-velocity index of θ̇.
     motor_dof: usize,
     /// The top joint's axial slide.
     axial_dof: usize,
     /// First angular DoF of the joint at the top of each segment (x, y, z twist follow).
     joint_ang_dofs: Vec<usize>,
+    /// One segment's length [m], mass [kg] and inertias [kg m²].
     inertia: SegmentInertia,
     /// EI/ℓ [N m/rad].
     bending: f64,
@@ -100,11 +103,17 @@ pub struct SegmentedMultibody {
     /// The liquid's added mass on each segment, then on the disc [kg], and where it sits in the
     /// body's frame [m].
     added: Vec<(f64, Vector)>,
+    /// Where the disc's centre is on its segment.
     disc_point: SegmentPoint,
+    /// Where the rub screw's station is on its segment.
     rub_screw_point: SegmentPoint,
+    /// Height of the disc's mid-plane at rest [m].
     disc_height: f64,
+    /// L: shaft length [m].
     length: f64,
+    /// Whether the motor follows a prescribed profile (a kinematic joint).
     prescribed: bool,
+    /// g [m/s²].
     gravity: f64,
 }
 
