@@ -288,3 +288,143 @@ fn spinning_tap_splits_the_disc_rocking_pair() {
     assert!((f_back / backward - 1.0).abs() < 2e-3);
     assert!((f_fwd / forward - 1.0).abs() < 2e-3);
 }
+
+/// The scenario text with the segmented shaft's solver chosen.
+fn with_solver(text: &str, solver: &str) -> String {
+    text.replace(
+        "[simulation]\n",
+        &format!("[simulation]\nsegmented_solver = \"{solver}\"\n"),
+    )
+}
+
+/// Max |a − b| over max |b|.
+fn peak_difference(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    a.iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+        / scale
+}
+
+/// The two solvers of the segmented shaft (`simulation.segmented_solver`): Featherstone's
+/// articulated-body algorithm (the default) and rapier3d's multibody, two independent
+/// implementations of the same tree and the same step scheme. On the same runs, every sample's
+/// state within a small fraction of its peak:
+/// - spinning at 1200 rpm with its imbalance, tapped, no contact: the lateral orbit within 1 % of
+///   its peak, the spin within 1e-5. Both are first-order (symplectic Euler) discretisations of
+///   the same equations, with different terms explicit (rapier's gyroscopic and bending torques
+///   in the upper segment's frame, the articulated solver's in joint coordinates): the difference
+///   is O(dt) and halves with the step (measured 2.6e-3 at 1.25e-5 s, 6.4e-4 at a quarter of it);
+/// - the same with the rub screw 50 µm from the shaft, touched six times after the tap: as many
+///   touches in both, the orbit within 5 % and the contact force within 30 % of their peaks (a
+///   contact's onset a step earlier or later shifts its force pulse);
+/// - a torque-driven start from rest (the motor's characteristic, the bit off bottom): the motor
+///   and disc speeds to 1e-3 of their peaks; the torsion and axial dampers and springs are
+///   implicit in both, exactly in the articulated solver and by the engine's joint springs in
+///   rapier's.
+/// Both solvers' first sample (t = 0) carries the starting velocities.
+#[test]
+fn articulated_and_rapier_solvers_agree() {
+    let spin = "preset = \"bench\"\n\
+                [hammer]\nstation = \"rub_screw\"\nimpulse = 0.002\ntime = 0.01\n\
+                [drive]\nprofile = \"constant\"\nspeed_rpm = 1200.0\n\
+                [simulation]\nmodel = \"segmented\"\nduration = 0.06\ndt = 1.25e-5\nsample_dt = 1e-4\n";
+    let rub = spin.replace("[hammer]", "[rub_screw]\nclearance = 5e-5\n[hammer]");
+    let torque = "preset = \"bench\"\n\
+                  [drive]\nprofile = \"torque\"\nspeed_rpm = 0.0\nstall_torque = 2.0\nno_load_rpm = 1500.0\n\
+                  [simulation]\nmodel = \"segmented\"\nduration = 0.06\ndt = 1.25e-5\nsample_dt = 1e-4\n";
+    let run = |text: &str| {
+        let (_, a) = run_toml(&with_solver(text, "articulated"), ModelKind::Segmented);
+        let (_, r) = run_toml(&with_solver(text, "rapier"), ModelKind::Segmented);
+        (a.signals, r.signals)
+    };
+    let (a, r) = run(spin);
+    let (dx, dy, dphi) = (
+        peak_difference(&a.x, &r.x),
+        peak_difference(&a.y, &r.y),
+        peak_difference(&a.phi_rate, &r.phi_rate),
+    );
+    let (a2, r2) = run(&spin.replace("dt = 1.25e-5", "dt = 6.25e-6"));
+    let dx2 = peak_difference(&a2.x, &r2.x);
+    println!(
+        "spinning tap: x {dx:.2e}, y {dy:.2e}, φ̇ {dphi:.2e} of their peaks; x {dx2:.2e} at half \
+         the step (ratio {:.2})",
+        dx / dx2
+    );
+    assert!(dx < 1e-2 && dy < 1e-2 && dphi < 1e-5);
+    assert!((1.5..3.0).contains(&(dx / dx2)), "first-order convergence");
+    assert!(a.rub_screw.normal_force.iter().all(|f| *f == 0.0));
+    let (a, r) = run(&rub);
+    let touches = |f: &[f64]| f.windows(2).filter(|w| w[0] == 0.0 && w[1] > 0.0).count();
+    let (dx, dy, df) = (
+        peak_difference(&a.x, &r.x),
+        peak_difference(&a.y, &r.y),
+        peak_difference(&a.rub_screw.normal_force, &r.rub_screw.normal_force),
+    );
+    println!(
+        "rub screw at 50 µm: {} / {} touches; x {dx:.2e}, y {dy:.2e}, F_N {df:.2e} of their peaks",
+        touches(&a.rub_screw.normal_force),
+        touches(&r.rub_screw.normal_force)
+    );
+    assert_eq!(
+        touches(&a.rub_screw.normal_force),
+        touches(&r.rub_screw.normal_force)
+    );
+    assert!(touches(&a.rub_screw.normal_force) >= 5);
+    assert!(dx < 0.05 && dy < 0.05 && df < 0.3);
+    let (a, r) = run(torque);
+    let (dm, dd, dz) = (
+        peak_difference(&a.theta_rate, &r.theta_rate),
+        peak_difference(&a.phi_rate, &r.phi_rate),
+        peak_difference(&a.z, &r.z),
+    );
+    println!(
+        "torque start: θ̇ {dm:.2e}, φ̇ {dd:.2e}, Z {dz:.2e} of their peaks (θ̇ at the end {:.3} / {:.3} rad/s)",
+        a.theta_rate.last().unwrap(),
+        r.theta_rate.last().unwrap()
+    );
+    assert!(dm < 1e-3 && dd < 1e-3 && dz < 1e-3);
+    assert!(*a.theta_rate.last().unwrap() > 10.0);
+}
+
+/// The disc's torsion mode on the segmented shaft, the motor held: the disc's twist rings at
+/// √(k/J) with k = GJ/(L − a) the shaft above the disc and J = J_p plus the shaft's polar inertia
+/// (below the disc rigidly, above it a third: Rayleigh), within 0.1 % (the chain's top joint
+/// carries 2GJ/ℓ, the half segment up to the motor; `ShaftLayout::joint_torsion`). Both solvers.
+/// Implicit Euler damps it by ζ ≈ ω dt/2: the amplitude after 0.1 s within 2 % of
+/// exp(−ζ ω t).
+#[test]
+fn disc_twist_rings_at_the_torsion_mode() {
+    let text = "preset = \"bench\"\n[imbalance]\nmass = 0.0\n[damping]\nlateral_ratio = 0.0\ntorsional_ratio = 0.0\n\
+                [drive]\nprofile = \"constant\"\nspeed_rpm = 0.0\n\
+                [simulation]\nmodel = \"segmented\"\nduration = 0.1\ndt = 1.25e-5\nsample_dt = 1e-4\n\
+                [simulation.initial]\npsi = 0.001\n";
+    for solver in ["articulated", "rapier"] {
+        let (spec, out) = run_toml(&with_solver(text, solver), ModelKind::Segmented);
+        let s = &out.signals;
+        let psi: Vec<f64> = s.phi.iter().zip(&s.theta).map(|(p, t)| p - t).collect();
+        let f = zero_crossing_frequency(&s.time, &psi, 0.0);
+        let shaft = twin::model::shaft_spec(&spec.rig);
+        let a = spec.rig.params().disc.height;
+        let gj = shaft.shear_modulus * PI * shaft.diameter.powi(4) / 32.0;
+        let k = gj / (shaft.length - a);
+        let polar_per_length = shaft.shaft_mass() / shaft.length * shaft.diameter.powi(2) / 8.0;
+        let j = shaft.disc.polar_inertia + polar_per_length * (a + (shaft.length - a) / 3.0);
+        let omega = (k / j).sqrt();
+        let f_rayleigh = omega / (2.0 * PI);
+        let amplitude =
+            |r: std::ops::Range<usize>| psi[r].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let (start, end) = (amplitude(0..120), amplitude(psi.len() - 120..psi.len()));
+        let t_mid = s.time[psi.len() - 60];
+        let expected = (-0.5 * omega * 1.25e-5 * omega * t_mid).exp();
+        println!(
+            "{solver}: torsion {f:.4} Hz, Rayleigh {f_rayleigh:.4} Hz ({:+.3} %); amplitude ratio \
+             {:.4} (implicit Euler {expected:.4})",
+            100.0 * (f / f_rayleigh - 1.0),
+            end / start
+        );
+        assert!((f / f_rayleigh - 1.0).abs() < 1e-3);
+        assert!((end / start / expected - 1.0).abs() < 0.02);
+    }
+}

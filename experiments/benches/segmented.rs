@@ -3,7 +3,9 @@
 //! 1600 rpm with its imbalance in a casing prestressed all around (δ = 20 µm, δ_ax = 40 µm), so
 //! the disc touches the bore at every step, and the rub screw 20 µm from the shaft. 20 ms
 //! simulated = 1600 steps: the median gives µs per step (median / 1600) and the real-time factor
-//! (0.02 s / median). The lumped multibody at its own step is the comparison.
+//! (0.02 s / median). Both solvers of the segmented shaft (`simulation.segmented_solver`:
+//! `articulated`, the default, and `rapier`), and the lumped multibody at the same step for
+//! comparison.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::time::Duration;
@@ -14,8 +16,12 @@ const SCENARIO: &str = "preset = \"bench\"\n\
     [drive]\nprofile = \"constant\"\nspeed_rpm = 1600.0\n\
     [simulation]\nduration = 0.02\ndt = 1.25e-5\nsample_dt = 1e-4\n";
 
-fn spec(model: ModelKind) -> RunSpec {
-    let scenario = Scenario::from_toml(SCENARIO, "segmented bench", "bench").expect("parses");
+fn spec(model: ModelKind, solver: &str) -> RunSpec {
+    let text = SCENARIO.replace(
+        "[simulation]\n",
+        &format!("[simulation]\nsegmented_solver = \"{solver}\"\n"),
+    );
+    let scenario = Scenario::from_toml(&text, "segmented bench", "bench").expect("parses");
     RunSpec::new(&scenario, Some(model)).expect("validates")
 }
 
@@ -23,9 +29,13 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("bench_rub_20ms");
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(20));
-    for model in [ModelKind::Segmented, ModelKind::Multibody] {
-        let spec = spec(model);
-        group.bench_function(model.name(), |b| {
+    for (name, model, solver) in [
+        ("segmented", ModelKind::Segmented, "articulated"),
+        ("segmented_rapier", ModelKind::Segmented, "rapier"),
+        ("multibody", ModelKind::Multibody, "articulated"),
+    ] {
+        let spec = spec(model, solver);
+        group.bench_function(name, |b| {
             b.iter(|| {
                 let out = twin::sim::run(&spec, &mut |_| {}).expect("run");
                 assert!(out.failure.is_none(), "{:?}", out.failure);

@@ -187,7 +187,7 @@ enum ModelArg {
     Multibody,
     /// The independent Lagrange model of the paper's equations (Dormand–Prince 5(4)).
     Reference,
-    /// The flexible shaft: a rapier3d multibody of `simulation.segments` rigid segments.
+    /// The flexible shaft: a multibody of `simulation.segments` rigid segments (`simulation.segmented_solver`).
     Segmented,
 }
 

@@ -106,12 +106,34 @@ const RIM_GRID: usize = 36;
 
 /// The maximum over horizontal directions u(ψ) = (cos ψ, sin ψ, 0) of the radial reach of the rim
 /// circle at `t` along the axis `a` from the centre `c` (radius `radius`):
-/// f(ψ) = c·u + radius·√(1 − k²) + t·k, k = u·a (smooth). Returns (f, ψ) at the maximum.
+/// f(ψ) = c_t·u + radius·√(1 − k²), c_t = c + t a, k = u·a (smooth). Returns (f, ψ) at the maximum.
+///
+/// Write f = ρ cos(ψ − ψ_c) + h(ψ), ρ and ψ_c the rim centre's horizontal offset and direction,
+/// h = radius·√(1 − k²). With τ = |a_xy| the tilt, |h'| ≤ H1 = radius·τ²/(2√(1 − τ²)) and
+/// |h''| ≤ H2 = radius·(τ²/√(1 − τ²) + τ⁴/(1 − τ²)^{3/2}). f' vanishes only where
+/// ρ|sin(ψ − ψ_c)| ≤ H1; near ψ_c there f'' ≤ −√(ρ² − H1²) + H2, negative once ρ > √(H1² + H2²)
+/// (≈ 1.12 radius·τ²). Then f has a single maximum, within asin(H1/ρ) of ψ_c, and Newton's
+/// method from ψ_c finds it in a few steps (a step out of the concave region falls back).
+/// Otherwise (a centred, tilted disc: up to two maxima across the tilt) a grid and bisection on
+/// the derivative find it.
 fn maximise_rim_reach(c: Vector, a: Vector, radius: f64, t: f64) -> (f64, f64) {
+    let ct = c + t * a;
+    let rho = ct.x.hypot(ct.y);
+    let tilt2 = a.x * a.x + a.y * a.y;
+    if tilt2 < 1.0 {
+        let g = (1.0 - tilt2).sqrt();
+        let h1 = radius * tilt2 / (2.0 * g);
+        let h2 = radius * (tilt2 / g + tilt2 * tilt2 / (g * g * g));
+        if rho > UNIMODAL_MARGIN * h1.hypot(h2) {
+            if let Some(best) = newton_rim_reach(ct, a, radius, ct.y.atan2(ct.x)) {
+                return best;
+            }
+        }
+    }
     let value = |psi: f64| {
         let u = Vector::new(psi.cos(), psi.sin(), 0.0);
         let k = u.dot(a);
-        c.dot(u) + radius * (1.0 - k * k).max(0.0).sqrt() + t * k
+        ct.dot(u) + radius * (1.0 - k * k).max(0.0).sqrt()
     };
     let slope = |psi: f64| {
         let (sin, cos) = psi.sin_cos();
@@ -119,7 +141,7 @@ fn maximise_rim_reach(c: Vector, a: Vector, radius: f64, t: f64) -> (f64, f64) {
         let du = Vector::new(-sin, cos, 0.0);
         let k = u.dot(a);
         let dk = du.dot(a);
-        c.dot(du) - radius * k * dk / (1.0 - k * k).max(f64::MIN_POSITIVE).sqrt() + t * dk
+        ct.dot(du) - radius * k * dk / (1.0 - k * k).max(f64::MIN_POSITIVE).sqrt()
     };
     let step = std::f64::consts::TAU / RIM_GRID as f64;
     let mut best = (f64::NEG_INFINITY, 0.0);
@@ -151,6 +173,36 @@ fn maximise_rim_reach(c: Vector, a: Vector, radius: f64, t: f64) -> (f64, f64) {
         }
     }
     best
+}
+
+/// Safety factor on the single-maximum bound of `maximise_rim_reach` (rounding) [-].
+const UNIMODAL_MARGIN: f64 = 1.01;
+
+/// Newton's method on f'(ψ) = 0 for `maximise_rim_reach`'s f, from `psi` near the maximum; `None`
+/// when it leaves the concave region or does not converge in 12 steps.
+fn newton_rim_reach(ct: Vector, a: Vector, radius: f64, mut psi: f64) -> Option<(f64, f64)> {
+    for _ in 0..12 {
+        let (sin, cos) = psi.sin_cos();
+        let u = Vector::new(cos, sin, 0.0);
+        let du = Vector::new(-sin, cos, 0.0);
+        let (k, dk) = (u.dot(a), du.dot(a));
+        let g = (1.0 - k * k).max(f64::MIN_POSITIVE).sqrt();
+        // g = √(1 − k²), k'' = −k: g' = −k k'/g, g'' = (k² − k'²)/g − k² k'²/g³.
+        let d1 = ct.dot(du) - radius * k * dk / g;
+        let d2 = -ct.dot(u) + radius * ((k * k - dk * dk) / g - k * k * dk * dk / (g * g * g));
+        if d2 >= 0.0 {
+            return None;
+        }
+        let step = -d1 / d2;
+        psi += step;
+        if step.abs() <= 1e-15 * (1.0 + psi.abs()) {
+            let (sin, cos) = psi.sin_cos();
+            let k = cos * a.x + sin * a.y;
+            let f = ct.x * cos + ct.y * sin + radius * (1.0 - k * k).max(0.0).sqrt();
+            return Some((f, psi));
+        }
+    }
+    None
 }
 
 impl RigGeometry {
@@ -363,5 +415,66 @@ impl RigGeometry {
             .ok()
             .flatten()?;
         Some(Contact::from_parry(&c, bit))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The rim reach by a dense scan (2^16 directions) refined by golden-section search: an
+    /// independent maximisation.
+    fn scan(c: Vector, a: Vector, radius: f64, t: f64) -> f64 {
+        let ct = c + t * a;
+        let f = |psi: f64| {
+            let (s, co) = psi.sin_cos();
+            let k = co * a.x + s * a.y;
+            ct.x * co + ct.y * s + radius * (1.0 - k * k).max(0.0).sqrt()
+        };
+        let n = 1 << 16;
+        let step = std::f64::consts::TAU / n as f64;
+        let best = (0..n)
+            .map(|i| i as f64 * step)
+            .max_by(|x, y| f(*x).total_cmp(&f(*y)))
+            .unwrap_or(0.0);
+        let (mut lo, mut hi) = (best - step, best + step);
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        for _ in 0..100 {
+            let (x, y) = (hi - g * (hi - lo), lo + g * (hi - lo));
+            if f(x) > f(y) {
+                hi = y;
+            } else {
+                lo = x;
+            }
+        }
+        f(0.5 * (lo + hi))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(400))]
+        /// Newton's shortcut and the grid agree with an independent dense maximisation, to 1e-15
+        /// m, over offsets from 1 nm to 5 mm and tilts up to 0.3 rad (both branches are hit:
+        /// the shortcut needs ρ > 1.12·R·τ², 1e-4 m at 0.05 rad).
+        #[test]
+        fn rim_reach_is_the_maximum(
+            log_rho in -9.0f64..-2.3,
+            angle in 0.0f64..std::f64::consts::TAU,
+            tilt in prop_oneof![0.0f64..0.05, 0.05f64..0.3],
+            tilt_angle in 0.0f64..std::f64::consts::TAU,
+            side in prop_oneof![Just(1.0f64), Just(-1.0f64)],
+        ) {
+            let rho = 10f64.powf(log_rho);
+            let c = Vector::new(rho * angle.cos(), rho * angle.sin(), 0.28);
+            let a = Vector::new(
+                tilt * tilt_angle.cos(),
+                tilt * tilt_angle.sin(),
+                (1.0 - tilt * tilt).sqrt(),
+            );
+            let (radius, t) = (0.0375, side * 0.0175);
+            let (f, psi) = maximise_rim_reach(c, a, radius, t);
+            let reference = scan(c, a, radius, t);
+            prop_assert!((f - reference).abs() <= 1e-15, "{f} vs {reference} (ψ = {psi})");
+        }
     }
 }

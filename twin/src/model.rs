@@ -813,6 +813,8 @@ pub struct SimSettings {
     pub model: ModelKind,
     /// N: rigid segments of the segmented shaft [-].
     pub segments: usize,
+    /// The segmented shaft's solver.
+    pub segmented_solver: crate::segmented::SegmentedSolver,
     /// Reference integrator tolerances [-], [state units].
     pub rtol: f64,
     pub atol: f64,
@@ -940,6 +942,7 @@ impl RunSpec {
             samples,
             model,
             segments: s.segments,
+            segmented_solver: s.segmented_solver,
             rtol,
             atol,
             max_displacement,

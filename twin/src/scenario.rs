@@ -32,8 +32,8 @@ pub enum ModelKind {
     Multibody,
     /// The independent Lagrange model of the paper's equations, integrated by Dormand–Prince 5(4).
     Reference,
-    /// The flexible shaft as a rapier3d multibody of `simulation.segments` rigid segments
-    /// (`segmented.rs`): bending and torsion springs at the joints, the disc as a rigid body at
+    /// The flexible shaft as a multibody of `simulation.segments` rigid segments
+    /// (`segmented/`, solved by `simulation.segmented_solver`): bending and torsion springs at the joints, the disc as a rigid body at
     /// its station, the rub screw and the bit where they are on the shaft.
     Segmented,
 }
@@ -151,6 +151,10 @@ pub struct SimulationSpec {
     /// `modal/mod.rs`: the first three frequencies within 1 %; odd N puts a midspan disc at a
     /// segment's centre).
     pub segments: usize,
+    /// Which solver advances the `segmented` shaft: `"articulated"` (default; Featherstone's
+    /// articulated-body algorithm, O(N) per step) or `"rapier"` (rapier3d's multibody, the
+    /// independent implementation it is checked against, about 50 times slower).
+    pub segmented_solver: crate::segmented::SegmentedSolver,
     /// Relative tolerance of the reference model's adaptive integrator [-].
     pub rtol: f64,
     /// Absolute tolerance of the reference model's adaptive integrator [state units].
@@ -171,6 +175,7 @@ impl Default for SimulationSpec {
             sample_dt: None,
             model: ModelKind::Multibody,
             segments: crate::modal::segmented::DEFAULT_SEGMENTS,
+            segmented_solver: crate::segmented::SegmentedSolver::default(),
             rtol: 1.0e-8,
             atol: 1.0e-12,
             max_displacement: 0.05,

@@ -8,7 +8,7 @@ use crate::multibody::RigMultibody;
 use crate::reference::dopri5::{Dopri5, Dopri5Options};
 use crate::reference::{LumpedOde, LumpedStep, MECH_STATES};
 use crate::scenario::ModelKind;
-use crate::segmented::{SegmentedMultibody, BIT_SLIP_SPEED};
+use crate::segmented::{self, lumped_state, BIT_SLIP_SPEED};
 use crate::signals::{DriveSample, Signals};
 use crate::stations::{LumpedShaft, LumpedState, Station, StationSet, WrenchSet};
 use geometry::BodyState;
@@ -289,7 +289,7 @@ pub fn run_segmented(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
     let rig = &spec.rig;
     let sim = &spec.sim;
     let forces = ForceSet::for_segmented(rig, &spec.geometry, &spec.drive);
-    let mut mb = SegmentedMultibody::new(rig, &spec.drive, sim.dt, sim.segments)?;
+    let mut mb = segmented::build(sim.segmented_solver, rig, &spec.drive, sim.dt, sim.segments)?;
     let mut q0 = initial_state(spec);
     if sim.start_at_equilibrium {
         // The whole shaft's weight on the axial spring.
@@ -313,7 +313,7 @@ pub fn run_segmented(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
     for k in 0..=steps {
         let t = k as f64 * sim.dt;
         mb.kinematics(&mut stations);
-        let q = mb.state(&stations);
+        let q = lumped_state(&stations, rig.params().disc.height);
         forces.apply(
             t,
             &stations,

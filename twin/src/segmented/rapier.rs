@@ -1,59 +1,18 @@
-//! The flexible shaft as a rapier3d-f64 multibody of N rigid segments (`simulation.model =
-//! "segmented"`), the time-domain counterpart of the linear chain in `modal::segmented`.
+//! The segmented shaft as a rapier3d-f64 multibody (`simulation.segmented_solver = "rapier"`):
+//! the tree of `super` with the engine's joints. The bending springs are explicit torques, the
+//! torsion and axial springs and all joint dampers the engine's implicit joint springs.
 //!
-//! Tree, rooted at a fixed frame; the shaft hangs from the motor:
-//! - `frame` → `motor`: revolute about z at the top (z = L), motor inertia J_M; a kinematic joint
-//!   when the drive is prescribed, as in the lumped multibody.
-//! - `motor` → `segment[N−1]` → … → `segment[0]`: segment s is the rigid cylinder of the shaft over
-//!   [sℓ, (s+1)ℓ], ℓ = L/N (mass ρAℓ, transverse inertia m(3r² + ℓ²)/12 about its centre, polar
-//!   m r²/2), body frame at its bottom node. Each joint is at the segment's top node:
-//!   - at the top, pinned to the motor: lateral translation locked (the top bearing), the axial
-//!     slide Z free with the axial spring K_ZZ and damper C_ZZ, tilt free (zero end moment), the
-//!     twist with the torsion spring GJ/ℓ;
-//!   - between segments, spherical: bending springs EI/ℓ on the relative tilt (the bending energy
-//!     ½EIκ²ℓ of a length ℓ, as `modal::segmented`), torsion springs GJ/ℓ on the relative twist.
-//! - `segment[s_d]` → `disc`: a fixed joint at the disc's station; the disc is a rigid body with its
-//!   full inertia (ρπR²t, J_d = m(3R² + t²)/12 diametral, J_p = mR²/2 polar) and the imbalance m_u
-//!   at e as part of its mass properties, so spin, gyroscopics and imbalance forces come from the
-//!   engine's inertia.
-//! - The bottom bearing (z = 0) is a force element (`forces::Bearing`, k_b and c_b at the bit
-//!   station); a tree cannot close the loop, and a stiff spring is what a real bearing is.
-//!
-//! Integration: the engine's symplectic Euler at the fixed step. The bending springs are applied
-//! explicitly as torques (no numerical damping of the modes of interest); the chain's highest
-//! mode, a segment rocking far above any physical interest, bounds the step (ω dt < 1.6,
-//! `RunSpec::check_segmented_step`). The torsion and axial springs and their dampers are the
-//! engine's implicit joint springs: the segments' polar inertia is tiny (2e-7 kg m² for the bench),
-//! their torsion modes reach 40 kHz, and an explicit torsion spring would need steps below 8 µs.
-//! Implicit Euler damps a torsion mode by ζ ≈ ω dt/2 (0.006 for the bench's 91 Hz torsion at 2e-5 s).
-//!
-//! Damping: lateral, mass-proportional and stationary (external): −α m v on every segment and the
-//! disc, α = C_XX/(M + m_u), the lumped model's decay rate for every mode; material (internal,
-//! `shaft.material_damping` β): β EI/ℓ on each joint's relative tilt rate, implicit, a damping
-//! ratio βω/2 that leaves the modes of interest nearly undamped and kills the chain's unresolved
-//! top modes; torsional, C_T/K_T times each joint's torsion stiffness (relative twist only).
-//!
-//! The liquid (`fluid.model = "confined"` or `"unbounded"`): strip theory where the body is wet,
-//! each segment's and the disc's strips as a point mass on that body at the strips' centre
-//! (`fluid::strip_added_mass_between`); it has no weight (an upward m_a g holds it) and no axial
-//! inertia (a negative armature −Σm_a on the axial slide).
-//!
-//! Not in this model: the axial load's softening of the lateral springs (eq 3: P0 = 100 N is 0.1 %
-//! of the bench's Euler load), the `paper` and `sloshing` fluid models (refused), and the exact
-//! stick of the bit (the bit's dry friction is regularised below `BIT_SLIP_SPEED`).
+//! rapier's multibody assembles a dense joint-space mass matrix each step (links × DoFs²: 23
+//! links and 65 DoFs at N = 21), about 0.6 ms a step for the bench: the articulated solver is the
+//! default; this one is the independent implementation it is checked against.
 
+use super::{JointStart, SegmentPoint, SegmentedDynamics, ShaftLayout};
 use crate::error::{Result, TwinError};
-use crate::modal::{SegmentInertia, Segmented};
-use crate::model::{shaft_spec, Drive, RigModel};
+use crate::modal::SegmentInertia;
 use crate::multibody::{body, MOTOR_LINK_MASS};
-use crate::presets::pinned_static_shape;
 use crate::stations::{LumpedState, Station, StationKinematics, StationSet, WrenchSet};
 use nalgebra::Vector3;
 use rapier3d_f64::prelude::*;
-
-/// Speed scale of the bit's regularised dry friction [rad/s]: the torque is the sliding torque
-/// times ω/√(ω² + ω_s²).
-pub const BIT_SLIP_SPEED: f64 = 1.0e-2;
 
 fn na(v: Vector) -> Vector3<f64> {
     Vector3::new(v.x, v.y, v.z)
@@ -61,13 +20,6 @@ fn na(v: Vector) -> Vector3<f64> {
 
 fn glam(v: &Vector3<f64>) -> Vector {
     Vector::new(v.x, v.y, v.z)
-}
-
-/// A point on a segment: the segment and the height of the point above its bottom node [m].
-#[derive(Clone, Copy, Debug)]
-struct SegmentPoint {
-    segment: usize,
-    height: f64,
 }
 
 /// The segmented rig multibody.
@@ -92,8 +44,6 @@ pub struct SegmentedMultibody {
     inertia: SegmentInertia,
     /// EI/ℓ [N m/rad].
     bending: f64,
-    /// GJ/ℓ [N m/rad].
-    torsion: f64,
     /// K_ZZ [N/m].
     axial: f64,
     /// Mass-proportional lateral damping α [1/s].
@@ -107,47 +57,30 @@ pub struct SegmentedMultibody {
     disc_point: SegmentPoint,
     /// Where the rub screw's station is on its segment.
     rub_screw_point: SegmentPoint,
-    /// Height of the disc's mid-plane at rest [m].
-    disc_height: f64,
     /// L: shaft length [m].
     length: f64,
     /// Whether the motor follows a prescribed profile (a kinematic joint).
     prescribed: bool,
     /// g [m/s²].
     gravity: f64,
+    /// What the shaft was built from.
+    layout: ShaftLayout,
 }
 
 impl SegmentedMultibody {
-    /// Builds the chain of `segments` segments at rest, upright.
-    pub fn new(model: &RigModel, drive: &Drive, dt: f64, segments: usize) -> Result<Self> {
-        let p = model.params();
-        let strip_theory = matches!(
-            p.fluid.model,
-            crate::params::FluidModel::Confined | crate::params::FluidModel::Unbounded
-        );
-        if (model.lateral_added_mass > 0.0 && !strip_theory) || model.slosh.is_some() {
-            return Err(TwinError::Inconsistent {
-                message: "simulation.model = \"segmented\" carries the liquid by strip theory \
-                          only: fluid.model = \"confined\" or \"unbounded\" (or the multibody \
-                          or reference model for \"paper\" and \"sloshing\")"
-                    .into(),
-            });
-        }
-        let spec = shaft_spec(model);
-        let chain = Segmented::new(&spec, segments).map_err(|e| TwinError::Inconsistent {
-            message: format!("the segmented shaft (simulation.segments = {segments}): {e}"),
-        })?;
-        let inertia = chain.segment_inertia();
+    /// Builds the chain at rest, upright, with the engine's step `dt` [s].
+    pub(crate) fn from_layout(layout: ShaftLayout, dt: f64) -> Result<Self> {
+        let segments = layout.segments;
+        let inertia = layout.inertia;
         let ell = inertia.length;
-        let (disc_segment, disc_xi) = chain.disc_segment();
         let mut world = PhysicsWorld::new();
-        world.gravity = Vector::new(0.0, 0.0, -model.gravity());
+        world.gravity = Vector::new(0.0, 0.0, -layout.gravity);
         world.integration_parameters.dt = dt;
         world.integration_parameters.num_solver_iterations = 1;
         world.integration_parameters.normalized_max_linear_velocity = f64::MAX;
 
         let frame = world.bodies.insert(RigidBodyBuilder::fixed().build());
-        let j_m = p.motor.inertia;
+        let j_m = layout.motor_inertia;
         let motor = world.bodies.insert(body(MassProperties::new(
             Vector::ZERO,
             MOTOR_LINK_MASS,
@@ -155,13 +88,10 @@ impl SegmentedMultibody {
         )));
         // The liquid's added mass by strip theory, where it is: a point mass on each wetted body
         // (no weight: `apply` holds it up; no axial inertia: a negative armature on the slide).
-        let fluid =
-            |z0: f64, z1: f64, disc: bool| crate::fluid::strip_added_mass_between(p, z0, z1, disc);
         let mut added = Vec::with_capacity(segments + 1);
         let mut segment_bodies = Vec::with_capacity(segments);
         for s in 0..segments {
-            let z0 = s as f64 * ell;
-            let (m_a, z_a) = fluid(z0, z0 + ell, false)?;
+            let (m_a, h_a) = layout.added[s];
             let mut props = MassProperties::new(
                 Vector::new(0.0, 0.0, 0.5 * ell),
                 inertia.mass,
@@ -171,16 +101,16 @@ impl SegmentedMultibody {
                     inertia.polar_inertia,
                 ),
             );
-            let at = Vector::new(0.0, 0.0, z_a - z0);
+            let at = Vector::new(0.0, 0.0, h_a);
             if m_a > 0.0 {
                 props += MassProperties::new(at, m_a, Vector::ZERO);
             }
             added.push((m_a, at));
             segment_bodies.push(world.bodies.insert(body(props)));
         }
-        let d = &spec.disc;
-        let [ex, ey] = model.imbalance_offset;
-        let m_u = model.imbalance_mass();
+        let d = &layout.disc;
+        let [ex, ey] = d.imbalance_offset;
+        let m_u = d.imbalance_mass;
         let mut disc_props = MassProperties::new(
             Vector::ZERO,
             d.mass,
@@ -189,8 +119,8 @@ impl SegmentedMultibody {
         if m_u > 0.0 {
             disc_props += MassProperties::new(Vector::new(ex, ey, 0.0), m_u, Vector::ZERO);
         }
-        let (m_a, z_a) = fluid(0.0, p.shaft.length, true)?;
-        let at = Vector::new(0.0, 0.0, z_a - p.disc.height);
+        let (m_a, h_a) = layout.added[segments];
+        let at = Vector::new(0.0, 0.0, h_a);
         if m_a > 0.0 {
             disc_props += MassProperties::new(at, m_a, Vector::ZERO);
         }
@@ -209,7 +139,7 @@ impl SegmentedMultibody {
         }
         let spin_z =
             GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES & !JointAxesMask::ANG_Z)
-                .local_anchor1(Vector::new(0.0, 0.0, p.shaft.length))
+                .local_anchor1(Vector::new(0.0, 0.0, layout.length))
                 .build();
         let top = GenericJointBuilder::new(JointAxesMask::LIN_X | JointAxesMask::LIN_Y)
             .local_anchor2(Vector::new(0.0, 0.0, ell))
@@ -217,11 +147,12 @@ impl SegmentedMultibody {
         let spherical = GenericJointBuilder::new(JointAxesMask::LIN_AXES)
             .local_anchor2(Vector::new(0.0, 0.0, ell))
             .build();
+        let disc_segment = layout.disc_point.segment;
         let fixed = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
-            .local_anchor1(Vector::new(0.0, 0.0, disc_xi * ell))
+            .local_anchor1(Vector::new(0.0, 0.0, layout.disc_point.height))
             .build();
         let joints = &mut world.multibody_joints;
-        let mut ok = if drive.is_prescribed() {
+        let mut ok = if layout.prescribed {
             joints.insert_kinematic(frame, motor, spin_z, true)
         } else {
             joints.insert(frame, motor, spin_z, true)
@@ -294,37 +225,26 @@ impl SegmentedMultibody {
         }
         // Implicit springs and dampers: torsion GJ/ℓ at every segment's top joint, the axial
         // spring on the slide; no default damping anywhere else.
-        let torsion = spec.shear_modulus * polar_area_moment(spec.diameter) / ell;
-        let axial = p.shaft.axial_stiffness;
-        let torsion_ratio = if p.shaft.torsional_stiffness > 0.0 {
-            model.torsional_damping / p.shaft.torsional_stiffness
-        } else {
-            0.0
-        };
         mb.damping_mut().fill(0.0);
-        for &id in &segment_links {
+        for (s, &id) in segment_links.iter().enumerate() {
             if let Some(l) = mb.link_mut(id) {
-                l.joint.set_spring(5, torsion, 0.0);
+                l.joint.set_spring(5, layout.joint_torsion(s).0, 0.0);
             }
         }
         if let Some(l) = mb.link_mut(top_link) {
-            l.joint.set_spring(2, axial, 0.0);
+            l.joint.set_spring(2, layout.axial, 0.0);
         }
-        let bending_damping = p.shaft.material_damping * chain.joint_stiffness();
         for (s, &dof) in joint_ang_dofs.iter().enumerate() {
-            mb.damping_mut()[dof + 2] = torsion_ratio * torsion;
+            mb.damping_mut()[dof + 2] = layout.joint_torsion(s).1;
             // Material damping on the relative tilt of the interior joints (the top joint is a
             // pin: no bending spring, no damper).
-            if s + 1 < segments {
-                mb.damping_mut()[dof] = bending_damping;
-                mb.damping_mut()[dof + 1] = bending_damping;
+            if layout.bends(s) {
+                mb.damping_mut()[dof] = layout.bending_damping;
+                mb.damping_mut()[dof + 1] = layout.bending_damping;
             }
         }
-        mb.damping_mut()[axial_dof] = model.axial_damping;
-        let added_total: f64 = added.iter().map(|a| a.0).sum();
-        mb.armature_mut()[axial_dof] = -added_total;
-        let rub_height = p.rub_screw.height.clamp(0.0, p.shaft.length);
-        let rub_segment = ((rub_height / ell).floor() as usize).min(segments - 1);
+        mb.damping_mut()[axial_dof] = layout.axial_damping;
+        mb.armature_mut()[axial_dof] = -layout.added_total();
         Ok(SegmentedMultibody {
             world,
             multibody,
@@ -337,24 +257,17 @@ impl SegmentedMultibody {
             axial_dof,
             joint_ang_dofs,
             inertia,
-            bending: chain.joint_stiffness(),
-            torsion,
-            axial,
-            lateral_alpha: model.lateral_damping / model.moving_mass,
-            disc_mass: d.mass + m_u,
+            bending: layout.bending,
+            axial: layout.axial,
+            lateral_alpha: layout.lateral_alpha,
+            disc_mass: layout.disc_mass(),
             added,
-            disc_point: SegmentPoint {
-                segment: disc_segment,
-                height: disc_xi * ell,
-            },
-            rub_screw_point: SegmentPoint {
-                segment: rub_segment,
-                height: rub_height - rub_segment as f64 * ell,
-            },
-            disc_height: p.disc.height,
-            length: p.shaft.length,
-            prescribed: drive.is_prescribed(),
-            gravity: model.gravity(),
+            disc_point: layout.disc_point,
+            rub_screw_point: layout.rub_screw_point,
+            length: layout.length,
+            prescribed: layout.prescribed,
+            gravity: layout.gravity,
+            layout,
         })
     }
 
@@ -379,11 +292,6 @@ impl SegmentedMultibody {
         self.mb().ndofs()
     }
 
-    /// Total mass of the shaft and the disc (with the imbalance) [kg].
-    pub fn shaft_mass(&self) -> f64 {
-        self.segments.len() as f64 * self.inertia.mass + self.disc_mass
-    }
-
     /// The mass of a body of the shaft, from the model (rapier computes its bodies' mass
     /// properties only at the first step) [kg].
     fn body_mass(&self, h: RigidBodyHandle) -> f64 {
@@ -396,48 +304,19 @@ impl SegmentedMultibody {
         }
     }
 
-    /// Puts the shaft in the lumped state's configuration: the disc's lateral offset and velocity
-    /// spread along the pinned shaft's static deflection shape (first order in the tilts), the
-    /// axial offset Z on the slide, the motor angle θ, and the twist ψ = φ − θ and its rate at the
-    /// top joint. Starts from the upright chain.
-    pub fn set_state(&mut self, q: &LumpedState) -> Result<()> {
-        let n = self.segments.len();
-        let ell = self.inertia.length;
-        let (a, l) = (self.disc_height, self.length);
-        let slope = |s: usize| {
-            let (z0, z1) = (s as f64 * ell, (s + 1) as f64 * ell);
-            (pinned_static_shape(z1, a, l) - pinned_static_shape(z0, a, l)) / ell
-        };
-        // Absolute small rotation of segment s: (−slope_y, slope_x) per unit disc offset.
-        let tilt = |s: usize, x: f64, y: f64| [-slope(s) * y, slope(s) * x];
+    fn set_joints(&mut self, start: &JointStart) -> Result<()> {
         let mut disp = vec![0.0; self.ndofs()];
         let mut vel = vec![0.0; self.ndofs()];
-        disp[self.motor_dof] = q.theta;
-        vel[self.motor_dof] = q.theta_rate;
-        disp[self.axial_dof] = q.disc.z;
-        vel[self.axial_dof] = q.disc_velocity.z;
-        for s in 0..n {
-            let above = |x: f64, y: f64| {
-                if s + 1 == n {
-                    [0.0, 0.0]
-                } else {
-                    tilt(s + 1, x, y)
-                }
-            };
-            let (t, tp) = (tilt(s, q.disc.x, q.disc.y), above(q.disc.x, q.disc.y));
-            let (w, wp) = (
-                tilt(s, q.disc_velocity.x, q.disc_velocity.y),
-                above(q.disc_velocity.x, q.disc_velocity.y),
-            );
-            let dof = self.joint_ang_dofs[s];
-            for k in 0..2 {
-                disp[dof + k] = t[k] - tp[k];
-                vel[dof + k] = w[k] - wp[k];
+        disp[self.motor_dof] = start.theta;
+        vel[self.motor_dof] = start.theta_rate;
+        disp[self.axial_dof] = start.axial;
+        vel[self.axial_dof] = start.axial_rate;
+        for (s, &dof) in self.joint_ang_dofs.iter().enumerate() {
+            for k in 0..3 {
+                disp[dof + k] = start.rotation[s][k];
+                vel[dof + k] = start.rate[s][k];
             }
         }
-        let top = self.joint_ang_dofs[n - 1];
-        disp[top + 2] = q.psi();
-        vel[top + 2] = q.psi_rate();
         let mb = self.mb_mut()?;
         mb.apply_displacements(&disp);
         mb.generalized_velocity_mut().copy_from_slice(&vel);
@@ -447,6 +326,17 @@ impl SegmentedMultibody {
         if let Some(mb) = world.multibody_joints.get_multibody_mut(*multibody) {
             mb.forward_kinematics(&world.bodies, true);
             mb.update_rigid_bodies(&mut world.bodies, false);
+            // The engine writes the bodies' velocities only in a step: set them from the body
+            // Jacobians (centre-of-mass velocity, then angular), so that the first sample sees
+            // the starting velocities.
+            for id in 0..mb.num_links() {
+                let Some(link) = mb.link(id) else { continue };
+                let v = mb.body_jacobian(id) * mb.generalized_velocity();
+                if let Some(rb) = world.bodies.get_mut(link.rigid_body_handle()) {
+                    rb.set_linvel(Vector::new(v[0], v[1], v[2]), false);
+                    rb.set_angvel(Vector::new(v[3], v[4], v[5]), false);
+                }
+            }
         }
         Ok(())
     }
@@ -493,9 +383,27 @@ impl SegmentedMultibody {
         }
     }
 
-    /// The stations' kinematics: the motor; the disc's centre on the axis; the shaft axis at the rub
-    /// screw's height on its segment; the bottom node (the bit, in the bottom bearing).
-    pub fn kinematics(&self, out: &mut StationSet) {
+    /// The relative bending rotation of segment s against the one above it (s + 1), in the upper
+    /// segment's frame: its x, y components [rad], with the upper segment's rotation.
+    fn bend(&self, s: usize) -> Option<([f64; 2], Rotation)> {
+        let upper = self.world.bodies.get(self.segments[s + 1])?.rotation();
+        let lower = self.world.bodies.get(self.segments[s])?.rotation();
+        let rel = (upper.inverse() * *lower).to_scaled_axis();
+        Some(([rel.x, rel.y], *upper))
+    }
+}
+
+impl SegmentedDynamics for SegmentedMultibody {
+    fn shaft_mass(&self) -> f64 {
+        self.segments.len() as f64 * self.inertia.mass + self.disc_mass
+    }
+
+    fn set_state(&mut self, q: &LumpedState) -> Result<()> {
+        let start = self.layout.joint_start(q);
+        self.set_joints(&start)
+    }
+
+    fn kinematics(&self, out: &mut StationSet) {
         let (theta, theta_rate) = self.motor();
         out[Station::Motor as usize] = StationKinematics {
             position: Vector3::new(0.0, 0.0, self.length),
@@ -517,23 +425,7 @@ impl SegmentedMultibody {
             self.point_kinematics(self.segments[0], Vector::ZERO, self.spin_angle(0));
     }
 
-    /// The lumped view of the state: the disc centre's offset from its rest point (X, Y, Z), the
-    /// motor angle θ and the disc's angle φ (for the signals and the summaries).
-    pub fn state(&self, stations: &StationSet) -> LumpedState {
-        let motor = &stations[Station::Motor as usize];
-        let disc = &stations[Station::Disc as usize];
-        LumpedState {
-            disc: disc.position - Vector3::new(0.0, 0.0, self.disc_height),
-            disc_velocity: disc.velocity,
-            theta: motor.angle,
-            theta_rate: motor.spin_rate,
-            phi: disc.angle,
-            phi_rate: disc.spin_rate,
-        }
-    }
-
-    /// Node positions along the shaft, bottom (z ≈ 0) to top (z = L) [m], for the recording.
-    pub fn nodes(&self, out: &mut Vec<[f64; 3]>) {
+    fn nodes(&self, out: &mut Vec<[f64; 3]>) {
         out.clear();
         let ell = self.inertia.length;
         for h in &self.segments {
@@ -548,19 +440,7 @@ impl SegmentedMultibody {
         }
     }
 
-    /// The relative bending rotation of segment s against the one above it (s + 1), in the upper
-    /// segment's frame: its x, y components [rad], with the upper segment's rotation.
-    fn bend(&self, s: usize) -> Option<([f64; 2], Rotation)> {
-        let upper = self.world.bodies.get(self.segments[s + 1])?.rotation();
-        let lower = self.world.bodies.get(self.segments[s])?.rotation();
-        let rel = (upper.inverse() * *lower).to_scaled_axis();
-        Some(([rel.x, rel.y], *upper))
-    }
-
-    /// Mechanical energy of the shaft [J]: kinetic energy of every body, gravity, and the springs
-    /// (bending, torsion, axial). The force elements' energies (contacts, bearing) are added by
-    /// the caller.
-    pub fn energy(&self) -> f64 {
+    fn energy(&self) -> f64 {
         let bodies = &self.world.bodies;
         let handles = self.segments.iter().chain([&self.disc, &self.motor]);
         let mut energy = 0.0;
@@ -578,10 +458,10 @@ impl SegmentedMultibody {
             }
         }
         let mb = self.mb();
-        for &id in &self.segment_links {
+        for (s, &id) in self.segment_links.iter().enumerate() {
             if let Some(l) = mb.link(id) {
                 let c = l.joint.coords();
-                energy += 0.5 * self.torsion * c[5] * c[5];
+                energy += 0.5 * self.layout.joint_torsion(s).0 * c[5] * c[5];
             }
         }
         if let Some(l) = self.segment_links.last().and_then(|&id| mb.link(id)) {
@@ -591,10 +471,7 @@ impl SegmentedMultibody {
         energy
     }
 
-    /// Applies the stations' wrenches (each at its station's point, on the body that carries it),
-    /// the bending springs and the lateral damping for the next step. rapier keeps user forces
-    /// across steps: every body's are reset first.
-    pub fn apply(&mut self, stations: &StationSet, wrenches: &WrenchSet) {
+    fn apply(&mut self, stations: &StationSet, wrenches: &WrenchSet) {
         for i in 0..self.segments.len() + 2 {
             let h = match i {
                 i if i < self.segments.len() => self.segments[i],
@@ -661,8 +538,7 @@ impl SegmentedMultibody {
         }
     }
 
-    /// Advances one step of `dt`; a prescribed motor lands exactly on θ(t + dt).
-    pub fn step(&mut self, theta_next: Option<f64>, dt: f64) -> Result<()> {
+    fn step(&mut self, theta_next: Option<f64>, dt: f64) -> Result<()> {
         if self.prescribed {
             if let Some(theta_next) = theta_next {
                 let theta = self.motor().0;
@@ -675,9 +551,7 @@ impl SegmentedMultibody {
         Ok(())
     }
 
-    /// The torque a prescribed motor applies to follow its profile at angular acceleration
-    /// `alpha` [rad/s²]: J_M θ̈ plus the top joint's torsion spring and damper, which it drives [N m].
-    pub fn motor_torque_to_hold(&self, alpha: f64) -> f64 {
+    fn motor_torque_to_hold(&self, alpha: f64) -> f64 {
         let mb = self.mb();
         let Some(top) = self.segment_links.last().and_then(|&id| mb.link(id)) else {
             return 0.0;
@@ -688,11 +562,7 @@ impl SegmentedMultibody {
         let j_m = self.world.bodies.get(self.motor).map_or(0.0, |rb| {
             rb.mass_properties().local_mprops.principal_inertia().z
         });
-        j_m * alpha - self.torsion * twist - mb.damping()[dof] * rate
+        let k_t = self.layout.joint_torsion(self.segments.len() - 1).0;
+        j_m * alpha - k_t * twist - mb.damping()[dof] * rate
     }
-}
-
-/// J = πd⁴/32: polar second moment of area of a solid round shaft [m⁴].
-fn polar_area_moment(diameter: f64) -> f64 {
-    std::f64::consts::PI * diameter.powi(4) / 32.0
 }

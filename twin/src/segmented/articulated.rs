@@ -1,0 +1,830 @@
+//! The segmented shaft by Featherstone's articulated-body algorithm (`simulation.segmented_solver
+//! = "articulated"`, the default): the tree of `super` in joint coordinates, O(N) per step.
+//!
+//! The chain, top first: `motor` (revolute about z at z = L) → `slide` (massless, prismatic along
+//! the motor's axis: the axial slide Z) → `segment[N−1]` (spherical, the pin) → … → `segment[0]`
+//! (spherical). The disc is rigidly part of its segment's body, so each body's spatial inertia is
+//! its segment, the liquid's point mass on it and, on the disc's segment, the disc with its
+//! imbalance and its liquid.
+//!
+//! Frames: a segment's body frame has its origin at the segment's top node (its joint) and its z
+//! axis along the segment, so its bottom node is at (0, 0, −ℓ). Spatial vectors are Featherstone's
+//! [ω; v] and [n; f] in a body's frame, about the frame's origin. A spherical joint's velocity is
+//! the child's angular velocity relative to its parent, in the child's frame: its motion subspace
+//! is [1; 0] and constant, so the joint adds no velocity-product term of its own.
+//!
+//! One step (semi-implicit Euler, as the rapier solver): the articulated-body algorithm (RBDA,
+//! Featherstone 2008, Table 7.1) gives the joint accelerations for the current positions and
+//! velocities, with the base accelerating upward at g in place of gravity; velocities advance
+//! first, then positions with the new velocities (joint rotations by the exponential map). The
+//! bending springs are explicit joint torques; the torsion and axial springs and all joint dampers
+//! are implicit (backward Euler on the velocity): a spring k and damper c on a joint DoF add
+//! h²k + hc to its joint-space inertia D and −(hk + c)q̇ to its force, which is exact for joint
+//! springs in this algorithm and costs nothing (MuJoCo treats joint damping the same way).
+//!
+//! A prescribed motor's acceleration is known: (θ̇(t + h) − θ̇(t))/h with θ̇(t + h) the rate that
+//! lands on the profile's next angle; the chain below it responds through its inertia.
+
+use super::{JointStart, SegmentedDynamics, ShaftLayout};
+use crate::error::{Result, TwinError};
+use crate::multibody::MOTOR_LINK_MASS;
+use crate::stations::{LumpedState, Station, StationKinematics, StationSet, WrenchSet};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+
+type V3 = Vector3<f64>;
+type M3 = Matrix3<f64>;
+
+/// A spatial motion vector in a body's frame: angular velocity ω [rad/s] and the velocity of the
+/// frame's origin v [m/s] (or their rates).
+#[derive(Clone, Copy, Debug, Default)]
+struct Motion {
+    w: V3,
+    v: V3,
+}
+
+/// A spatial force in a body's frame: the moment about the frame's origin n [N m] and the force
+/// f [N].
+#[derive(Clone, Copy, Debug, Default)]
+struct Force {
+    n: V3,
+    f: V3,
+}
+
+impl Motion {
+    /// The motion cross product self ×m m.
+    fn cross(&self, m: &Motion) -> Motion {
+        Motion {
+            w: self.w.cross(&m.w),
+            v: self.w.cross(&m.v) + self.v.cross(&m.w),
+        }
+    }
+
+    /// The force cross product self ×* f.
+    fn cross_force(&self, f: &Force) -> Force {
+        Force {
+            n: self.w.cross(&f.n) + self.v.cross(&f.f),
+            f: self.w.cross(&f.f),
+        }
+    }
+
+    /// The power of a force on this motion [W].
+    fn dot(&self, f: &Force) -> f64 {
+        self.w.dot(&f.n) + self.v.dot(&f.f)
+    }
+
+    fn add(&self, m: &Motion) -> Motion {
+        Motion {
+            w: self.w + m.w,
+            v: self.v + m.v,
+        }
+    }
+}
+
+impl Force {
+    fn add(&self, f: &Force) -> Force {
+        Force {
+            n: self.n + f.n,
+            f: self.f + f.f,
+        }
+    }
+}
+
+/// A (possibly articulated) spatial inertia about a frame's origin, in that frame, by blocks:
+/// [n; f] = [A B; Bᵀ C] [ω; v] ([kg m²], [kg m], [kg]).
+#[derive(Clone, Copy, Debug)]
+struct Inertia {
+    a: M3,
+    b: M3,
+    c: M3,
+}
+
+impl Inertia {
+    fn zero() -> Self {
+        Inertia {
+            a: M3::zeros(),
+            b: M3::zeros(),
+            c: M3::zeros(),
+        }
+    }
+
+    /// A rigid body of `mass` [kg] with its centre of mass at `com` [m] and its inertia about the
+    /// centre of mass `inertia` [kg m²]: A = I_c − m [c]×², B = m [c]×, C = m 1.
+    fn rigid(mass: f64, com: V3, inertia: M3) -> Self {
+        let cx = com.cross_matrix();
+        Inertia {
+            a: inertia - mass * cx * cx,
+            b: mass * cx,
+            c: M3::identity() * mass,
+        }
+    }
+
+    fn add(&self, i: &Inertia) -> Inertia {
+        Inertia {
+            a: self.a + i.a,
+            b: self.b + i.b,
+            c: self.c + i.c,
+        }
+    }
+
+    fn mul(&self, m: &Motion) -> Force {
+        Force {
+            n: self.a * m.w + self.b * m.v,
+            f: self.b.tr_mul(&m.w) + self.c * m.v,
+        }
+    }
+}
+
+/// Where a body's frame sits in its parent's: `e` = parent_from_child rotation, the child's
+/// origin at (0, 0, `rz`) in the parent's frame [m]. Every origin of the chain lies on its
+/// parent's z axis (the motor at z = L, the slide at Z, each segment's top node ℓ below its
+/// parent's), which makes the cross products with r a few multiplications.
+#[derive(Clone, Copy, Debug)]
+struct Placement {
+    e: M3,
+    rz: f64,
+}
+
+/// [r]× M for r = (0, 0, z).
+fn rx_mul(z: f64, m: &M3) -> M3 {
+    M3::new(
+        -z * m[(1, 0)],
+        -z * m[(1, 1)],
+        -z * m[(1, 2)],
+        z * m[(0, 0)],
+        z * m[(0, 1)],
+        z * m[(0, 2)],
+        0.0,
+        0.0,
+        0.0,
+    )
+}
+
+/// M [r]× for r = (0, 0, z).
+fn mul_rx(z: f64, m: &M3) -> M3 {
+    M3::new(
+        z * m[(0, 1)],
+        -z * m[(0, 0)],
+        0.0,
+        z * m[(1, 1)],
+        -z * m[(1, 0)],
+        0.0,
+        z * m[(2, 1)],
+        -z * m[(2, 0)],
+        0.0,
+    )
+}
+
+impl Placement {
+    /// w × r for r = (0, 0, rz).
+    fn cross_r(&self, w: &V3) -> V3 {
+        V3::new(w.y * self.rz, -w.x * self.rz, 0.0)
+    }
+
+    /// A parent's motion seen in the child's frame.
+    fn motion_to_child(&self, m: &Motion) -> Motion {
+        Motion {
+            w: self.e.tr_mul(&m.w),
+            v: self.e.tr_mul(&(m.v + self.cross_r(&m.w))),
+        }
+    }
+
+    /// A child's force seen in the parent's frame.
+    fn force_to_parent(&self, f: &Force) -> Force {
+        let fp = self.e * f.f;
+        Force {
+            n: self.e * f.n - self.cross_r(&fp),
+            f: fp,
+        }
+    }
+
+    /// A child's inertia seen in the parent's frame, Xᵀ I X: rotated into the parent's axes, then
+    /// moved from the child's origin to the parent's: A' = A − B R + R Bᵀ − R C R, B' = B + R C,
+    /// C' = C with R = [r]×.
+    fn inertia_to_parent(&self, i: &Inertia) -> Inertia {
+        let rot = |m: &M3| self.e * m * self.e.transpose();
+        let (a, b, c) = (rot(&i.a), rot(&i.b), rot(&i.c));
+        let z = self.rz;
+        if z == 0.0 {
+            return Inertia { a, b, c };
+        }
+        let rc = rx_mul(z, &c);
+        Inertia {
+            a: a - mul_rx(z, &b) + rx_mul(z, &b.transpose()) - mul_rx(z, &rc),
+            b: b + rc,
+            c,
+        }
+    }
+}
+
+/// One body of the chain and its per-step quantities.
+#[derive(Clone, Copy, Debug)]
+struct Link {
+    /// The body's spatial inertia about its origin, in its frame (constant).
+    inertia: Inertia,
+    /// Its frame in its parent's.
+    placement: Placement,
+    /// world_from_body rotation and the body's origin in the world [m].
+    world_from_body: M3,
+    origin_in_world: V3,
+    /// Spatial velocity in the body's frame.
+    vel: Motion,
+    /// Velocity-product acceleration v ×m v_J.
+    bias_acc: Motion,
+    /// Articulated inertia and bias force (pass 2).
+    ia: Inertia,
+    pa: Force,
+    /// External force on the body, in its frame about its origin.
+    ext: Force,
+}
+
+/// The joint-space quantities of a spherical joint after pass 2.
+#[derive(Clone, Copy, Debug)]
+struct SphericalSolve {
+    /// D⁻¹ [1/(kg m²)].
+    d_inv: M3,
+    /// u = τ − Sᵀ p^A [N m].
+    u: V3,
+}
+
+/// The joint-space quantities of a one-DoF joint after pass 2.
+#[derive(Clone, Copy, Debug, Default)]
+struct AxisSolve {
+    /// U = I^A S.
+    big_u: Force,
+    /// D = Sᵀ U (+ implicit terms).
+    d: f64,
+    /// u = τ − Sᵀ p^A.
+    u: f64,
+}
+
+const MOTOR: usize = 0;
+const SLIDE: usize = 1;
+/// The first segment's link (the top segment).
+const TOP: usize = 2;
+
+/// The segmented shaft, advanced by the articulated-body algorithm.
+pub struct ArticulatedShaft {
+    layout: ShaftLayout,
+    /// Motor, slide, then the segments top (s = N − 1) to bottom (s = 0).
+    links: Vec<Link>,
+    /// θ [rad] and θ̇ [rad/s].
+    theta: f64,
+    theta_rate: f64,
+    /// The axial slide Z [m] and Ż [m/s].
+    axial: f64,
+    axial_rate: f64,
+    /// Each joint's rotation (child relative to parent), bottom joint (s = 0) first.
+    joint_rotation: Vec<UnitQuaternion<f64>>,
+    /// Each joint's relative angular velocity in the child's frame [rad/s], bottom first.
+    joint_rate: Vec<V3>,
+    /// Each joint's rotation vector (x, y tilt, z twist) [rad], from `forward`, bottom first.
+    joint_log: Vec<V3>,
+    /// Twist of the joints from the top down to each joint, inclusive [rad], from `forward`.
+    twist_above: Vec<f64>,
+    /// Pass-2 results of the spherical joints, by link.
+    spherical: Vec<SphericalSolve>,
+    motor_solve: AxisSolve,
+    slide_solve: AxisSolve,
+}
+
+/// The spatial axis of the motor's revolute joint and of the axial slide.
+const SPIN_AXIS: Motion = Motion {
+    w: V3::new(0.0, 0.0, 1.0),
+    v: V3::new(0.0, 0.0, 0.0),
+};
+const SLIDE_AXIS: Motion = Motion {
+    w: V3::new(0.0, 0.0, 0.0),
+    v: V3::new(0.0, 0.0, 1.0),
+};
+
+impl ArticulatedShaft {
+    /// Builds the chain at rest, upright.
+    pub(crate) fn new(layout: ShaftLayout) -> Result<Self> {
+        let n = layout.segments;
+        let ell = layout.inertia.length;
+        let seg = &layout.inertia;
+        let d = &layout.disc;
+        let identity = Placement {
+            e: M3::identity(),
+            rz: 0.0,
+        };
+        let link = |inertia: Inertia| Link {
+            inertia,
+            placement: identity,
+            world_from_body: M3::identity(),
+            origin_in_world: V3::zeros(),
+            vel: Motion::default(),
+            bias_acc: Motion::default(),
+            ia: Inertia::zero(),
+            pa: Force::default(),
+            ext: Force::default(),
+        };
+        let j_m = layout.motor_inertia;
+        let mut links = Vec::with_capacity(n + TOP);
+        links.push(link(Inertia::rigid(
+            MOTOR_LINK_MASS,
+            V3::zeros(),
+            M3::from_diagonal_element(j_m),
+        )));
+        links.push(link(Inertia::zero()));
+        for s in (0..n).rev() {
+            let mut inertia = Inertia::rigid(
+                seg.mass,
+                V3::new(0.0, 0.0, -0.5 * ell),
+                M3::from_diagonal(&V3::new(
+                    seg.transverse_inertia,
+                    seg.transverse_inertia,
+                    seg.polar_inertia,
+                )),
+            );
+            let (m_a, h_a) = layout.added[s];
+            if m_a > 0.0 {
+                inertia = inertia.add(&Inertia::rigid(
+                    m_a,
+                    V3::new(0.0, 0.0, h_a - ell),
+                    M3::zeros(),
+                ));
+            }
+            if s == layout.disc_point.segment {
+                let z = layout.disc_point.height - ell;
+                inertia = inertia.add(&Inertia::rigid(
+                    d.mass,
+                    V3::new(0.0, 0.0, z),
+                    M3::from_diagonal(&V3::new(
+                        d.diametral_inertia,
+                        d.diametral_inertia,
+                        d.polar_inertia,
+                    )),
+                ));
+                let [ex, ey] = d.imbalance_offset;
+                if d.imbalance_mass > 0.0 {
+                    inertia = inertia.add(&Inertia::rigid(
+                        d.imbalance_mass,
+                        V3::new(ex, ey, z),
+                        M3::zeros(),
+                    ));
+                }
+                let (m_a, h_a) = layout.added[n];
+                if m_a > 0.0 {
+                    inertia = inertia.add(&Inertia::rigid(
+                        m_a,
+                        V3::new(0.0, 0.0, z + h_a),
+                        M3::zeros(),
+                    ));
+                }
+            }
+            links.push(link(inertia));
+        }
+        let mut shaft = ArticulatedShaft {
+            links,
+            theta: 0.0,
+            theta_rate: 0.0,
+            axial: 0.0,
+            axial_rate: 0.0,
+            joint_rotation: vec![UnitQuaternion::identity(); n],
+            joint_rate: vec![V3::zeros(); n],
+            joint_log: vec![V3::zeros(); n],
+            twist_above: vec![0.0; n],
+            spherical: vec![
+                SphericalSolve {
+                    d_inv: M3::zeros(),
+                    u: V3::zeros(),
+                };
+                n + TOP
+            ],
+            motor_solve: AxisSolve::default(),
+            slide_solve: AxisSolve::default(),
+            layout,
+        };
+        shaft.forward();
+        Ok(shaft)
+    }
+
+    /// Segment s's link.
+    fn link_of(&self, s: usize) -> usize {
+        self.layout.segments + 1 - s
+    }
+
+    /// Segment of link k ≥ TOP.
+    fn segment_of(&self, k: usize) -> usize {
+        self.layout.segments + 1 - k
+    }
+
+    /// Pass 1: every body's frame, world pose, velocity and velocity-product acceleration from
+    /// the joints' coordinates and rates.
+    fn forward(&mut self) {
+        let ell = self.layout.inertia.length;
+        let length = self.layout.length;
+        let mut parent_rot = M3::identity();
+        let mut parent_pos = V3::zeros();
+        let mut parent_vel = Motion::default();
+        let mut twist = 0.0;
+        for s in (0..self.layout.segments).rev() {
+            let log = self.joint_rotation[s].scaled_axis();
+            twist += log.z;
+            self.joint_log[s] = log;
+            self.twist_above[s] = twist;
+        }
+        for k in 0..self.links.len() {
+            let (placement, vj) = match k {
+                MOTOR => {
+                    let (s, c) = self.theta.sin_cos();
+                    (
+                        Placement {
+                            e: M3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
+                            rz: length,
+                        },
+                        Motion {
+                            w: V3::new(0.0, 0.0, self.theta_rate),
+                            v: V3::zeros(),
+                        },
+                    )
+                }
+                SLIDE => (
+                    Placement {
+                        e: M3::identity(),
+                        rz: self.axial,
+                    },
+                    Motion {
+                        w: V3::zeros(),
+                        v: V3::new(0.0, 0.0, self.axial_rate),
+                    },
+                ),
+                _ => {
+                    let s = self.segment_of(k);
+                    (
+                        Placement {
+                            e: *self.joint_rotation[s].to_rotation_matrix().matrix(),
+                            rz: if k == TOP { 0.0 } else { -ell },
+                        },
+                        Motion {
+                            w: self.joint_rate[s],
+                            v: V3::zeros(),
+                        },
+                    )
+                }
+            };
+            let l = &mut self.links[k];
+            l.origin_in_world = parent_pos + parent_rot.column(2) * placement.rz;
+            l.world_from_body = parent_rot * placement.e;
+            l.vel = placement.motion_to_child(&parent_vel).add(&vj);
+            l.bias_acc = l.vel.cross(&vj);
+            l.placement = placement;
+            parent_rot = l.world_from_body;
+            parent_pos = l.origin_in_world;
+            parent_vel = l.vel;
+        }
+    }
+
+    /// The spin angle of segment s about its axis: θ plus the twists of the joints above it
+    /// [rad].
+    fn spin_angle(&self, s: usize) -> f64 {
+        self.theta + self.twist_above[s]
+    }
+
+    /// A point fixed on link k, at `local` in its frame [m].
+    fn point_kinematics(&self, k: usize, local: V3, angle: f64) -> StationKinematics {
+        let l = &self.links[k];
+        let axis = l.world_from_body.column(2).into_owned();
+        StationKinematics {
+            position: l.origin_in_world + l.world_from_body * local,
+            velocity: l.world_from_body * (l.vel.v + l.vel.w.cross(&local)),
+            angle,
+            spin_rate: l.vel.w.z,
+            tilt: [axis.x, axis.y],
+        }
+    }
+
+    /// Adds a world force `force` [N] at the world point `point` [m] and a world torque `torque`
+    /// [N m] to link k's external force.
+    fn push_world(&mut self, k: usize, point: &V3, force: &V3, torque: &V3) {
+        let l = &mut self.links[k];
+        let moment = (point - l.origin_in_world).cross(force) + torque;
+        l.ext.n += l.world_from_body.tr_mul(&moment);
+        l.ext.f += l.world_from_body.tr_mul(force);
+    }
+
+    /// At the point `local` of link k [m]: the stationary lateral damping −α m v of a body of
+    /// `mass` [kg] centred there, and the upward m_a g that holds a weightless added mass `added`
+    /// [kg] there.
+    fn hold(&mut self, k: usize, local: V3, mass: f64, added: f64) {
+        let l = &self.links[k];
+        let point = l.origin_in_world + l.world_from_body * local;
+        let v = l.world_from_body * (l.vel.v + l.vel.w.cross(&local));
+        let force = -self.layout.lateral_alpha * mass * V3::new(v.x, v.y, 0.0)
+            + V3::new(0.0, 0.0, added * self.layout.gravity);
+        self.push_world(k, &point, &force, &V3::zeros());
+    }
+
+    /// Where the disc's centre of mass (with its imbalance) is on its link [m].
+    fn disc_com_local(&self) -> V3 {
+        let d = &self.layout.disc;
+        let m = self.layout.disc_mass();
+        let [ex, ey] = d.imbalance_offset;
+        let share = if m > 0.0 { d.imbalance_mass / m } else { 0.0 };
+        V3::new(
+            share * ex,
+            share * ey,
+            self.layout.disc_point.height - self.layout.inertia.length,
+        )
+    }
+
+    /// Passes 2 and 3 and the integration.
+    fn advance(&mut self, theta_next: Option<f64>, h: f64) -> Result<()> {
+        let lay = &self.layout;
+        for l in &mut self.links {
+            l.ia = l.inertia;
+            l.pa = l.vel.cross_force(&l.inertia.mul(&l.vel)).add(&Force {
+                n: -l.ext.n,
+                f: -l.ext.f,
+            });
+        }
+        // Pass 2, bottom to top.
+        for k in (0..self.links.len()).rev() {
+            let l = self.links[k];
+            let (ia, pa) = match k {
+                MOTOR => {
+                    let big_u = l.ia.mul(&SPIN_AXIS);
+                    self.motor_solve = AxisSolve {
+                        big_u,
+                        d: SPIN_AXIS.dot(&big_u),
+                        u: -SPIN_AXIS.dot(&l.pa),
+                    };
+                    continue;
+                }
+                SLIDE => {
+                    let big_u = l.ia.mul(&SLIDE_AXIS);
+                    let d = SLIDE_AXIS.dot(&big_u) + h * h * lay.axial + h * lay.axial_damping
+                        - lay.added_total();
+                    let u = -lay.axial * self.axial
+                        - (h * lay.axial + lay.axial_damping) * self.axial_rate
+                        - SLIDE_AXIS.dot(&l.pa);
+                    self.slide_solve = AxisSolve { big_u, d, u };
+                    reduce_axis(&l, &self.slide_solve)
+                }
+                _ => {
+                    let s = self.segment_of(k);
+                    let theta = self.joint_log[s];
+                    let rate = self.joint_rate[s];
+                    let (k_b, c_b) = if lay.bends(s) {
+                        (lay.bending, lay.bending_damping)
+                    } else {
+                        (0.0, 0.0)
+                    };
+                    let (k_t, c_t) = lay.joint_torsion(s);
+                    let tau = V3::new(
+                        -k_b * theta.x - c_b * rate.x,
+                        -k_b * theta.y - c_b * rate.y,
+                        -k_t * theta.z - (h * k_t + c_t) * rate.z,
+                    );
+                    let mut d = l.ia.a;
+                    d[(0, 0)] += h * c_b;
+                    d[(1, 1)] += h * c_b;
+                    d[(2, 2)] += h * h * k_t + h * c_t;
+                    let d_inv = d.try_inverse().ok_or_else(|| {
+                        TwinError::Assembly(format!(
+                            "segment {s}'s joint-space inertia is singular"
+                        ))
+                    })?;
+                    let solve = SphericalSolve {
+                        d_inv,
+                        u: tau - l.pa.n,
+                    };
+                    self.spherical[k] = solve;
+                    reduce_spherical(&l, &solve)
+                }
+            };
+            let placement = l.placement;
+            let parent = &mut self.links[k - 1];
+            parent.ia = parent.ia.add(&placement.inertia_to_parent(&ia));
+            parent.pa = parent.pa.add(&placement.force_to_parent(&pa));
+        }
+        // Pass 3, top to bottom: the joint accelerations; then the rates.
+        let mut parent_acc = Motion {
+            w: V3::zeros(),
+            v: V3::new(0.0, 0.0, lay.gravity),
+        };
+        for k in 0..self.links.len() {
+            let l = &self.links[k];
+            let acc = l.placement.motion_to_child(&parent_acc).add(&l.bias_acc);
+            parent_acc = match k {
+                MOTOR => {
+                    let m = &self.motor_solve;
+                    let theta_acc = match (lay.prescribed, theta_next) {
+                        (true, Some(next)) => ((next - self.theta) / h - self.theta_rate) / h,
+                        (true, None) => 0.0,
+                        (false, _) => (m.u - acc.dot(&m.big_u)) / m.d,
+                    };
+                    self.theta_rate += h * theta_acc;
+                    acc.add(&Motion {
+                        w: SPIN_AXIS.w * theta_acc,
+                        v: V3::zeros(),
+                    })
+                }
+                SLIDE => {
+                    let m = &self.slide_solve;
+                    let z_acc = (m.u - acc.dot(&m.big_u)) / m.d;
+                    self.axial_rate += h * z_acc;
+                    acc.add(&Motion {
+                        w: V3::zeros(),
+                        v: SLIDE_AXIS.v * z_acc,
+                    })
+                }
+                _ => {
+                    let sv = &self.spherical[k];
+                    let q_acc = sv.d_inv * (sv.u - (l.ia.a * acc.w + l.ia.b * acc.v));
+                    let s = self.segment_of(k);
+                    self.joint_rate[s] += h * q_acc;
+                    acc.add(&Motion {
+                        w: q_acc,
+                        v: V3::zeros(),
+                    })
+                }
+            };
+        }
+        // Positions with the new rates.
+        self.theta += h * self.theta_rate;
+        if let (true, Some(next)) = (lay.prescribed, theta_next) {
+            self.theta = next;
+        }
+        self.axial += h * self.axial_rate;
+        for (q, w) in self.joint_rotation.iter_mut().zip(&self.joint_rate) {
+            *q = *q * UnitQuaternion::from_scaled_axis(h * w);
+            q.renormalize_fast();
+        }
+        self.forward();
+        Ok(())
+    }
+}
+
+/// A one-DoF joint's reduction (pass 2): I^a = I^A − U Uᵀ/D, p^a = p^A + I^a c + U u/D.
+fn reduce_axis(l: &Link, m: &AxisSolve) -> (Inertia, Force) {
+    let (un, uf) = (m.big_u.n, m.big_u.f);
+    let inv = 1.0 / m.d;
+    let ia = Inertia {
+        a: l.ia.a - un * un.transpose() * inv,
+        b: l.ia.b - un * uf.transpose() * inv,
+        c: l.ia.c - uf * uf.transpose() * inv,
+    };
+    let pa = l.pa.add(&ia.mul(&l.bias_acc)).add(&Force {
+        n: un * (m.u * inv),
+        f: uf * (m.u * inv),
+    });
+    (ia, pa)
+}
+
+/// A spherical joint's reduction (pass 2), with U = I^A S = [A; Bᵀ]:
+/// I^a = I^A − U D⁻¹ Uᵀ, p^a = p^A + I^a c + U D⁻¹ u.
+fn reduce_spherical(l: &Link, sv: &SphericalSolve) -> (Inertia, Force) {
+    let (a, b) = (l.ia.a, l.ia.b);
+    let ad = a * sv.d_inv;
+    let ia = Inertia {
+        a: a - ad * a,
+        b: b - ad * b,
+        c: l.ia.c - b.transpose() * sv.d_inv * b,
+    };
+    let x = sv.d_inv * sv.u;
+    let pa = l.pa.add(&ia.mul(&l.bias_acc)).add(&Force {
+        n: a * x,
+        f: b.tr_mul(&x),
+    });
+    (ia, pa)
+}
+
+impl SegmentedDynamics for ArticulatedShaft {
+    fn shaft_mass(&self) -> f64 {
+        self.layout.shaft_mass()
+    }
+
+    fn set_state(&mut self, q: &LumpedState) -> Result<()> {
+        let start: JointStart = self.layout.joint_start(q);
+        self.theta = start.theta;
+        self.theta_rate = start.theta_rate;
+        self.axial = start.axial;
+        self.axial_rate = start.axial_rate;
+        for s in 0..self.layout.segments {
+            let [x, y, z] = start.rotation[s];
+            self.joint_rotation[s] = UnitQuaternion::from_scaled_axis(V3::new(x, y, z));
+            let [x, y, z] = start.rate[s];
+            self.joint_rate[s] = V3::new(x, y, z);
+        }
+        self.forward();
+        Ok(())
+    }
+
+    fn kinematics(&self, out: &mut StationSet) {
+        let lay = &self.layout;
+        let ell = lay.inertia.length;
+        out[Station::Motor as usize] = StationKinematics {
+            position: V3::new(0.0, 0.0, lay.length),
+            velocity: V3::zeros(),
+            angle: self.theta,
+            spin_rate: self.theta_rate,
+            tilt: [0.0; 2],
+        };
+        let dp = lay.disc_point;
+        out[Station::Disc as usize] = self.point_kinematics(
+            self.link_of(dp.segment),
+            V3::new(0.0, 0.0, dp.height - ell),
+            self.spin_angle(dp.segment),
+        );
+        let rp = lay.rub_screw_point;
+        out[Station::RubScrew as usize] = self.point_kinematics(
+            self.link_of(rp.segment),
+            V3::new(0.0, 0.0, rp.height - ell),
+            self.spin_angle(rp.segment),
+        );
+        out[Station::Bit as usize] =
+            self.point_kinematics(self.link_of(0), V3::new(0.0, 0.0, -ell), self.spin_angle(0));
+    }
+
+    fn nodes(&self, out: &mut Vec<[f64; 3]>) {
+        out.clear();
+        let bottom = V3::new(0.0, 0.0, -self.layout.inertia.length);
+        for s in 0..self.layout.segments {
+            let l = &self.links[self.link_of(s)];
+            let p = l.origin_in_world + l.world_from_body * bottom;
+            out.push([p.x, p.y, p.z]);
+        }
+        let p = self.links[TOP].origin_in_world;
+        out.push([p.x, p.y, p.z]);
+    }
+
+    fn energy(&self) -> f64 {
+        let lay = &self.layout;
+        let ell = lay.inertia.length;
+        let mut energy = 0.5 * (-lay.added_total()) * self.axial_rate * self.axial_rate
+            + 0.5 * lay.axial * self.axial * self.axial;
+        for l in &self.links {
+            energy += 0.5 * l.vel.dot(&l.inertia.mul(&l.vel));
+        }
+        let g = lay.gravity;
+        for s in 0..lay.segments {
+            let l = &self.links[self.link_of(s)];
+            let com = l.origin_in_world + l.world_from_body * V3::new(0.0, 0.0, -0.5 * ell);
+            energy += lay.inertia.mass * g * com.z;
+            let theta = self.joint_log[s];
+            if lay.bends(s) {
+                energy += 0.5 * lay.bending * (theta.x * theta.x + theta.y * theta.y);
+            }
+            energy += 0.5 * lay.joint_torsion(s).0 * theta.z * theta.z;
+        }
+        let l = &self.links[self.link_of(lay.disc_point.segment)];
+        let com = l.origin_in_world + l.world_from_body * self.disc_com_local();
+        energy + lay.disc_mass() * g * com.z
+    }
+
+    fn apply(&mut self, stations: &StationSet, wrenches: &WrenchSet) {
+        let ell = self.layout.inertia.length;
+        for l in &mut self.links {
+            l.ext = Force::default();
+        }
+        // Stationary lateral damping −α m v at each body's centre of mass; the added mass has no
+        // weight: an upward m_a g holds it.
+        for s in 0..self.layout.segments {
+            let k = self.link_of(s);
+            self.hold(
+                k,
+                V3::new(0.0, 0.0, -0.5 * ell),
+                self.layout.inertia.mass,
+                0.0,
+            );
+            let (m_a, h_a) = self.layout.added[s];
+            if m_a > 0.0 {
+                self.hold(k, V3::new(0.0, 0.0, h_a - ell), 0.0, m_a);
+            }
+        }
+        let lay = &self.layout;
+        let k_disc = self.link_of(lay.disc_point.segment);
+        let (m_a, h_a) = lay.added[lay.segments];
+        let disc_added_at = V3::new(0.0, 0.0, lay.disc_point.height - ell + h_a);
+        let rub_link = self.link_of(lay.rub_screw_point.segment);
+        self.hold(k_disc, self.disc_com_local(), self.layout.disc_mass(), 0.0);
+        if m_a > 0.0 {
+            self.hold(k_disc, disc_added_at, 0.0, m_a);
+        }
+        let carriers = [
+            (Station::Motor, MOTOR),
+            (Station::Disc, k_disc),
+            (Station::RubScrew, rub_link),
+            (Station::Bit, self.link_of(0)),
+        ];
+        for (station, k) in carriers {
+            let (at, w) = (&stations[station as usize], &wrenches[station as usize]);
+            self.push_world(k, &at.position, &w.force, &w.torque);
+        }
+    }
+
+    fn step(&mut self, theta_next: Option<f64>, dt: f64) -> Result<()> {
+        self.advance(theta_next, dt)
+    }
+
+    fn motor_torque_to_hold(&self, alpha: f64) -> f64 {
+        let lay = &self.layout;
+        let top = lay.segments - 1;
+        let twist = self.joint_log[top].z;
+        let rate = self.joint_rate[top].z;
+        let (k_t, c_t) = lay.joint_torsion(top);
+        lay.motor_inertia * alpha - k_t * twist - c_t * rate
+    }
+}
