@@ -323,7 +323,9 @@ fn peak_difference(a: &[f64], b: &[f64]) -> f64 {
 ///   and disc speeds to 1e-3 of their peaks; the torsion and axial dampers and springs are
 ///   implicit in both, exactly in the articulated solver and by the engine's joint springs in
 ///   rapier's.
-/// Both solvers' first sample (t = 0) carries the starting velocities.
+///
+/// Both solvers' first sample (t = 0) carries the starting velocities: their energies agree to
+/// 1e-9.
 #[test]
 fn articulated_and_rapier_solvers_agree() {
     let spin = "preset = \"bench\"\n\
@@ -353,6 +355,8 @@ fn articulated_and_rapier_solvers_agree() {
         dx / dx2
     );
     assert!(dx < 1e-2 && dy < 1e-2 && dphi < 1e-5);
+    let de0 = (a.energy[0] / r.energy[0] - 1.0).abs();
+    assert!(de0 < 1e-9, "energy at t = 0: {} / {}", a.energy[0], r.energy[0]);
     assert!((1.5..3.0).contains(&(dx / dx2)), "first-order convergence");
     assert!(a.rub_screw.normal_force.iter().all(|f| *f == 0.0));
     let (a, r) = run(&rub);
@@ -428,3 +432,102 @@ fn disc_twist_rings_at_the_torsion_mode() {
         assert!((end / start / expected - 1.0).abs() < 0.02);
     }
 }
+
+/// Times at which `flags` switches from false to true, and the lengths of the true runs that start
+/// there (a run still open at the end is dropped).
+fn runs(t: &[f64], flags: &[bool]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut start = None;
+    for k in 1..flags.len() {
+        match (flags[k - 1], flags[k], start) {
+            (false, true, _) => start = Some(t[k]),
+            (true, false, Some(s)) => {
+                out.push((s, t[k] - s));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// Torsional stick–slip of the segmented shaft's bit, resolved with an exact stop (the
+/// articulated solver's `hold_spin`), against the closed form of `drive_bit.rs` (physics-notes
+/// §3): the disc moved down onto the bottom segment (its centre at 18 mm), so the bit carries it
+/// and the shaft is a torsion spring from the motor, K = GJ/(L − ℓ/2) (the chain's: the top joint's
+/// half segment and 20 whole ones), J the disc's and the bottom segment's polar inertia with a
+/// third of the rest of the shaft's (Rayleigh). The top at Ω0 = 1 rad/s, the shaft starting at
+/// rest (ψ̇ = −Ω0) and lifted to its axial equilibrium on the rock, the bit pressed 0.2 mm
+/// into the rock (W from the rock, axially damped to a constant), friction dropping at once from
+/// static to kinetic, no torsional damping. At the default step (1.25e-5 s, sampled at every
+/// step: 0.25 % of a stick) period and peak bit speed within 0.5 % (measured −0.12 %, −0.26 %),
+/// the stick time within 1.5 % (−1.0 %: the stop lands on a step, and implicit Euler damps the
+/// torsion by ζ = ω dt/2 = 0.26 %; at half the step the three errors are −0.06, −0.11 and
+/// −0.4 %). While stuck the bit's speed is zero to rounding.
+#[test]
+fn segmented_bit_stick_slip_matches_the_closed_form() {
+    let omega0 = 1.0;
+    // The shaft lifted to its equilibrium on the rock: k_r (p − z) = K_ZZ z for p = 0.2 mm.
+    let bench = twin::presets::bench();
+    let (k_r, k_zz) = (bench.bit.rock_stiffness, bench.shaft.axial_stiffness);
+    let z0 = k_r * 2e-4 / (k_r + k_zz);
+    let text = format!(
+        "preset = \"bench\"\n[disc]\nheight = 0.018\n[imbalance]\nmass = 0.0\n\
+         [damping]\naxial_ratio = 1.0\ntorsional_ratio = 0.0\n\
+         [bit]\nweight_model = \"rock\"\ndecay = 1e6\n[rock]\ngap = -2e-4\n\
+         [drive]\nprofile = \"constant\"\nspeed_rpm = {}\n\
+         [simulation]\nmodel = \"segmented\"\nduration = 0.3\ndt = 1.25e-5\nsample_dt = 1.25e-5\n\
+         [simulation.initial]\npsi_rate = {}\nz = {}\n",
+        omega0 * 30.0 / PI,
+        -omega0,
+        z0
+    );
+    let (spec, out) = run_toml(&text, ModelKind::Segmented);
+    let s = &out.signals;
+    let p = spec.rig.params();
+    let shaft = twin::model::shaft_spec(&spec.rig);
+    let chain = Segmented::new(&shaft, DEFAULT_SEGMENTS).unwrap();
+    let seg = chain.segment_inertia();
+    assert_eq!(chain.disc_segment().0, 0, "the disc sits on the bottom segment");
+    let gj = shaft.shear_modulus * PI * shaft.diameter.powi(4) / 32.0;
+    let k = gj / (shaft.length - 0.5 * seg.length);
+    let j = shaft.disc.polar_inertia
+        + seg.polar_inertia * (1.0 + (DEFAULT_SEGMENTS - 1) as f64 / 3.0);
+    let wn = (k / j).sqrt();
+    // W settles on the rock within 0.05 s; from there it is constant.
+    let settled = s.time.partition_point(|&t| t < 0.05);
+    let wob = &s.drive.weight_on_bit[settled..];
+    let w = wob.iter().sum::<f64>() / wob.len() as f64;
+    let spread = wob.iter().fold(0.0f64, |m, v| m.max((v - w).abs())) / w;
+    let wr = w * p.bit.radius;
+    let (ts, tc) = (p.bit.static_friction * wr, p.bit.kinetic_friction * wr);
+    let a = (ts - tc) * wn / (k * omega0);
+    let period = (2.0 * a + 2.0 * PI - 2.0 * a.atan()) / wn;
+    let stick = 2.0 * (ts - tc) / (k * omega0);
+    let peak = omega0 * (1.0 + (1.0 + a * a).sqrt());
+
+    let sticks: Vec<(f64, f64)> = runs(&s.time, &s.drive.stuck)
+        .into_iter()
+        .filter(|r| r.0 > 0.05)
+        .collect();
+    assert!(sticks.len() >= 6, "{} sticks", sticks.len());
+    let periods: Vec<f64> = sticks.windows(2).map(|w| w[1].0 - w[0].0).collect();
+    let mean_period = periods.iter().sum::<f64>() / periods.len() as f64;
+    let mean_stick = sticks.iter().map(|r| r.1).sum::<f64>() / sticks.len() as f64;
+    let first = s.time.partition_point(|&t| t < sticks[0].0);
+    let max_speed = s.phi_rate[first..].iter().fold(0.0f64, |m, &v| m.max(v));
+    let creep = (1..s.len())
+        .filter(|&i| s.drive.stuck[i] && s.drive.stuck[i - 1])
+        .fold(0.0f64, |m, i| m.max(s.phi_rate[i].abs()));
+    println!(
+        "segmented stick–slip (W = {w:.3} N, spread {spread:.1e}; K = {k:.3} N m/rad, J = {j:.4e} kg m²): \
+         period {mean_period:.5} s (closed form {period:.5}), stick {mean_stick:.5} s ({stick:.5}), \
+         peak {max_speed:.4} rad/s ({peak:.4}), creep {creep:.2e} rad/s"
+    );
+    assert!(spread < 1e-3, "constant W");
+    assert!((mean_period / period - 1.0).abs() < 5e-3, "period");
+    assert!((mean_stick / stick - 1.0).abs() < 1.5e-2, "stick time");
+    assert!((max_speed / peak - 1.0).abs() < 5e-3, "peak speed");
+    assert!(creep < 1e-9, "creep {creep}");
+}
+

@@ -473,9 +473,12 @@ fn write_summary(
         .collect();
     writeln!(
         out,
-        "{} — {} model{}",
+        "{} — {} model{}{}",
         s.scenario,
         s.model,
+        s.solver
+            .as_ref()
+            .map_or(String::new(), |solver| format!(" ({solver} solver)")),
         if s.completed {
             ""
         } else {

@@ -321,15 +321,24 @@ pub fn run_segmented(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
             &mut wrenches,
             &mut element_rate,
         );
-        let friction = forces.spin_friction(t, &stations).map(|f| {
+        let t_next = (k + 1) as f64 * sim.dt;
+        let theta_next = spec.drive.motion(t_next).map(|m| m.0);
+        let spin = forces.spin_friction(t, &stations);
+        let mut friction = None;
+        if let Some(f) = spin.filter(|_| !mb.exact_spin_friction()) {
+            // Regularised: T = −T_s ω/√(ω² + ω_s²) in the station's wrench.
             let w = stations[f.station as usize].spin_rate;
             let torque = -f.sliding * w / (w * w + BIT_SLIP_SPEED * BIT_SLIP_SPEED).sqrt();
             wrenches[f.station as usize].torque.z += torque;
-            FrictionOutcome {
+            friction = Some(FrictionOutcome {
                 torque,
                 stuck: false,
-            }
-        });
+            });
+        }
+        mb.apply(&stations, &wrenches);
+        if let Some(f) = spin.filter(|_| mb.exact_spin_friction()) {
+            friction = Some(mb.hold_spin(&f, theta_next, sim.dt)?);
+        }
         if k % sim.steps_per_sample == 0 {
             let energy = mb.energy() + forces.potential_energy(t, &stations, &element_state);
             let motor_torque = match (forces.motor_torque(&stations), spec.drive.motion(t)) {
@@ -363,9 +372,7 @@ pub fn run_segmented(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
             progress(t);
         }
         forces.advance(&mut element_state, &element_rate, sim.dt);
-        mb.apply(&stations, &wrenches);
-        let t_next = (k + 1) as f64 * sim.dt;
-        mb.step(spec.drive.motion(t_next).map(|m| m.0), sim.dt)?;
+        mb.step(theta_next, sim.dt)?;
         taken += 1;
     }
     Ok(RunOutput {

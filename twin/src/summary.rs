@@ -31,8 +31,11 @@ pub struct RunSpectra {
 pub struct RunSummary {
     /// Scenario name.
     pub scenario: String,
-    /// `multibody` or `reference`.
+    /// `multibody`, `reference` or `segmented`.
     pub model: String,
+    /// The segmented shaft's solver (`articulated` or `rapier`); absent for the lumped dynamics.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub solver: Option<String>,
     /// Simulated time reached [s].
     pub duration_s: f64,
     /// Multibody time step; for the reference model, its sampling interval [s].
@@ -227,6 +230,8 @@ pub fn summarize(spec: &RunSpec, output: &RunOutput, spectra: &RunSpectra) -> Ru
         max_normal_force_n,
         scenario: spec.name.clone(),
         model: output.model.name().to_owned(),
+        solver: (output.model == crate::scenario::ModelKind::Segmented)
+            .then(|| spec.sim.segmented_solver.name().to_owned()),
         duration_s: output.simulated_s(),
         dt_s: spec.sim.dt,
         sample_dt_s: spec.sim.sample_dt(),

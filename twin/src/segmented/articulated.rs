@@ -28,6 +28,7 @@
 use super::{JointStart, SegmentedDynamics, ShaftLayout};
 use crate::error::{Result, TwinError};
 use crate::multibody::MOTOR_LINK_MASS;
+use crate::forces::spin_friction::{self, FrictionOutcome, SpinFriction};
 use crate::stations::{LumpedState, Station, StationKinematics, StationSet, WrenchSet};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
@@ -230,9 +231,9 @@ struct Link {
     vel: Motion,
     /// Velocity-product acceleration v ×m v_J.
     bias_acc: Motion,
-    /// Articulated inertia and bias force (pass 2).
+    /// Articulated inertia (pass 2) and its reduction across the body's joint.
     ia: Inertia,
-    pa: Force,
+    reduced: Inertia,
     /// External force on the body, in its frame about its origin.
     ext: Force,
 }
@@ -242,8 +243,6 @@ struct Link {
 struct SphericalSolve {
     /// D⁻¹ [1/(kg m²)].
     d_inv: M3,
-    /// u = τ − Sᵀ p^A [N m].
-    u: V3,
 }
 
 /// The joint-space quantities of a one-DoF joint after pass 2.
@@ -253,8 +252,6 @@ struct AxisSolve {
     big_u: Force,
     /// D = Sᵀ U (+ implicit terms).
     d: f64,
-    /// u = τ − Sᵀ p^A.
-    u: f64,
 }
 
 const MOTOR: usize = 0;
@@ -285,6 +282,11 @@ pub struct ArticulatedShaft {
     spherical: Vec<SphericalSolve>,
     motor_solve: AxisSolve,
     slide_solve: AxisSolve,
+    /// The free motion's pass, and the response to a unit spin torque at a station.
+    free: Pass,
+    unit: Pass,
+    /// Whether `free` already holds this step's accelerations (`hold_spin`).
+    prepared: bool,
 }
 
 /// The spatial axis of the motor's revolute joint and of the axial slide.
@@ -316,7 +318,7 @@ impl ArticulatedShaft {
             vel: Motion::default(),
             bias_acc: Motion::default(),
             ia: Inertia::zero(),
-            pa: Force::default(),
+            reduced: Inertia::zero(),
             ext: Force::default(),
         };
         let j_m = layout.motor_inertia;
@@ -386,14 +388,14 @@ impl ArticulatedShaft {
             joint_log: vec![V3::zeros(); n],
             twist_above: vec![0.0; n],
             spherical: vec![
-                SphericalSolve {
-                    d_inv: M3::zeros(),
-                    u: V3::zeros(),
-                };
+                SphericalSolve { d_inv: M3::zeros() };
                 n + TOP
             ],
             motor_solve: AxisSolve::default(),
             slide_solve: AxisSolve::default(),
+            free: Pass::new(n + TOP),
+            unit: Pass::new(n + TOP),
+            prepared: false,
             layout,
         };
         shaft.forward();
@@ -529,26 +531,32 @@ impl ArticulatedShaft {
         )
     }
 
-    /// Passes 2 and 3 and the integration.
-    fn advance(&mut self, theta_next: Option<f64>, h: f64) -> Result<()> {
-        let lay = &self.layout;
+    /// The motor's joint acceleration for the step: prescribed, the rate change that lands on
+    /// the profile's next angle [rad/s²]; `None` when the motor is driven by its torque.
+    fn motor_acc(&self, theta_next: Option<f64>, h: f64) -> Option<f64> {
+        match (self.layout.prescribed, theta_next) {
+            (true, Some(next)) => Some(((next - self.theta) / h - self.theta_rate) / h),
+            (true, None) => Some(0.0),
+            (false, _) => None,
+        }
+    }
+
+    /// Pass 2, inertias (bottom to top): each joint's D (with its implicit springs and dampers)
+    /// and U, and each body's articulated inertia reduced across its joint, folded into its
+    /// parent's.
+    fn articulate(&mut self, h: f64) -> Result<()> {
         for l in &mut self.links {
             l.ia = l.inertia;
-            l.pa = l.vel.cross_force(&l.inertia.mul(&l.vel)).add(&Force {
-                n: -l.ext.n,
-                f: -l.ext.f,
-            });
         }
-        // Pass 2, bottom to top.
+        let lay = &self.layout;
         for k in (0..self.links.len()).rev() {
             let l = self.links[k];
-            let (ia, pa) = match k {
+            let reduced = match k {
                 MOTOR => {
                     let big_u = l.ia.mul(&SPIN_AXIS);
                     self.motor_solve = AxisSolve {
                         big_u,
                         d: SPIN_AXIS.dot(&big_u),
-                        u: -SPIN_AXIS.dot(&l.pa),
                     };
                     continue;
                 }
@@ -556,12 +564,51 @@ impl ArticulatedShaft {
                     let big_u = l.ia.mul(&SLIDE_AXIS);
                     let d = SLIDE_AXIS.dot(&big_u) + h * h * lay.axial + h * lay.axial_damping
                         - lay.added_total();
-                    let u = -lay.axial * self.axial
-                        - (h * lay.axial + lay.axial_damping) * self.axial_rate
-                        - SLIDE_AXIS.dot(&l.pa);
-                    self.slide_solve = AxisSolve { big_u, d, u };
-                    reduce_axis(&l, &self.slide_solve)
+                    self.slide_solve = AxisSolve { big_u, d };
+                    reduce_axis(&l.ia, &self.slide_solve)
                 }
+                _ => {
+                    let s = self.segment_of(k);
+                    let c_b = if lay.bends(s) { lay.bending_damping } else { 0.0 };
+                    let (k_t, c_t) = lay.joint_torsion(s);
+                    let mut d = l.ia.a;
+                    d[(0, 0)] += h * c_b;
+                    d[(1, 1)] += h * c_b;
+                    d[(2, 2)] += h * h * k_t + h * c_t;
+                    let d_inv = d.try_inverse().ok_or_else(|| {
+                        TwinError::Assembly(format!(
+                            "segment {s}'s joint-space inertia is singular"
+                        ))
+                    })?;
+                    self.spherical[k] = SphericalSolve { d_inv };
+                    reduce_spherical(&l.ia, &self.spherical[k])
+                }
+            };
+            self.links[k].reduced = reduced;
+            let folded = l.placement.inertia_to_parent(&reduced);
+            let parent = &mut self.links[k - 1];
+            parent.ia = parent.ia.add(&folded);
+        }
+        Ok(())
+    }
+
+    /// The joints' own forces (springs and dampers; implicit ones as −(hk + c) q̇) into `pass.u`,
+    /// the bodies' bias forces v ×* I v − f_ext into `pass.pa`.
+    fn load_free(&self, pass: &mut Pass, h: f64) {
+        let lay = &self.layout;
+        for (k, l) in self.links.iter().enumerate() {
+            pass.pa[k] = l.vel.cross_force(&l.inertia.mul(&l.vel)).add(&Force {
+                n: -l.ext.n,
+                f: -l.ext.f,
+            });
+            pass.u[k] = match k {
+                MOTOR => V3::zeros(),
+                SLIDE => V3::new(
+                    0.0,
+                    0.0,
+                    -lay.axial * self.axial
+                        - (h * lay.axial + lay.axial_damping) * self.axial_rate,
+                ),
                 _ => {
                     let s = self.segment_of(k);
                     let theta = self.joint_log[s];
@@ -572,123 +619,190 @@ impl ArticulatedShaft {
                         (0.0, 0.0)
                     };
                     let (k_t, c_t) = lay.joint_torsion(s);
-                    let tau = V3::new(
+                    V3::new(
                         -k_b * theta.x - c_b * rate.x,
                         -k_b * theta.y - c_b * rate.y,
                         -k_t * theta.z - (h * k_t + c_t) * rate.z,
-                    );
-                    let mut d = l.ia.a;
-                    d[(0, 0)] += h * c_b;
-                    d[(1, 1)] += h * c_b;
-                    d[(2, 2)] += h * h * k_t + h * c_t;
-                    let d_inv = d.try_inverse().ok_or_else(|| {
-                        TwinError::Assembly(format!(
-                            "segment {s}'s joint-space inertia is singular"
-                        ))
-                    })?;
-                    let solve = SphericalSolve {
-                        d_inv,
-                        u: tau - l.pa.n,
-                    };
-                    self.spherical[k] = solve;
-                    reduce_spherical(&l, &solve)
+                    )
                 }
             };
-            let placement = l.placement;
-            let parent = &mut self.links[k - 1];
-            parent.ia = parent.ia.add(&placement.inertia_to_parent(&ia));
-            parent.pa = parent.pa.add(&placement.force_to_parent(&pa));
         }
-        // Pass 3, top to bottom: the joint accelerations; then the rates.
-        let mut parent_acc = Motion {
-            w: V3::zeros(),
-            v: V3::new(0.0, 0.0, lay.gravity),
+    }
+
+    /// Pass 2, bias forces (bottom to top), then pass 3 (top to bottom): the joint accelerations
+    /// for the loads in `pass` (u holding the joints' own forces on entry), the base accelerating
+    /// at `base`, the motor at `motor_acc` when prescribed. `velocity`: whether the
+    /// velocity-product terms count (not for the response to a unit load).
+    fn solve(&self, pass: &mut Pass, base: Motion, motor_acc: Option<f64>, velocity: bool) {
+        let c = |l: &Link| {
+            if velocity {
+                l.bias_acc
+            } else {
+                Motion::default()
+            }
         };
-        for k in 0..self.links.len() {
+        for k in (0..self.links.len()).rev() {
             let l = &self.links[k];
-            let acc = l.placement.motion_to_child(&parent_acc).add(&l.bias_acc);
-            parent_acc = match k {
+            let pa = pass.pa[k];
+            let (carried, u) = match k {
                 MOTOR => {
-                    let m = &self.motor_solve;
-                    let theta_acc = match (lay.prescribed, theta_next) {
-                        (true, Some(next)) => ((next - self.theta) / h - self.theta_rate) / h,
-                        (true, None) => 0.0,
-                        (false, _) => (m.u - acc.dot(&m.big_u)) / m.d,
-                    };
-                    self.theta_rate += h * theta_acc;
-                    acc.add(&Motion {
-                        w: SPIN_AXIS.w * theta_acc,
-                        v: V3::zeros(),
-                    })
+                    pass.u[k].z -= SPIN_AXIS.dot(&pa);
+                    continue;
                 }
                 SLIDE => {
                     let m = &self.slide_solve;
-                    let z_acc = (m.u - acc.dot(&m.big_u)) / m.d;
-                    self.axial_rate += h * z_acc;
-                    acc.add(&Motion {
-                        w: V3::zeros(),
-                        v: SLIDE_AXIS.v * z_acc,
-                    })
+                    let u = pass.u[k].z - SLIDE_AXIS.dot(&pa);
+                    let x = u / m.d;
+                    let carried = Force {
+                        n: m.big_u.n * x,
+                        f: m.big_u.f * x,
+                    };
+                    (carried, V3::new(0.0, 0.0, u))
                 }
                 _ => {
-                    let sv = &self.spherical[k];
-                    let q_acc = sv.d_inv * (sv.u - (l.ia.a * acc.w + l.ia.b * acc.v));
-                    let s = self.segment_of(k);
-                    self.joint_rate[s] += h * q_acc;
-                    acc.add(&Motion {
-                        w: q_acc,
-                        v: V3::zeros(),
-                    })
+                    let u = pass.u[k] - pa.n;
+                    let x = self.spherical[k].d_inv * u;
+                    let carried = Force {
+                        n: l.ia.a * x,
+                        f: l.ia.b.tr_mul(&x),
+                    };
+                    (carried, u)
                 }
             };
+            pass.u[k] = u;
+            let pa_reduced = pa.add(&l.reduced.mul(&c(l))).add(&carried);
+            let up = l.placement.force_to_parent(&pa_reduced);
+            pass.pa[k - 1] = pass.pa[k - 1].add(&up);
         }
-        // Positions with the new rates.
+        let mut parent_acc = base;
+        for k in 0..self.links.len() {
+            let l = &self.links[k];
+            let acc = l.placement.motion_to_child(&parent_acc).add(&c(l));
+            let (qdd, joint) = match k {
+                MOTOR => {
+                    let m = &self.motor_solve;
+                    let q = motor_acc.unwrap_or_else(|| (pass.u[k].z - acc.dot(&m.big_u)) / m.d);
+                    (V3::new(0.0, 0.0, q), SPIN_AXIS)
+                }
+                SLIDE => {
+                    let m = &self.slide_solve;
+                    let q = (pass.u[k].z - acc.dot(&m.big_u)) / m.d;
+                    (V3::new(0.0, 0.0, q), SLIDE_AXIS)
+                }
+                _ => {
+                    let q = self.spherical[k].d_inv
+                        * (pass.u[k] - (l.ia.a * acc.w + l.ia.b * acc.v));
+                    (
+                        q,
+                        Motion {
+                            w: q,
+                            v: V3::zeros(),
+                        },
+                    )
+                }
+            };
+            pass.qdd[k] = qdd;
+            parent_acc = if k < SLIDE + 1 {
+                acc.add(&Motion {
+                    w: joint.w * qdd.z,
+                    v: joint.v * qdd.z,
+                })
+            } else {
+                acc.add(&joint)
+            };
+            pass.acc[k] = parent_acc;
+        }
+    }
+
+    /// The joint accelerations of the free motion (no spin friction) for the step, into
+    /// `self.free`.
+    fn free_motion(&mut self, motor_acc: Option<f64>, h: f64) -> Result<()> {
+        self.articulate(h)?;
+        let mut pass = std::mem::take(&mut self.free);
+        self.load_free(&mut pass, h);
+        let base = Motion {
+            w: V3::zeros(),
+            v: V3::new(0.0, 0.0, self.layout.gravity),
+        };
+        self.solve(&mut pass, base, motor_acc, true);
+        self.free = pass;
+        Ok(())
+    }
+
+    /// Integrates the step with the joint accelerations in `self.free`: velocities first, then
+    /// positions with the new velocities.
+    fn integrate(&mut self, theta_next: Option<f64>, h: f64) {
+        self.theta_rate += h * self.free.qdd[MOTOR].z;
         self.theta += h * self.theta_rate;
-        if let (true, Some(next)) = (lay.prescribed, theta_next) {
+        if let (true, Some(next)) = (self.layout.prescribed, theta_next) {
             self.theta = next;
         }
+        self.axial_rate += h * self.free.qdd[SLIDE].z;
         self.axial += h * self.axial_rate;
-        for (q, w) in self.joint_rotation.iter_mut().zip(&self.joint_rate) {
-            *q = *q * UnitQuaternion::from_scaled_axis(h * w);
+        for k in TOP..self.links.len() {
+            let s = self.segment_of(k);
+            self.joint_rate[s] += h * self.free.qdd[k];
+            let w = self.joint_rate[s];
+            let q = &mut self.joint_rotation[s];
+            *q *= UnitQuaternion::from_scaled_axis(h * w);
             q.renormalize_fast();
         }
         self.forward();
-        Ok(())
+    }
+
+    /// The link that carries a station.
+    fn station_link(&self, station: Station) -> usize {
+        let lay = &self.layout;
+        match station {
+            Station::Motor => MOTOR,
+            Station::Disc => self.link_of(lay.disc_point.segment),
+            Station::RubScrew => self.link_of(lay.rub_screw_point.segment),
+            Station::Bit => self.link_of(0),
+        }
     }
 }
 
-/// A one-DoF joint's reduction (pass 2): I^a = I^A − U Uᵀ/D, p^a = p^A + I^a c + U u/D.
-fn reduce_axis(l: &Link, m: &AxisSolve) -> (Inertia, Force) {
-    let (un, uf) = (m.big_u.n, m.big_u.f);
-    let inv = 1.0 / m.d;
-    let ia = Inertia {
-        a: l.ia.a - un * un.transpose() * inv,
-        b: l.ia.b - un * uf.transpose() * inv,
-        c: l.ia.c - uf * uf.transpose() * inv,
-    };
-    let pa = l.pa.add(&ia.mul(&l.bias_acc)).add(&Force {
-        n: un * (m.u * inv),
-        f: uf * (m.u * inv),
-    });
-    (ia, pa)
+/// One pass's loads and results, by link: bias forces, joint forces (a one-DoF joint's in z),
+/// joint accelerations (likewise) and body accelerations.
+#[derive(Clone, Debug, Default)]
+struct Pass {
+    pa: Vec<Force>,
+    u: Vec<V3>,
+    qdd: Vec<V3>,
+    acc: Vec<Motion>,
 }
 
-/// A spherical joint's reduction (pass 2), with U = I^A S = [A; Bᵀ]:
-/// I^a = I^A − U D⁻¹ Uᵀ, p^a = p^A + I^a c + U D⁻¹ u.
-fn reduce_spherical(l: &Link, sv: &SphericalSolve) -> (Inertia, Force) {
-    let (a, b) = (l.ia.a, l.ia.b);
+impl Pass {
+    fn new(links: usize) -> Self {
+        Pass {
+            pa: vec![Force::default(); links],
+            u: vec![V3::zeros(); links],
+            qdd: vec![V3::zeros(); links],
+            acc: vec![Motion::default(); links],
+        }
+    }
+}
+
+/// A one-DoF joint's reduced inertia (pass 2): I^a = I^A − U Uᵀ/D.
+fn reduce_axis(ia: &Inertia, m: &AxisSolve) -> Inertia {
+    let (un, uf) = (m.big_u.n, m.big_u.f);
+    let inv = 1.0 / m.d;
+    Inertia {
+        a: ia.a - un * un.transpose() * inv,
+        b: ia.b - un * uf.transpose() * inv,
+        c: ia.c - uf * uf.transpose() * inv,
+    }
+}
+
+/// A spherical joint's reduced inertia (pass 2), with U = I^A S = [A; Bᵀ]: I^a = I^A − U D⁻¹ Uᵀ.
+fn reduce_spherical(ia: &Inertia, sv: &SphericalSolve) -> Inertia {
+    let (a, b) = (ia.a, ia.b);
     let ad = a * sv.d_inv;
-    let ia = Inertia {
+    Inertia {
         a: a - ad * a,
         b: b - ad * b,
-        c: l.ia.c - b.transpose() * sv.d_inv * b,
-    };
-    let x = sv.d_inv * sv.u;
-    let pa = l.pa.add(&ia.mul(&l.bias_acc)).add(&Force {
-        n: a * x,
-        f: b.tr_mul(&x),
-    });
-    (ia, pa)
+        c: ia.c - b.transpose() * sv.d_inv * b,
+    }
 }
 
 impl SegmentedDynamics for ArticulatedShaft {
@@ -815,8 +929,47 @@ impl SegmentedDynamics for ArticulatedShaft {
         }
     }
 
+    fn exact_spin_friction(&self) -> bool {
+        true
+    }
+
+    /// The free accelerations, and the response to a unit torque about the station body's axis
+    /// (same articulated inertias, no velocity terms, base at rest, a prescribed motor held):
+    /// their spin accelerations give `resolve` its free acceleration and gain; the step then
+    /// moves with the free accelerations plus the friction torque times the response.
+    fn hold_spin(
+        &mut self,
+        friction: &SpinFriction,
+        theta_next: Option<f64>,
+        dt: f64,
+    ) -> Result<FrictionOutcome> {
+        let motor_acc = self.motor_acc(theta_next, dt);
+        self.free_motion(motor_acc, dt)?;
+        let ks = self.station_link(friction.station);
+        let mut unit = std::mem::take(&mut self.unit);
+        unit.pa.fill(Force::default());
+        unit.u.fill(V3::zeros());
+        unit.pa[ks].n = -V3::z();
+        self.solve(&mut unit, Motion::default(), motor_acc.map(|_| 0.0), false);
+        let speed = self.links[ks].vel.w.z;
+        let free_acc = self.free.acc[ks].w.z;
+        let gain = unit.acc[ks].w.z;
+        let outcome = spin_friction::resolve(friction, speed, free_acc, gain, Some(dt));
+        for (q, r) in self.free.qdd.iter_mut().zip(&unit.qdd) {
+            *q += outcome.torque * r;
+        }
+        self.unit = unit;
+        self.prepared = true;
+        Ok(outcome)
+    }
+
     fn step(&mut self, theta_next: Option<f64>, dt: f64) -> Result<()> {
-        self.advance(theta_next, dt)
+        if !self.prepared {
+            self.free_motion(self.motor_acc(theta_next, dt), dt)?;
+        }
+        self.prepared = false;
+        self.integrate(theta_next, dt);
+        Ok(())
     }
 
     fn motor_torque_to_hold(&self, alpha: f64) -> f64 {

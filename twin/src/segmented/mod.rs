@@ -56,6 +56,7 @@ pub use articulated::ArticulatedShaft;
 pub use rapier::SegmentedMultibody;
 
 use crate::error::{Result, TwinError};
+use crate::forces::spin_friction::{FrictionOutcome, SpinFriction};
 use crate::modal::{SegmentInertia, Segmented};
 use crate::model::{shaft_spec, Drive, RigModel};
 use crate::presets::pinned_static_shape;
@@ -106,6 +107,26 @@ pub trait SegmentedDynamics {
     /// Takes the stations' wrenches (each at its station's point, on the body that carries it)
     /// and the lateral damping for the next step.
     fn apply(&mut self, stations: &StationSet, wrenches: &WrenchSet);
+    /// Whether the solver resolves dry spin friction exactly (`hold_spin`); otherwise the caller
+    /// regularises it into the station's wrench.
+    fn exact_spin_friction(&self) -> bool {
+        false
+    }
+    /// Resolves the station's dry spin friction for the next step with an exact stop in discrete
+    /// time (`forces::spin_friction::resolve`: the torque that holds the station at rest after the
+    /// step while within the static limit, the sliding torque otherwise) and takes it into the
+    /// step. Call after `apply` and before `step`, with the same `theta_next` [rad] and `dt` [s].
+    fn hold_spin(
+        &mut self,
+        friction: &SpinFriction,
+        theta_next: Option<f64>,
+        dt: f64,
+    ) -> Result<FrictionOutcome> {
+        let _ = (friction, theta_next, dt);
+        Err(TwinError::Assembly(
+            "this solver does not resolve dry spin friction exactly".into(),
+        ))
+    }
     /// Advances one step of `dt` [s]; a prescribed motor lands exactly on θ(t + dt) [rad].
     fn step(&mut self, theta_next: Option<f64>, dt: f64) -> Result<()>;
     /// The torque a prescribed motor applies to follow its profile at angular acceleration

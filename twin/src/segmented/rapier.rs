@@ -312,10 +312,8 @@ impl SegmentedMultibody {
         disp[self.axial_dof] = start.axial;
         vel[self.axial_dof] = start.axial_rate;
         for (s, &dof) in self.joint_ang_dofs.iter().enumerate() {
-            for k in 0..3 {
-                disp[dof + k] = start.rotation[s][k];
-                vel[dof + k] = start.rate[s][k];
-            }
+            disp[dof..dof + 3].copy_from_slice(&start.rotation[s]);
+            vel[dof..dof + 3].copy_from_slice(&start.rate[s]);
         }
         let mb = self.mb_mut()?;
         mb.apply_displacements(&disp);
@@ -325,7 +323,7 @@ impl SegmentedMultibody {
         } = self;
         if let Some(mb) = world.multibody_joints.get_multibody_mut(*multibody) {
             mb.forward_kinematics(&world.bodies, true);
-            mb.update_rigid_bodies(&mut world.bodies, false);
+            mb.update_rigid_bodies(&mut world.bodies, true);
             // The engine writes the bodies' velocities only in a step: set them from the body
             // Jacobians (centre-of-mass velocity, then angular), so that the first sample sees
             // the starting velocities.
