@@ -356,7 +356,12 @@ fn articulated_and_rapier_solvers_agree() {
     );
     assert!(dx < 1e-2 && dy < 1e-2 && dphi < 1e-5);
     let de0 = (a.energy[0] / r.energy[0] - 1.0).abs();
-    assert!(de0 < 1e-9, "energy at t = 0: {} / {}", a.energy[0], r.energy[0]);
+    assert!(
+        de0 < 1e-9,
+        "energy at t = 0: {} / {}",
+        a.energy[0],
+        r.energy[0]
+    );
     assert!((1.5..3.0).contains(&(dx / dx2)), "first-order convergence");
     assert!(a.rub_screw.normal_force.iter().all(|f| *f == 0.0));
     let (a, r) = run(&rub);
@@ -488,11 +493,15 @@ fn segmented_bit_stick_slip_matches_the_closed_form() {
     let shaft = twin::model::shaft_spec(&spec.rig);
     let chain = Segmented::new(&shaft, DEFAULT_SEGMENTS).unwrap();
     let seg = chain.segment_inertia();
-    assert_eq!(chain.disc_segment().0, 0, "the disc sits on the bottom segment");
+    assert_eq!(
+        chain.disc_segment().0,
+        0,
+        "the disc sits on the bottom segment"
+    );
     let gj = shaft.shear_modulus * PI * shaft.diameter.powi(4) / 32.0;
     let k = gj / (shaft.length - 0.5 * seg.length);
-    let j = shaft.disc.polar_inertia
-        + seg.polar_inertia * (1.0 + (DEFAULT_SEGMENTS - 1) as f64 / 3.0);
+    let j =
+        shaft.disc.polar_inertia + seg.polar_inertia * (1.0 + (DEFAULT_SEGMENTS - 1) as f64 / 3.0);
     let wn = (k / j).sqrt();
     // W settles on the rock within 0.05 s; from there it is constant.
     let settled = s.time.partition_point(|&t| t < 0.05);
@@ -530,4 +539,3 @@ fn segmented_bit_stick_slip_matches_the_closed_form() {
     assert!((max_speed / peak - 1.0).abs() < 5e-3, "peak speed");
     assert!(creep < 1e-9, "creep {creep}");
 }
-

@@ -558,7 +558,10 @@ fn summary_markdown(s: &RunSummary) -> String {
          | mean weight on bit (on bottom) | {wob:.4e} N |\n\n\
          Dominant lines of X over {w0:.2}–{w1:.2} s:\n\n| f [Hz] | amplitude [m] |\n|---|---|\n{lines}\n",
         scenario = s.scenario,
-        model = s.model,
+        model = match &s.solver {
+            Some(solver) => format!("{}, {solver} solver", s.model),
+            None => s.model.clone(),
+        },
         dur = s.duration_s,
         dt = s.dt_s,
         steps = s.steps,

@@ -283,8 +283,10 @@ pub fn run_multibody(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
     })
 }
 
-/// Runs the segmented multibody (`segmented.rs`) at the fixed step `dt`. The bit's dry friction
-/// is regularised (`segmented::BIT_SLIP_SPEED`); the nodes' positions go to `signals.shaft_nodes`.
+/// Runs the segmented shaft (`segmented/`, the solver `simulation.segmented_solver`) at the fixed
+/// step `dt`. The bit's dry friction is resolved with an exact stop by a solver that can
+/// (`SegmentedDynamics::hold_spin`, the articulated one) and regularised otherwise
+/// (`segmented::BIT_SLIP_SPEED`); the nodes' positions go to `signals.shaft_nodes`.
 pub fn run_segmented(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<RunOutput> {
     let rig = &spec.rig;
     let sim = &spec.sim;

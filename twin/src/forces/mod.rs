@@ -141,7 +141,7 @@ impl ForceSet {
         Self::new(elements)
     }
 
-    /// The elements of the segmented shaft (`segmented.rs`), whose bending, torsion and axial
+    /// The elements of the segmented shaft (`segmented/`), whose bending, torsion and axial
     /// springs belong to the multibody: the bottom bearing, the two rub pairs at their stations,
     /// the bit on the rock, and the motor's torque for a torque-driven drive.
     pub fn for_segmented(model: &RigModel, geometry: &RigGeometry, drive: &Drive) -> Self {

@@ -27,8 +27,8 @@
 
 use super::{JointStart, SegmentedDynamics, ShaftLayout};
 use crate::error::{Result, TwinError};
-use crate::multibody::MOTOR_LINK_MASS;
 use crate::forces::spin_friction::{self, FrictionOutcome, SpinFriction};
+use crate::multibody::MOTOR_LINK_MASS;
 use crate::stations::{LumpedState, Station, StationKinematics, StationSet, WrenchSet};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
@@ -387,10 +387,7 @@ impl ArticulatedShaft {
             joint_rate: vec![V3::zeros(); n],
             joint_log: vec![V3::zeros(); n],
             twist_above: vec![0.0; n],
-            spherical: vec![
-                SphericalSolve { d_inv: M3::zeros() };
-                n + TOP
-            ],
+            spherical: vec![SphericalSolve { d_inv: M3::zeros() }; n + TOP],
             motor_solve: AxisSolve::default(),
             slide_solve: AxisSolve::default(),
             free: Pass::new(n + TOP),
@@ -549,8 +546,10 @@ impl ArticulatedShaft {
             l.ia = l.inertia;
         }
         let lay = &self.layout;
+        let n = lay.segments;
         for k in (0..self.links.len()).rev() {
-            let l = self.links[k];
+            let (head, tail) = self.links.split_at_mut(k);
+            let l = &mut tail[0];
             let reduced = match k {
                 MOTOR => {
                     let big_u = l.ia.mul(&SPIN_AXIS);
@@ -568,8 +567,12 @@ impl ArticulatedShaft {
                     reduce_axis(&l.ia, &self.slide_solve)
                 }
                 _ => {
-                    let s = self.segment_of(k);
-                    let c_b = if lay.bends(s) { lay.bending_damping } else { 0.0 };
+                    let s = n + 1 - k;
+                    let c_b = if lay.bends(s) {
+                        lay.bending_damping
+                    } else {
+                        0.0
+                    };
                     let (k_t, c_t) = lay.joint_torsion(s);
                     let mut d = l.ia.a;
                     d[(0, 0)] += h * c_b;
@@ -584,9 +587,9 @@ impl ArticulatedShaft {
                     reduce_spherical(&l.ia, &self.spherical[k])
                 }
             };
-            self.links[k].reduced = reduced;
+            l.reduced = reduced;
             let folded = l.placement.inertia_to_parent(&reduced);
-            let parent = &mut self.links[k - 1];
+            let parent = &mut head[k - 1];
             parent.ia = parent.ia.add(&folded);
         }
         Ok(())
@@ -606,8 +609,7 @@ impl ArticulatedShaft {
                 SLIDE => V3::new(
                     0.0,
                     0.0,
-                    -lay.axial * self.axial
-                        - (h * lay.axial + lay.axial_damping) * self.axial_rate,
+                    -lay.axial * self.axial - (h * lay.axial + lay.axial_damping) * self.axial_rate,
                 ),
                 _ => {
                     let s = self.segment_of(k);
@@ -690,8 +692,8 @@ impl ArticulatedShaft {
                     (V3::new(0.0, 0.0, q), SLIDE_AXIS)
                 }
                 _ => {
-                    let q = self.spherical[k].d_inv
-                        * (pass.u[k] - (l.ia.a * acc.w + l.ia.b * acc.v));
+                    let q =
+                        self.spherical[k].d_inv * (pass.u[k] - (l.ia.a * acc.w + l.ia.b * acc.v));
                     (
                         q,
                         Motion {

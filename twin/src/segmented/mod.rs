@@ -3,8 +3,9 @@
 //! (`simulation.segmented_solver`):
 //!
 //! - `articulated` (default, `articulated.rs`): Featherstone's articulated-body algorithm on the
-//!   chain's joint coordinates, O(N) per step; about 50 times faster than the engine's multibody,
-//!   fast enough to keep pace with the bench at the step the chain needs;
+//!   chain's joint coordinates, O(N) per step: 7.9 µs a step for the bench at N = 21 with the rub
+//!   on, 1.6 times real time at the step the chain needs, 80 times faster than the engine's
+//!   multibody;
 //! - `rapier` (`rapier.rs`): the same tree as a rapier3d-f64 multibody (dense joint-space mass
 //!   matrix, O(N³) per step); kept as the independent implementation the articulated solver is
 //!   checked against (`tests/segmented_shaft.rs`).
@@ -45,9 +46,13 @@
 //! (`fluid::strip_added_mass_between`); it has no weight (an upward m_a g holds it) and no axial
 //! inertia (a negative armature −Σm_a on the axial slide).
 //!
+//! The bit's dry friction: the articulated solver resolves it with an exact stop
+//! (`SegmentedDynamics::hold_spin`), as the lumped multibody does; the rapier solver regularises
+//! it below `BIT_SLIP_SPEED` (explicit on the bottom segment's tiny polar inertia, its speed
+//! chatters about zero while the bit sticks).
+//!
 //! Not in this model: the axial load's softening of the lateral springs (eq 3: P0 = 100 N is 0.1 %
-//! of the bench's Euler load), the `paper` and `sloshing` fluid models (refused), and the exact
-//! stick of the bit (the bit's dry friction is regularised below `BIT_SLIP_SPEED`).
+//! of the bench's Euler load) and the `paper` and `sloshing` fluid models (refused).
 
 mod articulated;
 mod rapier;
@@ -64,8 +69,8 @@ use crate::stations::{LumpedState, Station, StationSet, WrenchSet};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-/// Speed scale of the bit's regularised dry friction [rad/s]: the torque is the sliding torque
-/// times ω/√(ω² + ω_s²).
+/// Speed scale of the bit's regularised dry friction (solvers without `hold_spin`) [rad/s]: the
+/// torque is the sliding torque times ω/√(ω² + ω_s²).
 pub const BIT_SLIP_SPEED: f64 = 1.0e-2;
 
 /// Which solver advances the segmented shaft (`simulation.segmented_solver`).
