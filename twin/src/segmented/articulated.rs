@@ -24,6 +24,12 @@
 //!
 //! A prescribed motor's acceleration is known: (θ̇(t + h) − θ̇(t))/h with θ̇(t + h) the rate that
 //! lands on the profile's next angle; the chain below it responds through its inertia.
+//!
+//! The bit's dry friction (`hold_spin`): the bias pass and pass 3 run a second time for a unit
+//! torque about the bit body's axis alone (same articulated inertias, no velocity terms, the base
+//! and a prescribed motor at rest). Both passes are linear in the loads, so the step's joint
+//! accelerations are the free ones plus the friction torque times that response; the torque is the
+//! exact stop of `forces::spin_friction::resolve` for the bit's free spin acceleration and its gain.
 
 use super::{JointStart, SegmentedDynamics, ShaftLayout};
 use crate::error::{Result, TwinError};
@@ -981,5 +987,95 @@ impl SegmentedDynamics for ArticulatedShaft {
         let rate = self.joint_rate[top].z;
         let (k_t, c_t) = lay.joint_torsion(top);
         lay.motor_inertia * alpha - k_t * twist - c_t * rate
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix6, Vector6};
+
+    fn inertia6(i: &Inertia) -> Matrix6<f64> {
+        let mut m = Matrix6::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&i.a);
+        m.fixed_view_mut::<3, 3>(0, 3).copy_from(&i.b);
+        m.fixed_view_mut::<3, 3>(3, 0).copy_from(&i.b.transpose());
+        m.fixed_view_mut::<3, 3>(3, 3).copy_from(&i.c);
+        m
+    }
+
+    /// Featherstone's motion transform parent → child as a 6×6 matrix, built from its definition:
+    /// ω_c = Eᵀ ω_p, v_c = Eᵀ (v_p − r × ω_p).
+    fn motion6(p: &Placement) -> Matrix6<f64> {
+        let et = p.e.transpose();
+        let rx = V3::new(0.0, 0.0, p.rz).cross_matrix();
+        let mut x = Matrix6::zeros();
+        x.fixed_view_mut::<3, 3>(0, 0).copy_from(&et);
+        x.fixed_view_mut::<3, 3>(3, 3).copy_from(&et);
+        x.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-et * rx));
+        x
+    }
+
+    fn sample() -> (Inertia, Placement) {
+        let body = Inertia::rigid(
+            1.3,
+            V3::new(0.002, -0.001, -0.013),
+            M3::new(3e-4, 1e-5, 2e-6, 1e-5, 2.5e-4, -3e-6, 2e-6, -3e-6, 8e-4),
+        );
+        let e = *UnitQuaternion::from_scaled_axis(V3::new(0.03, -0.02, 0.7))
+            .to_rotation_matrix()
+            .matrix();
+        (body, Placement { e, rz: -0.0267 })
+    }
+
+    /// The block formulas against the 6×6 products: Xᵀ I X, X m, Xᵀ f (to 1e-15 relative).
+    #[test]
+    fn spatial_transforms_match_their_matrices() {
+        let (body, p) = sample();
+        let x = motion6(&p);
+        let expected = x.transpose() * inertia6(&body) * x;
+        let got = inertia6(&p.inertia_to_parent(&body));
+        assert!(
+            (got - expected).norm() <= 1e-15 * expected.norm(),
+            "{got} vs {expected}"
+        );
+        let m = Motion {
+            w: V3::new(0.3, -1.2, 40.0),
+            v: V3::new(0.01, 0.02, -0.03),
+        };
+        let mc = p.motion_to_child(&m);
+        let expected = x * Vector6::new(m.w.x, m.w.y, m.w.z, m.v.x, m.v.y, m.v.z);
+        let got = Vector6::new(mc.w.x, mc.w.y, mc.w.z, mc.v.x, mc.v.y, mc.v.z);
+        assert!((got - expected).norm() <= 1e-15 * expected.norm());
+        let f = Force {
+            n: V3::new(0.1, 0.2, -0.3),
+            f: V3::new(5.0, -4.0, 30.0),
+        };
+        let fp = p.force_to_parent(&f);
+        let expected = x.transpose() * Vector6::new(f.n.x, f.n.y, f.n.z, f.f.x, f.f.y, f.f.z);
+        let got = Vector6::new(fp.n.x, fp.n.y, fp.n.z, fp.f.x, fp.f.y, fp.f.z);
+        assert!((got - expected).norm() <= 1e-15 * expected.norm());
+        // Power is frame-independent: (X m)·f_c = m·(Xᵀ f_c).
+        assert!((mc.dot(&f) - m.dot(&fp)).abs() <= 1e-15 * m.dot(&fp).abs().max(1.0));
+    }
+
+    /// A spherical joint's reduction leaves no angular stiffness (a spherical joint transmits only
+    /// force): without implicit terms, I^a maps any pure rotation about the joint to zero force.
+    #[test]
+    fn spherical_reduction_transmits_force_only() {
+        let (body, _) = sample();
+        let d_inv = body.a.try_inverse().unwrap_or_else(M3::zeros);
+        let reduced = reduce_spherical(&body, &SphericalSolve { d_inv });
+        let f = reduced.mul(&Motion {
+            w: V3::new(1.0, -2.0, 0.5),
+            v: V3::zeros(),
+        });
+        assert!(f.n.norm() < 1e-12 && f.f.norm() < 1e-12, "{f:?}");
+        // A translation still meets the body's mass (less what the free rotation relieves).
+        let f = reduced.mul(&Motion {
+            w: V3::zeros(),
+            v: V3::new(1.0, 0.0, 0.0),
+        });
+        assert!(f.f.x > 0.0 && f.f.x < 1.3);
     }
 }
