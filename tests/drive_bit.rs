@@ -9,24 +9,6 @@ const MODELS: [ModelKind; 2] = [ModelKind::Multibody, ModelKind::Reference];
 const STICK_SLIP: &str = include_str!("../experiments/scenarios/stick_slip.toml");
 const FIG3B: &str = include_str!("../experiments/scenarios/paper/fig03b_torque.toml");
 
-/// Times at which `flags` switches from false to true, and the lengths of the true runs that start
-/// there (a run still open at the end is dropped).
-fn runs(t: &[f64], flags: &[bool]) -> Vec<(f64, f64)> {
-    let mut out = Vec::new();
-    let mut start = None;
-    for k in 1..flags.len() {
-        match (flags[k - 1], flags[k], start) {
-            (false, true, _) => start = Some(t[k]),
-            (true, false, Some(s)) => {
-                out.push((s, t[k] - s));
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    out
-}
-
 /// Undamped stick–slip with the top at Ω0 (bit inertia J, stiffness K, T_s > T_c):
 /// a = (T_s − T_c)ω_n/(KΩ0), period ω_n T = 2a + 2π − 2 atan a, stick 2(T_s − T_c)/(KΩ0), peak bit
 /// speed Ω0(1 + √(1 + a²)). After the first stick the motion is exactly periodic; both models

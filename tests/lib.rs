@@ -65,3 +65,21 @@ pub fn relative_rms_difference(a: &[f64], b: &[f64]) -> f64 {
     let den: f64 = b.iter().map(|y| y * y).sum();
     (num / den).sqrt()
 }
+
+/// Times at which `flags` switches from false to true, and the lengths of the true runs that start
+/// there (a run still open at the end is dropped).
+pub fn runs(t: &[f64], flags: &[bool]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut start = None;
+    for k in 1..flags.len() {
+        match (flags[k - 1], flags[k], start) {
+            (false, true, _) => start = Some(t[k]),
+            (true, false, Some(s)) => {
+                out.push((s, t[k] - s));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    out
+}

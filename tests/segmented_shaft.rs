@@ -438,24 +438,6 @@ fn disc_twist_rings_at_the_torsion_mode() {
     }
 }
 
-/// Times at which `flags` switches from false to true, and the lengths of the true runs that start
-/// there (a run still open at the end is dropped).
-fn runs(t: &[f64], flags: &[bool]) -> Vec<(f64, f64)> {
-    let mut out = Vec::new();
-    let mut start = None;
-    for k in 1..flags.len() {
-        match (flags[k - 1], flags[k], start) {
-            (false, true, _) => start = Some(t[k]),
-            (true, false, Some(s)) => {
-                out.push((s, t[k] - s));
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    out
-}
-
 /// Torsional stick–slip of the segmented shaft's bit, resolved with an exact stop (the
 /// articulated solver's `hold_spin`), against the closed form of `drive_bit.rs` (physics-notes
 /// §3): the disc moved down onto the bottom segment (its centre at 18 mm), so the bit carries it
