@@ -229,6 +229,32 @@ fn dtft_whirl(x: &[f64], y: &[f64], dt: f64, f: f64) -> f64 {
     re.hypot(im)
 }
 
+/// The strongest line of the whirl x + iy within [lo, hi] [Hz] (negative: backward): a 200-point
+/// scan of |DTFT|, then golden-section refinement to 1e-4 Hz.
+fn whirl_peak(x: &[f64], y: &[f64], dt: f64, lo: f64, hi: f64) -> f64 {
+    let g = |f: f64| dtft_whirl(x, y, dt, f);
+    let step = (hi - lo) / 200.0;
+    let mut best = (lo, 0.0);
+    for i in 0..=200 {
+        let f = lo + i as f64 * step;
+        let v = g(f);
+        if v > best.1 {
+            best = (f, v);
+        }
+    }
+    let (mut a, mut b) = (best.0 - step, best.0 + step);
+    let r = 0.5 * (5f64.sqrt() - 1.0);
+    while b - a > 1e-4 {
+        let (c, d) = (b - r * (b - a), a + r * (b - a));
+        if g(c) > g(d) {
+            b = d;
+        } else {
+            a = c;
+        }
+    }
+    0.5 * (a + b)
+}
+
 /// The gyroscopic split in the time domain: the same tap with the shaft spinning at 1600 rpm.
 /// In the full spectrum of a quarter-span node's whirl x + iy the disc-rocking pair appears as a
 /// backward line below and a forward line above its 207 Hz at rest, where the modal analysis of
@@ -250,30 +276,7 @@ fn spinning_tap_splits_the_disc_rocking_pair() {
     let omega = 1600.0 * 2.0 * PI / 60.0;
     let m = modes(&chain, omega).unwrap();
     let (backward, forward) = (m[2].frequency_hz, m[3].frequency_hz);
-    let find = |lo: f64, hi: f64| {
-        // Golden-section on |DTFT| over [lo, hi] after a coarse scan.
-        let g = |f: f64| dtft_whirl(&x, &y, 1e-4, f);
-        let step = (hi - lo) / 200.0;
-        let mut best = (lo, 0.0);
-        for i in 0..=200 {
-            let f = lo + i as f64 * step;
-            let v = g(f);
-            if v > best.1 {
-                best = (f, v);
-            }
-        }
-        let (mut a, mut b) = (best.0 - step, best.0 + step);
-        let r = 0.5 * (5f64.sqrt() - 1.0);
-        while b - a > 1e-4 {
-            let (c, d) = (b - r * (b - a), a + r * (b - a));
-            if g(c) > g(d) {
-                b = d;
-            } else {
-                a = c;
-            }
-        }
-        0.5 * (a + b)
-    };
+    let find = |lo: f64, hi: f64| whirl_peak(&x, &y, 1e-4, lo, hi);
     // Backward whirl is at negative frequencies of x + iy.
     let f_back = -find(-1.05 * backward, -0.95 * backward);
     let f_fwd = find(0.95 * forward, 1.05 * forward);
@@ -520,4 +523,43 @@ fn segmented_bit_stick_slip_matches_the_closed_form() {
     assert!((mean_stick / stick - 1.0).abs() < 1.5e-2, "stick time");
     assert!((max_speed / peak - 1.0).abs() < 5e-3, "peak speed");
     assert!(creep < 1e-9, "creep {creep}");
+}
+
+/// Far above the first critical speed, at 10 000 rpm, with the rig's damping: the tap rings down
+/// (the orbit's last 50 ms below a fifth of its peak) and the disc-rocking pair sits where the
+/// modal analysis of the chain puts it at that speed, split to 161.6 / 253.8 Hz, within 0.5 %.
+/// The velocity-product (gyroscopic) terms are linearly implicit in the articulated solver; taken
+/// explicitly, as before, this run diverged in 0.18 s (the explicit error grows the whirl at
+/// about h g²/2, g = J_p Ω/J_d = 1600 rad/s for the disc).
+#[test]
+fn tap_far_above_the_critical_speed_rings_down_at_the_split_frequencies() {
+    let text = "preset = \"bench\"\n[imbalance]\nmass = 0.0\n\
+                [casing]\nclearance = 0.03\n[rub_screw]\nclearance = 0.02\n\
+                [hammer]\nstation = \"rub_screw\"\nimpulse = 0.002\ntime = 0.005\n\
+                [drive]\nprofile = \"constant\"\nspeed_rpm = 10000.0\n\
+                [simulation]\nmodel = \"segmented\"\nduration = 0.3\ndt = 1.25e-5\nsample_dt = 1e-4\n";
+    let (spec, out) = run_toml(text, ModelKind::Segmented);
+    let s = &out.signals;
+    let radius: Vec<f64> = s.x.iter().zip(&s.y).map(|(x, y)| x.hypot(*y)).collect();
+    let peak_r = radius.iter().fold(0.0f64, |m, v| m.max(*v));
+    let tail = s.time.partition_point(|&t| t < 0.25);
+    let end_r = radius[tail..].iter().fold(0.0f64, |m, v| m.max(*v));
+    let quarter = DEFAULT_SEGMENTS / 4;
+    let x: Vec<f64> = s.shaft_nodes.iter().map(|n| n[quarter][0]).collect();
+    let y: Vec<f64> = s.shaft_nodes.iter().map(|n| n[quarter][1]).collect();
+    let shaft = twin::model::shaft_spec(&spec.rig);
+    let chain = Segmented::new(&shaft, DEFAULT_SEGMENTS).unwrap();
+    let m = modes(&chain, 10000.0 * 2.0 * PI / 60.0).unwrap();
+    let (backward, forward) = (m[2].frequency_hz, m[3].frequency_hz);
+    let f_back = -whirl_peak(&x, &y, 1e-4, -1.05 * backward, -0.95 * backward);
+    let f_fwd = whirl_peak(&x, &y, 1e-4, 0.95 * forward, 1.05 * forward);
+    println!(
+        "10 000 rpm: orbit peak {peak_r:.3e} m, last 50 ms {end_r:.3e} m; backward {f_back:.3} Hz \
+         (chain {backward:.3}, {:+.3} %), forward {f_fwd:.3} Hz (chain {forward:.3}, {:+.3} %)",
+        100.0 * (f_back / backward - 1.0),
+        100.0 * (f_fwd / forward - 1.0)
+    );
+    assert!(end_r < 0.2 * peak_r, "rings down");
+    assert!((f_back / backward - 1.0).abs() < 5e-3);
+    assert!((f_fwd / forward - 1.0).abs() < 5e-3);
 }

@@ -22,6 +22,15 @@
 //! h²k + hc to its joint-space inertia D and −(hk + c)q̇ to its force, which is exact for joint
 //! springs in this algorithm and costs nothing (MuJoCo treats joint damping the same way).
 //!
+//! The velocity-product terms (gyroscopic, centrifugal, Coriolis) are linearly implicit: each
+//! body's bias force v ×* I v is taken at v + h a to first order, which adds h ∂(v ×* I v)/∂v to
+//! its inertia (no longer symmetric: `Inertia` keeps its four blocks), and each spherical joint's
+//! velocity-product acceleration (X v_λ) ×m S q̇ likewise, which turns its motion subspace in the
+//! acceleration into S' = S + h (X v_λ) ×m S. Explicit, these terms grow a spinning shaft's whirl
+//! at about h g²/2 (g = J_p Ω/J_d: 1600 rad/s for the bench's disc at 10 000 rpm, where an
+//! explicit run diverged in 0.18 s); linearly implicit, they damp it by as much instead, and the
+//! bench rings down at any speed to 10 000 rpm with its damping (`tests/segmented_shaft.rs`).
+//!
 //! A prescribed motor's acceleration is known: (θ̇(t + h) − θ̇(t))/h with θ̇(t + h) the rate that
 //! lands on the profile's next angle; the chain below it responds through its inertia.
 //!
@@ -97,11 +106,14 @@ impl Force {
 }
 
 /// A (possibly articulated) spatial inertia about a frame's origin, in that frame, by blocks:
-/// [n; f] = [A B; Bᵀ C] [ω; v] ([kg m²], [kg m], [kg]).
+/// [n; f] = [A B; D C] [ω; v] ([kg m²], [kg m], [kg m], [kg]). A rigid body's is symmetric
+/// (D = Bᵀ); the step's linearly implicit velocity-product term makes a body's effective inertia
+/// general, and every operation here keeps D apart.
 #[derive(Clone, Copy, Debug)]
 struct Inertia {
     a: M3,
     b: M3,
+    d: M3,
     c: M3,
 }
 
@@ -110,6 +122,7 @@ impl Inertia {
         Inertia {
             a: M3::zeros(),
             b: M3::zeros(),
+            d: M3::zeros(),
             c: M3::zeros(),
         }
     }
@@ -121,6 +134,7 @@ impl Inertia {
         Inertia {
             a: inertia - mass * cx * cx,
             b: mass * cx,
+            d: -mass * cx,
             c: M3::identity() * mass,
         }
     }
@@ -129,6 +143,7 @@ impl Inertia {
         Inertia {
             a: self.a + i.a,
             b: self.b + i.b,
+            d: self.d + i.d,
             c: self.c + i.c,
         }
     }
@@ -136,7 +151,32 @@ impl Inertia {
     fn mul(&self, m: &Motion) -> Force {
         Force {
             n: self.a * m.w + self.b * m.v,
-            f: self.b.tr_mul(&m.w) + self.c * m.v,
+            f: self.d * m.w + self.c * m.v,
+        }
+    }
+
+    /// Iᵀ m: the row Sᵀ I of a joint axis m, as a force-shaped vector.
+    fn tr_mul(&self, m: &Motion) -> Force {
+        Force {
+            n: self.a.tr_mul(&m.w) + self.d.tr_mul(&m.v),
+            f: self.b.tr_mul(&m.w) + self.c.tr_mul(&m.v),
+        }
+    }
+
+    /// A rigid body's inertia in a linearly implicit step, I + h ∂(v ×* I v)/∂v: the
+    /// velocity-product force v ×* I v (gyroscopic and centrifugal) taken at v + h a to first
+    /// order. With F = I v = (N, F_v): ∂/∂v = (v ×*) I + [[−[N]×, −[F_v]×], [−[F_v]×, 0]]. A rigid
+    /// body's C is m 1 and its D is Bᵀ, which this uses.
+    fn implicit_in_velocity(&self, v: &Motion, h: f64) -> Inertia {
+        let m = self.c[(0, 0)];
+        let f = self.mul(v);
+        let bt = self.b.transpose();
+        let (nx, fx, vx) = (f.n.cross_matrix(), f.f.cross_matrix(), v.v.cross_matrix());
+        Inertia {
+            a: self.a + h * (cross_mul(&v.w, &self.a) + cross_mul(&v.v, &bt) - nx),
+            b: self.b + h * (cross_mul(&v.w, &self.b) + m * vx - fx),
+            d: bt + h * (cross_mul(&v.w, &bt) - fx),
+            c: self.c + (h * m) * v.w.cross_matrix(),
         }
     }
 }
@@ -149,6 +189,12 @@ impl Inertia {
 struct Placement {
     e: M3,
     rz: f64,
+}
+
+/// [w]× M, column by column (w × each column).
+fn cross_mul(w: &V3, m: &M3) -> M3 {
+    let col = |j: usize| w.cross(&m.column(j).into_owned());
+    M3::from_columns(&[col(0), col(1), col(2)])
 }
 
 /// [r]× M for r = (0, 0, z).
@@ -205,19 +251,20 @@ impl Placement {
     }
 
     /// A child's inertia seen in the parent's frame, Xᵀ I X: rotated into the parent's axes, then
-    /// moved from the child's origin to the parent's: A' = A − B R + R Bᵀ − R C R, B' = B + R C,
-    /// C' = C with R = [r]×.
+    /// moved from the child's origin to the parent's: A' = A − B R + R D − R C R, B' = B + R C,
+    /// D' = D − C R, C' = C with R = [r]×.
     fn inertia_to_parent(&self, i: &Inertia) -> Inertia {
         let rot = |m: &M3| self.e * m * self.e.transpose();
-        let (a, b, c) = (rot(&i.a), rot(&i.b), rot(&i.c));
+        let (a, b, d, c) = (rot(&i.a), rot(&i.b), rot(&i.d), rot(&i.c));
         let z = self.rz;
         if z == 0.0 {
-            return Inertia { a, b, c };
+            return Inertia { a, b, d, c };
         }
         let rc = rx_mul(z, &c);
         Inertia {
-            a: a - mul_rx(z, &b) + rx_mul(z, &b.transpose()) - mul_rx(z, &rc),
+            a: a - mul_rx(z, &b) + rx_mul(z, &d) - mul_rx(z, &rc),
             b: b + rc,
+            d: d - mul_rx(z, &c),
             c,
         }
     }
@@ -249,6 +296,25 @@ struct Link {
 struct SphericalSolve {
     /// D⁻¹ [1/(kg m²)].
     d_inv: M3,
+    /// The joint's motion subspace in the acceleration, S' = [P; Q] = S + h (X v_λ) ×m S: the
+    /// velocity-product acceleration (X v_λ) ×m S q̇ taken at q̇ + h q̈ (P [-], Q [m]).
+    p: M3,
+    q: M3,
+    /// U = I^A S' by blocks: [A P + B Q; D P + C Q].
+    ua: M3,
+    ud: M3,
+}
+
+impl SphericalSolve {
+    fn zero() -> Self {
+        SphericalSolve {
+            d_inv: M3::zeros(),
+            p: M3::identity(),
+            q: M3::zeros(),
+            ua: M3::zeros(),
+            ud: M3::zeros(),
+        }
+    }
 }
 
 /// The joint-space quantities of a one-DoF joint after pass 2.
@@ -256,6 +322,8 @@ struct SphericalSolve {
 struct AxisSolve {
     /// U = I^A S.
     big_u: Force,
+    /// Sᵀ I^A, as a force-shaped vector (Uᵀ when I^A is symmetric).
+    row: Force,
     /// D = Sᵀ U (+ implicit terms).
     d: f64,
 }
@@ -393,7 +461,7 @@ impl ArticulatedShaft {
             joint_rate: vec![V3::zeros(); n],
             joint_log: vec![V3::zeros(); n],
             twist_above: vec![0.0; n],
-            spherical: vec![SphericalSolve { d_inv: M3::zeros() }; n + TOP],
+            spherical: vec![SphericalSolve::zero(); n + TOP],
             motor_solve: AxisSolve::default(),
             slide_solve: AxisSolve::default(),
             free: Pass::new(n + TOP),
@@ -548,8 +616,14 @@ impl ArticulatedShaft {
     /// and U, and each body's articulated inertia reduced across its joint, folded into its
     /// parent's.
     fn articulate(&mut self, h: f64) -> Result<()> {
-        for l in &mut self.links {
-            l.ia = l.inertia;
+        // The motor turns about its fixed axis and the slide has no mass: their velocity-product
+        // terms have no part in the joints' equations.
+        for (k, l) in self.links.iter_mut().enumerate() {
+            l.ia = if k < TOP {
+                l.inertia
+            } else {
+                l.inertia.implicit_in_velocity(&l.vel, h)
+            };
         }
         let lay = &self.layout;
         let n = lay.segments;
@@ -561,6 +635,7 @@ impl ArticulatedShaft {
                     let big_u = l.ia.mul(&SPIN_AXIS);
                     self.motor_solve = AxisSolve {
                         big_u,
+                        row: l.ia.tr_mul(&SPIN_AXIS),
                         d: SPIN_AXIS.dot(&big_u),
                     };
                     continue;
@@ -569,7 +644,8 @@ impl ArticulatedShaft {
                     let big_u = l.ia.mul(&SLIDE_AXIS);
                     let d = SLIDE_AXIS.dot(&big_u) + h * h * lay.axial + h * lay.axial_damping
                         - lay.added_total();
-                    self.slide_solve = AxisSolve { big_u, d };
+                    let row = l.ia.tr_mul(&SLIDE_AXIS);
+                    self.slide_solve = AxisSolve { big_u, row, d };
                     reduce_axis(&l.ia, &self.slide_solve)
                 }
                 _ => {
@@ -580,7 +656,13 @@ impl ArticulatedShaft {
                         0.0
                     };
                     let (k_t, c_t) = lay.joint_torsion(s);
-                    let mut d = l.ia.a;
+                    // The parent's velocity in this body's frame: v − v_J.
+                    let (uw, uv) = (l.vel.w - self.joint_rate[s], l.vel.v);
+                    let p = M3::identity() + h * uw.cross_matrix();
+                    let q = h * uv.cross_matrix();
+                    let ua = l.ia.a * p + l.ia.b * q;
+                    let ud = l.ia.d * p + l.ia.c * q;
+                    let mut d = ua;
                     d[(0, 0)] += h * c_b;
                     d[(1, 1)] += h * c_b;
                     d[(2, 2)] += h * h * k_t + h * c_t;
@@ -589,7 +671,13 @@ impl ArticulatedShaft {
                             "segment {s}'s joint-space inertia is singular"
                         ))
                     })?;
-                    self.spherical[k] = SphericalSolve { d_inv };
+                    self.spherical[k] = SphericalSolve {
+                        d_inv,
+                        p,
+                        q,
+                        ua,
+                        ud,
+                    };
                     reduce_spherical(&l.ia, &self.spherical[k])
                 }
             };
@@ -668,11 +756,12 @@ impl ArticulatedShaft {
                     (carried, V3::new(0.0, 0.0, u))
                 }
                 _ => {
+                    let sv = &self.spherical[k];
                     let u = pass.u[k] - pa.n;
-                    let x = self.spherical[k].d_inv * u;
+                    let x = sv.d_inv * u;
                     let carried = Force {
-                        n: l.ia.a * x,
-                        f: l.ia.b.tr_mul(&x),
+                        n: sv.ua * x,
+                        f: sv.ud * x,
                     };
                     (carried, u)
                 }
@@ -689,22 +778,22 @@ impl ArticulatedShaft {
             let (qdd, joint) = match k {
                 MOTOR => {
                     let m = &self.motor_solve;
-                    let q = motor_acc.unwrap_or_else(|| (pass.u[k].z - acc.dot(&m.big_u)) / m.d);
+                    let q = motor_acc.unwrap_or_else(|| (pass.u[k].z - acc.dot(&m.row)) / m.d);
                     (V3::new(0.0, 0.0, q), SPIN_AXIS)
                 }
                 SLIDE => {
                     let m = &self.slide_solve;
-                    let q = (pass.u[k].z - acc.dot(&m.big_u)) / m.d;
+                    let q = (pass.u[k].z - acc.dot(&m.row)) / m.d;
                     (V3::new(0.0, 0.0, q), SLIDE_AXIS)
                 }
                 _ => {
-                    let q =
-                        self.spherical[k].d_inv * (pass.u[k] - (l.ia.a * acc.w + l.ia.b * acc.v));
+                    let sv = &self.spherical[k];
+                    let q = sv.d_inv * (pass.u[k] - (l.ia.a * acc.w + l.ia.b * acc.v));
                     (
                         q,
                         Motion {
-                            w: q,
-                            v: V3::zeros(),
+                            w: sv.p * q,
+                            v: sv.q * q,
                         },
                     )
                 }
@@ -791,25 +880,29 @@ impl Pass {
     }
 }
 
-/// A one-DoF joint's reduced inertia (pass 2): I^a = I^A − U Uᵀ/D.
+/// A one-DoF joint's reduced inertia (pass 2): I^a = I^A − U (Sᵀ I^A)/D.
 fn reduce_axis(ia: &Inertia, m: &AxisSolve) -> Inertia {
     let (un, uf) = (m.big_u.n, m.big_u.f);
+    let (rn, rf) = (m.row.n, m.row.f);
     let inv = 1.0 / m.d;
     Inertia {
-        a: ia.a - un * un.transpose() * inv,
-        b: ia.b - un * uf.transpose() * inv,
-        c: ia.c - uf * uf.transpose() * inv,
+        a: ia.a - un * rn.transpose() * inv,
+        b: ia.b - un * rf.transpose() * inv,
+        d: ia.d - uf * rn.transpose() * inv,
+        c: ia.c - uf * rf.transpose() * inv,
     }
 }
 
-/// A spherical joint's reduced inertia (pass 2), with U = I^A S = [A; Bᵀ]: I^a = I^A − U D⁻¹ Uᵀ.
+/// A spherical joint's reduced inertia (pass 2), with U = I^A S' = [U_a; U_d] and Sᵀ I^A = [A B]:
+/// I^a = I^A − U D_j⁻¹ Sᵀ I^A.
 fn reduce_spherical(ia: &Inertia, sv: &SphericalSolve) -> Inertia {
-    let (a, b) = (ia.a, ia.b);
-    let ad = a * sv.d_inv;
+    let ua = sv.ua * sv.d_inv;
+    let ud = sv.ud * sv.d_inv;
     Inertia {
-        a: a - ad * a,
-        b: b - ad * b,
-        c: ia.c - b.transpose() * sv.d_inv * b,
+        a: ia.a - ua * ia.a,
+        b: ia.b - ua * ia.b,
+        d: ia.d - ud * ia.a,
+        c: ia.c - ud * ia.b,
     }
 }
 
@@ -999,7 +1092,7 @@ mod tests {
         let mut m = Matrix6::zeros();
         m.fixed_view_mut::<3, 3>(0, 0).copy_from(&i.a);
         m.fixed_view_mut::<3, 3>(0, 3).copy_from(&i.b);
-        m.fixed_view_mut::<3, 3>(3, 0).copy_from(&i.b.transpose());
+        m.fixed_view_mut::<3, 3>(3, 0).copy_from(&i.d);
         m.fixed_view_mut::<3, 3>(3, 3).copy_from(&i.c);
         m
     }
@@ -1065,7 +1158,15 @@ mod tests {
     fn spherical_reduction_transmits_force_only() {
         let (body, _) = sample();
         let d_inv = body.a.try_inverse().unwrap_or_else(M3::zeros);
-        let reduced = reduce_spherical(&body, &SphericalSolve { d_inv });
+        let reduced = reduce_spherical(
+            &body,
+            &SphericalSolve {
+                d_inv,
+                ua: body.a,
+                ud: body.d,
+                ..SphericalSolve::zero()
+            },
+        );
         let f = reduced.mul(&Motion {
             w: V3::new(1.0, -2.0, 0.5),
             v: V3::zeros(),
