@@ -6,6 +6,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use twin::recording::{partial_path, write_recording};
+use twin::segmented::SegmentedSolver;
 use twin::summary::{run_spectra, summarize, RunSummary};
 use twin::{ModelKind, RunSpec, Scenario, TwinError};
 
@@ -48,6 +49,9 @@ enum Command {
         /// Dynamics to use; overrides the scenario's `simulation.model`.
         #[arg(long, value_enum)]
         model: Option<ModelArg>,
+        /// Solver of the segmented shaft; overrides the scenario's `simulation.segmented_solver`.
+        #[arg(long, value_enum)]
+        solver: Option<SolverArg>,
         /// No progress bar and no summary screen.
         #[arg(long)]
         quiet: bool,
@@ -201,6 +205,23 @@ impl From<ModelArg> for ModelKind {
     }
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum SolverArg {
+    /// Featherstone's articulated-body algorithm, O(N) per step (the default).
+    Articulated,
+    /// rapier3d's multibody, O(N³) per step: the independent cross-check.
+    Rapier,
+}
+
+impl From<SolverArg> for SegmentedSolver {
+    fn from(s: SolverArg) -> Self {
+        match s {
+            SolverArg::Articulated => SegmentedSolver::Articulated,
+            SolverArg::Rapier => SegmentedSolver::Rapier,
+        }
+    }
+}
+
 /// How a command failed: bad input (exit 2) or a run that failed (exit 1).
 enum Failure {
     Input(anyhow::Error),
@@ -218,8 +239,15 @@ fn main() -> ExitCode {
             scenario,
             out,
             model,
+            solver,
             quiet,
-        } => run(scenario.as_deref(), out, model.map(Into::into), quiet),
+        } => run(
+            scenario.as_deref(),
+            out,
+            model.map(Into::into),
+            solver.map(Into::into),
+            quiet,
+        ),
         Command::Check { scenario } => check(&scenario),
         Command::Analyze { probes, out, quiet } => analyze(&probes, out, quiet),
         Command::FluidCurves { out, points, modes } => fluid_curves(&out, points, modes),
@@ -331,9 +359,13 @@ fn run(
     path: Option<&Path>,
     out: Option<PathBuf>,
     model: Option<ModelKind>,
+    solver: Option<SegmentedSolver>,
     quiet: bool,
 ) -> Result<(), Failure> {
-    let scenario = load(path).map_err(input)?;
+    let mut scenario = load(path).map_err(input)?;
+    if let Some(solver) = solver {
+        scenario.simulation.segmented_solver = solver;
+    }
     let spec = RunSpec::new(&scenario, model).map_err(input)?;
     let out = output_path(out, &format!("{}.rrd", spec.name))?;
     if out.extension().and_then(|e| e.to_str()) != Some("rrd") {

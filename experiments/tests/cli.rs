@@ -514,3 +514,28 @@ fn sweep_shards_merge_to_the_whole_sweep() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("missing"), "{}", stderr(&o));
 }
+
+/// `--solver` picks the segmented shaft's solver over the scenario's, and the summary names it;
+/// an unknown solver is bad input (exit 2).
+#[test]
+fn solver_flag_overrides_the_scenario() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "preset = \"bench\"\n[drive]\nprofile = \"constant\"\nspeed_rpm = 600.0\n\
+                [simulation]\nmodel = \"segmented\"\nduration = 0.005\ndt = 1.25e-5\nsample_dt = 1e-4\n";
+    std::fs::write(dir.path().join("seg.toml"), text).unwrap();
+    for (flag, expected) in [(None, "articulated"), (Some("rapier"), "rapier")] {
+        let mut args = vec!["run", "seg.toml", "--out", "seg.rrd", "--quiet"];
+        if let Some(f) = flag {
+            args.extend(["--solver", f]);
+        }
+        let o = rig(&args, dir.path());
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.path().join("seg.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["solver"], expected);
+        assert_eq!(summary["model"], "segmented");
+    }
+    let o = rig(&["run", "seg.toml", "--solver", "fast"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+}
