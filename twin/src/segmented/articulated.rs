@@ -375,7 +375,7 @@ const SLIDE_AXIS: Motion = Motion {
 
 impl ArticulatedShaft {
     /// Builds the chain at rest, upright.
-    pub(crate) fn new(layout: ShaftLayout) -> Result<Self> {
+    pub(crate) fn new(layout: ShaftLayout) -> Self {
         let n = layout.segments;
         let ell = layout.inertia.length;
         let seg = &layout.inertia;
@@ -470,7 +470,7 @@ impl ArticulatedShaft {
             layout,
         };
         shaft.forward();
-        Ok(shaft)
+        shaft
     }
 
     /// Segment s's link.
@@ -775,38 +775,34 @@ impl ArticulatedShaft {
         for k in 0..self.links.len() {
             let l = &self.links[k];
             let acc = l.placement.motion_to_child(&parent_acc).add(&c(l));
+            // The joint acceleration (a one-DoF joint's in z) and the motion it adds, S' q̈.
+            let axis = |axis: &Motion, q: f64| Motion {
+                w: axis.w * q,
+                v: axis.v * q,
+            };
             let (qdd, joint) = match k {
                 MOTOR => {
                     let m = &self.motor_solve;
                     let q = motor_acc.unwrap_or_else(|| (pass.u[k].z - acc.dot(&m.row)) / m.d);
-                    (V3::new(0.0, 0.0, q), SPIN_AXIS)
+                    (V3::new(0.0, 0.0, q), axis(&SPIN_AXIS, q))
                 }
                 SLIDE => {
                     let m = &self.slide_solve;
                     let q = (pass.u[k].z - acc.dot(&m.row)) / m.d;
-                    (V3::new(0.0, 0.0, q), SLIDE_AXIS)
+                    (V3::new(0.0, 0.0, q), axis(&SLIDE_AXIS, q))
                 }
                 _ => {
                     let sv = &self.spherical[k];
                     let q = sv.d_inv * (pass.u[k] - (l.ia.a * acc.w + l.ia.b * acc.v));
-                    (
-                        q,
-                        Motion {
-                            w: sv.p * q,
-                            v: sv.q * q,
-                        },
-                    )
+                    let added = Motion {
+                        w: sv.p * q,
+                        v: sv.q * q,
+                    };
+                    (q, added)
                 }
             };
             pass.qdd[k] = qdd;
-            parent_acc = if k < SLIDE + 1 {
-                acc.add(&Motion {
-                    w: joint.w * qdd.z,
-                    v: joint.v * qdd.z,
-                })
-            } else {
-                acc.add(&joint)
-            };
+            parent_acc = acc.add(&joint);
             pass.acc[k] = parent_acc;
         }
     }

@@ -396,7 +396,7 @@ pub fn build(
 ) -> Result<Box<dyn SegmentedDynamics>> {
     let layout = ShaftLayout::new(model, drive, segments)?;
     Ok(match solver {
-        SegmentedSolver::Articulated => Box::new(ArticulatedShaft::new(layout)?),
+        SegmentedSolver::Articulated => Box::new(ArticulatedShaft::new(layout)),
         SegmentedSolver::Rapier => Box::new(SegmentedMultibody::from_layout(layout, dt)?),
     })
 }

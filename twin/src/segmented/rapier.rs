@@ -6,9 +6,8 @@
 //! links and 65 DoFs at N = 21), about 0.6 ms a step for the bench: the articulated solver is the
 //! default; this one is the independent implementation it is checked against.
 
-use super::{JointStart, SegmentPoint, SegmentedDynamics, ShaftLayout};
+use super::{JointStart, SegmentedDynamics, ShaftLayout};
 use crate::error::{Result, TwinError};
-use crate::modal::SegmentInertia;
 use crate::multibody::{body, MOTOR_LINK_MASS};
 use crate::stations::{LumpedState, Station, StationKinematics, StationSet, WrenchSet};
 use nalgebra::Vector3;
@@ -40,30 +39,10 @@ pub struct SegmentedMultibody {
     axial_dof: usize,
     /// First angular DoF of the joint at the top of each segment (x, y, z twist follow).
     joint_ang_dofs: Vec<usize>,
-    /// One segment's length [m], mass [kg] and inertias [kg m²].
-    inertia: SegmentInertia,
-    /// EI/ℓ [N m/rad].
-    bending: f64,
-    /// K_ZZ [N/m].
-    axial: f64,
-    /// Mass-proportional lateral damping α [1/s].
-    lateral_alpha: f64,
-    /// The disc's mass with the imbalance [kg].
-    disc_mass: f64,
     /// The liquid's added mass on each segment, then on the disc [kg], and where it sits in the
     /// body's frame [m].
     added: Vec<(f64, Vector)>,
-    /// Where the disc's centre is on its segment.
-    disc_point: SegmentPoint,
-    /// Where the rub screw's station is on its segment.
-    rub_screw_point: SegmentPoint,
-    /// L: shaft length [m].
-    length: f64,
-    /// Whether the motor follows a prescribed profile (a kinematic joint).
-    prescribed: bool,
-    /// g [m/s²].
-    gravity: f64,
-    /// What the shaft was built from.
+    /// What the shaft was built from (its inertias, springs, stations, damping).
     layout: ShaftLayout,
 }
 
@@ -256,17 +235,7 @@ impl SegmentedMultibody {
             motor_dof,
             axial_dof,
             joint_ang_dofs,
-            inertia,
-            bending: layout.bending,
-            axial: layout.axial,
-            lateral_alpha: layout.lateral_alpha,
-            disc_mass: layout.disc_mass(),
             added,
-            disc_point: layout.disc_point,
-            rub_screw_point: layout.rub_screw_point,
-            length: layout.length,
-            prescribed: layout.prescribed,
-            gravity: layout.gravity,
             layout,
         })
     }
@@ -296,11 +265,11 @@ impl SegmentedMultibody {
     /// properties only at the first step) [kg].
     fn body_mass(&self, h: RigidBodyHandle) -> f64 {
         if h == self.disc {
-            self.disc_mass
+            self.layout.disc_mass()
         } else if h == self.motor {
             MOTOR_LINK_MASS
         } else {
-            self.inertia.mass
+            self.layout.inertia.mass
         }
     }
 
@@ -393,7 +362,7 @@ impl SegmentedMultibody {
 
 impl SegmentedDynamics for SegmentedMultibody {
     fn shaft_mass(&self) -> f64 {
-        self.segments.len() as f64 * self.inertia.mass + self.disc_mass
+        self.segments.len() as f64 * self.layout.inertia.mass + self.layout.disc_mass()
     }
 
     fn set_state(&mut self, q: &LumpedState) -> Result<()> {
@@ -404,16 +373,16 @@ impl SegmentedDynamics for SegmentedMultibody {
     fn kinematics(&self, out: &mut StationSet) {
         let (theta, theta_rate) = self.motor();
         out[Station::Motor as usize] = StationKinematics {
-            position: Vector3::new(0.0, 0.0, self.length),
+            position: Vector3::new(0.0, 0.0, self.layout.length),
             velocity: Vector3::zeros(),
             angle: theta,
             spin_rate: theta_rate,
             tilt: [0.0; 2],
         };
-        let dp = self.disc_point;
+        let dp = self.layout.disc_point;
         out[Station::Disc as usize] =
             self.point_kinematics(self.disc, Vector::ZERO, self.spin_angle(dp.segment));
-        let rp = self.rub_screw_point;
+        let rp = self.layout.rub_screw_point;
         out[Station::RubScrew as usize] = self.point_kinematics(
             self.segments[rp.segment],
             Vector::new(0.0, 0.0, rp.height),
@@ -425,7 +394,7 @@ impl SegmentedDynamics for SegmentedMultibody {
 
     fn nodes(&self, out: &mut Vec<[f64; 3]>) {
         out.clear();
-        let ell = self.inertia.length;
+        let ell = self.layout.inertia.length;
         for h in &self.segments {
             if let Some(rb) = self.world.bodies.get(*h) {
                 let p = rb.position().translation;
@@ -446,13 +415,13 @@ impl SegmentedDynamics for SegmentedMultibody {
             if let Some(rb) = bodies.get(*h) {
                 energy += rb.kinetic_energy();
                 if *h != self.motor {
-                    energy += self.body_mass(*h) * self.gravity * rb.center_of_mass().z;
+                    energy += self.body_mass(*h) * self.layout.gravity * rb.center_of_mass().z;
                 }
             }
         }
         for s in 0..self.segments.len().saturating_sub(1) {
             if let Some(([bx, by], _)) = self.bend(s) {
-                energy += 0.5 * self.bending * (bx * bx + by * by);
+                energy += 0.5 * self.layout.bending * (bx * bx + by * by);
             }
         }
         let mb = self.mb();
@@ -464,7 +433,7 @@ impl SegmentedDynamics for SegmentedMultibody {
         }
         if let Some(l) = self.segment_links.last().and_then(|&id| mb.link(id)) {
             let z = l.joint.coords()[2];
-            energy += 0.5 * self.axial * z * z;
+            energy += 0.5 * self.layout.axial * z * z;
         }
         energy
     }
@@ -484,7 +453,7 @@ impl SegmentedDynamics for SegmentedMultibody {
                     // Stationary lateral damping −α m v at the centre of mass.
                     let v = rb.linvel();
                     rb.add_force(
-                        -self.lateral_alpha * mass * Vector::new(v.x, v.y, 0.0),
+                        -self.layout.lateral_alpha * mass * Vector::new(v.x, v.y, 0.0),
                         false,
                     );
                 }
@@ -500,7 +469,11 @@ impl SegmentedDynamics for SegmentedMultibody {
             if m_a > 0.0 {
                 if let Some(rb) = self.world.bodies.get_mut(h) {
                     let point = rb.position().transform_point(at);
-                    rb.add_force_at_point(Vector::new(0.0, 0.0, m_a * self.gravity), point, false);
+                    rb.add_force_at_point(
+                        Vector::new(0.0, 0.0, m_a * self.layout.gravity),
+                        point,
+                        false,
+                    );
                 }
             }
         }
@@ -510,7 +483,7 @@ impl SegmentedDynamics for SegmentedMultibody {
             (Station::Disc, self.disc),
             (
                 Station::RubScrew,
-                self.segments[self.rub_screw_point.segment],
+                self.segments[self.layout.rub_screw_point.segment],
             ),
             (Station::Bit, self.segments[0]),
         ];
@@ -525,7 +498,8 @@ impl SegmentedDynamics for SegmentedMultibody {
             let Some(([bx, by], upper)) = self.bend(s) else {
                 continue;
             };
-            let on_lower = upper * Vector::new(-self.bending * bx, -self.bending * by, 0.0);
+            let on_lower =
+                upper * Vector::new(-self.layout.bending * bx, -self.layout.bending * by, 0.0);
             let bodies = &mut self.world.bodies;
             if let Some(rb) = bodies.get_mut(self.segments[s]) {
                 rb.add_torque(on_lower, false);
@@ -537,7 +511,7 @@ impl SegmentedDynamics for SegmentedMultibody {
     }
 
     fn step(&mut self, theta_next: Option<f64>, dt: f64) -> Result<()> {
-        if self.prescribed {
+        if self.layout.prescribed {
             if let Some(theta_next) = theta_next {
                 let theta = self.motor().0;
                 let md = self.motor_dof;
