@@ -326,6 +326,18 @@ fn check(path: &Path) -> Result<(), Failure> {
         hz(nf.torsional_locked),
         hz(nf.torsional_free)
     );
+    let depth = twin::whirl_check::casing_whirl_depth(&spec.rig, spec.drive.max_speed());
+    if let Some((whirl, p)) = depth.too_deep() {
+        println!(
+            "  warning: the casing contact is soft for its rub: {whirl} at {:.0} rpm would press the \
+             disc {:.3e} m into the casing, deeper than its clearance {:.3e} m \
+             (casing.contact.stiffness = {:.3e} N/m)",
+            spec.drive.max_speed() / twin::model::RPM,
+            p,
+            depth.clearance,
+            spec.rig.params().casing.contact.stiffness
+        );
+    }
     Ok(())
 }
 

@@ -30,6 +30,7 @@ pub mod signals;
 pub mod sim;
 pub mod stations;
 pub mod summary;
+pub mod whirl_check;
 
 pub use error::{Result, TwinError};
 pub use model::{Drive, RigModel, RunSpec, SimSettings};

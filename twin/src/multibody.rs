@@ -18,9 +18,10 @@
 //! used: they are implicit and damp numerically near resonance.
 
 use crate::error::{Result, TwinError};
+use crate::forces::PointImpulse;
 use crate::model::{Drive, RigModel};
-use crate::stations::{LumpedForces, LumpedState};
-use nalgebra::Vector3;
+use crate::stations::{LumpedForces, LumpedShaft, LumpedState, Station, StationSet, WrenchSet};
+use nalgebra::{DVector, Vector3};
 use rapier3d_f64::prelude::*;
 
 /// Mass given to the motor link for its (locked) translations [kg]; it has no effect on the motion.
@@ -47,6 +48,8 @@ pub struct RigMultibody {
     /// Link ids of the motor, the lateral link, the carrier and the disc.
     link_ids: [usize; 4],
     prescribed: bool,
+    /// Scratch for the joint-space solves (the free DoFs' generalized forces).
+    scratch: DVector<f64>,
 }
 
 /// A dynamic link body of the rig's multibodies: its mass properties, never asleep, fast spin allowed.
@@ -191,6 +194,48 @@ impl RigMultibody {
                 disc_link.id,
             ],
             prescribed: drive.is_prescribed(),
+            scratch: DVector::zeros(5),
+        })
+    }
+
+    /// The change of the lumped velocities over a step of `dt` [s] under the generalized forces
+    /// `g` alone: dt M⁻¹ g with M the engine's joint-space inertia (its factorisation from the
+    /// last step, or from `set_state`); a prescribed motor's θ̇ does not change. Positions and θ
+    /// are zero. `None` if the engine has no factorisation of the right size.
+    pub fn velocity_change(&mut self, g: &LumpedForces, dt: f64) -> Option<LumpedState> {
+        let (md, ld, cd, dd) = (
+            self.motor_dof,
+            self.lateral_dof,
+            self.carrier_dof,
+            self.disc_dof,
+        );
+        let mut full = [0.0; 5];
+        full[md] = g.motor_torque;
+        full[ld] = g.disc_force.x;
+        full[ld + 1] = g.disc_force.y;
+        full[cd] = g.disc_force.z;
+        full[dd] = g.disc_torque;
+        // The engine factorises the free DoFs only, in their order (a kinematic motor removed).
+        let kept = |i: usize| !(self.prescribed && i == md);
+        let n = (0..5).filter(|&i| kept(i)).count();
+        self.scratch.resize_vertically_mut(n, 0.0);
+        for (row, i) in (0..5).filter(|&i| kept(i)).enumerate() {
+            self.scratch[row] = full[i];
+        }
+        let mb = &self.world.multibody_joints[self.multibody];
+        let lu = mb.inv_augmented_mass();
+        if lu.l().nrows() != n || !lu.solve_mut(&mut self.scratch) {
+            return None;
+        }
+        let mut dv = [0.0; 5];
+        for (row, i) in (0..5).filter(|&i| kept(i)).enumerate() {
+            dv[i] = dt * self.scratch[row];
+        }
+        Some(LumpedState {
+            disc_velocity: Vector3::new(dv[ld], dv[ld + 1], dv[cd]),
+            theta_rate: dv[md],
+            phi_rate: dv[dd],
+            ..LumpedState::default()
         })
     }
 
@@ -234,6 +279,8 @@ impl RigMultibody {
         if let Some(mb) = world.multibody_joints.get_multibody_mut(*multibody) {
             mb.forward_kinematics(&world.bodies, true);
             mb.update_rigid_bodies(&mut world.bodies, false);
+            // Factorise the joint-space inertia now, for `velocity_change` before the first step.
+            mb.dof_inverse_inertia(&world.bodies);
         }
         Ok(())
     }
@@ -297,5 +344,114 @@ impl RigMultibody {
         }
         self.world.step();
         Ok(())
+    }
+}
+
+/// The lumped multibody's point motion over the coming step, for the velocity-level contact
+/// friction (`forces::slip_friction`): a material point's velocity from the lumped coordinates
+/// (the station map `LumpedShaft`) and its response to a force through the engine's joint-space
+/// inertia (`RigMultibody::velocity_change`). The prediction is the velocity now plus what the
+/// resolved forces add: the step's other forces enter the friction one step later, which leaves
+/// its steady state and its stability unchanged. Forces go into `wrenches`.
+pub struct LumpedImpulse<'a> {
+    mb: &'a mut RigMultibody,
+    shaft: &'a LumpedShaft,
+    /// The lumped state now.
+    q: LumpedState,
+    /// Velocity change the resolved forces add over the step (velocities only).
+    added: LumpedState,
+    /// The last `velocity_per_force`'s lumped velocity changes per unit force.
+    unit: [LumpedState; 2],
+    dirs: [Vector3<f64>; 2],
+    wrenches: &'a mut WrenchSet,
+    stations: &'a StationSet,
+    dt: f64,
+}
+
+impl<'a> LumpedImpulse<'a> {
+    /// The point motion of `mb` at state `q` (stations `stations`) for a step of `dt` [s];
+    /// resolved forces are added to `wrenches`.
+    pub fn new(
+        mb: &'a mut RigMultibody,
+        shaft: &'a LumpedShaft,
+        q: LumpedState,
+        stations: &'a StationSet,
+        wrenches: &'a mut WrenchSet,
+        dt: f64,
+    ) -> Self {
+        LumpedImpulse {
+            mb,
+            shaft,
+            q,
+            added: LumpedState::default(),
+            unit: [LumpedState::default(); 2],
+            dirs: [Vector3::zeros(); 2],
+            wrenches,
+            stations,
+            dt,
+        }
+    }
+
+    /// The velocity of `station`'s body point at `point` for the lumped velocities of `rates`
+    /// at the present positions [m/s].
+    fn point_velocity(
+        &self,
+        rates: &LumpedState,
+        station: Station,
+        point: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let q = LumpedState {
+            disc_velocity: rates.disc_velocity,
+            theta_rate: rates.theta_rate,
+            phi_rate: rates.phi_rate,
+            ..self.q
+        };
+        let mut k = StationSet::default();
+        self.shaft.kinematics(&q, &mut k);
+        let k = &k[station as usize];
+        k.velocity + Vector3::z().cross(&(point - k.position)) * k.spin_rate
+    }
+}
+
+fn add_rates(a: &LumpedState, b: &LumpedState, scale: f64) -> LumpedState {
+    LumpedState {
+        disc_velocity: a.disc_velocity + b.disc_velocity * scale,
+        theta_rate: a.theta_rate + b.theta_rate * scale,
+        phi_rate: a.phi_rate + b.phi_rate * scale,
+        ..*a
+    }
+}
+
+impl PointImpulse for LumpedImpulse<'_> {
+    fn predicted_velocity(&mut self, station: Station, point: &Vector3<f64>) -> Vector3<f64> {
+        let rates = add_rates(&self.q, &self.added, 1.0);
+        self.point_velocity(&rates, station, point)
+    }
+
+    fn velocity_per_force(
+        &mut self,
+        station: Station,
+        point: &Vector3<f64>,
+        dirs: &[Vector3<f64>; 2],
+    ) -> [Vector3<f64>; 2] {
+        let origin = self.stations[station as usize].position;
+        let mut out = [Vector3::zeros(); 2];
+        for (i, d) in dirs.iter().enumerate() {
+            let mut w = WrenchSet::default();
+            w[station as usize].add_force_at(&origin, point, d);
+            let g = self.shaft.generalized_forces(&w);
+            self.unit[i] = self.mb.velocity_change(&g, self.dt).unwrap_or_default();
+            out[i] = self.point_velocity(&self.unit[i], station, point);
+        }
+        self.dirs = *dirs;
+        out
+    }
+
+    fn add_force(&mut self, station: Station, point: &Vector3<f64>, force: &Vector3<f64>) {
+        let origin = self.stations[station as usize].position;
+        self.wrenches[station as usize].add_force_at(&origin, point, force);
+        for i in 0..2 {
+            self.added = add_rates(&self.added, &self.unit[i], self.dirs[i].dot(force));
+        }
     }
 }

@@ -23,6 +23,8 @@ pub struct RubSignals {
     pub normal_force: Vec<f64>,
     /// Friction force magnitude |F_T| [N].
     pub friction_force: Vec<f64>,
+    /// Penetration p = δ_ax − gap of the (near) contact, zero when apart [m].
+    pub penetration: Vec<f64>,
     /// The samples in contact, with their points and forces.
     pub events: Vec<ContactEvent>,
 }
@@ -33,8 +35,14 @@ impl RubSignals {
             gap: Vec::with_capacity(n),
             normal_force: Vec::with_capacity(n),
             friction_force: Vec::with_capacity(n),
+            penetration: Vec::with_capacity(n),
             events: Vec::new(),
         }
+    }
+
+    /// Largest penetration of the run [m].
+    pub fn max_penetration(&self) -> f64 {
+        self.penetration.iter().fold(0.0, |a, &b| a.max(b))
     }
 
     /// Fraction of samples in contact [-].
@@ -49,6 +57,7 @@ impl RubSignals {
         let sample = self.gap.len();
         self.gap.push(f.gap);
         self.normal_force.push(f.normal_force);
+        self.penetration.push(f.penetration);
         if f.in_contact() {
             self.friction_force.push(f.friction.norm());
             self.events.push(ContactEvent {

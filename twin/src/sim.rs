@@ -1,10 +1,9 @@
 //! Running a validated `RunSpec` in either dynamics and sampling its signals.
 
 use crate::error::{Result, TwinError};
-use crate::forces::ForceSet;
-use crate::forces::FrictionOutcome;
+use crate::forces::{slip_friction, ForceSet, FrictionOutcome, SlipOutcome};
 use crate::model::RunSpec;
-use crate::multibody::RigMultibody;
+use crate::multibody::{LumpedImpulse, RigMultibody};
 use crate::reference::dopri5::{Dopri5, Dopri5Options};
 use crate::reference::{LumpedOde, LumpedStep, MECH_STATES};
 use crate::scenario::ModelKind;
@@ -71,7 +70,8 @@ pub fn initial_state(spec: &RunSpec) -> LumpedState {
 
 /// Appends one sample of the lumped dynamics: the lumped state, the total mechanical energy
 /// (kinetic + springs and contacts + gravity), the rub pairs' contact forces and the drive's
-/// signals. `wrenches` are the elements' at this state with the spin friction `friction` resolved.
+/// signals. `wrenches` are the elements' at this state with the spin friction `friction` resolved;
+/// `slips`, the contact friction a fixed-step dynamics resolved (empty: the law at this state).
 #[allow(clippy::too_many_arguments)]
 fn record_sample(
     signals: &mut Signals,
@@ -82,6 +82,7 @@ fn record_sample(
     element_state: &[f64],
     wrenches: &WrenchSet,
     friction: Option<FrictionOutcome>,
+    slips: &[SlipOutcome],
 ) {
     let (rig, forces) = (step.rig, step.forces);
     let energy = rig.kinetic_energy(q)
@@ -106,6 +107,7 @@ fn record_sample(
         energy,
         motor_torque,
         friction,
+        slips,
     );
 }
 
@@ -122,11 +124,31 @@ fn push_sample(
     energy: f64,
     motor_torque: f64,
     friction: Option<FrictionOutcome>,
+    slips: &[SlipOutcome],
 ) {
     signals.push(t, q, energy);
     let mut rub_torque = 0.0;
-    for (pair, f) in forces.rubs(stations) {
-        let arm = f.point - stations[pair.station() as usize].position;
+    for (pair, mut f) in forces.rubs(stations) {
+        let origin = stations[pair.station() as usize].position;
+        if !slips.is_empty() {
+            // The friction the dynamics applied, in place of the law at this state.
+            f.force -= f.friction;
+            f.friction = Vector3::zeros();
+            for o in slips.iter().filter(|o| o.contact.pair == pair) {
+                f.friction += o.force;
+                f.force += o.force;
+            }
+            // Its moment: each contact's force at its own point.
+            rub_torque -= slips
+                .iter()
+                .filter(|o| o.contact.pair == pair)
+                .map(|o| (o.contact.point - origin).cross(&o.force).z)
+                .sum::<f64>();
+            rub_torque -= (f.point - origin).cross(&(f.force - f.friction)).z;
+            signals.push_rubs([(pair, f)]);
+            continue;
+        }
+        let arm = f.point - origin;
         rub_torque -= arm.cross(&f.force).z;
         signals.push_rubs([(pair, f)]);
     }
@@ -220,6 +242,8 @@ pub fn run_multibody(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
     shaft.kinematics(&mb.state(), &mut stations);
     forces.init_state(&stations, &mut element_state);
     let mut wrenches = WrenchSet::default();
+    let mut slips = Vec::new();
+    let mut slip_outcomes = Vec::new();
     let mut signals = Signals::with_capacity(sim.samples + 1);
     let steps = sim.steps();
     let tick = (steps / PROGRESS_TICKS).max(1);
@@ -237,14 +261,19 @@ pub fn run_multibody(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
             motion: spec.drive.motion(t),
             dt: Some(sim.dt),
         };
-        let friction = step.wrenches(
+        step.loads(
             t,
-            &q,
             &stations,
             &element_state,
             &mut wrenches,
+            &mut slips,
             &mut element_rate,
         );
+        // The contacts' friction at velocity level, then the bit's stick against the rest.
+        slip_outcomes.clear();
+        let mut impulse = LumpedImpulse::new(&mut mb, &shaft, q, &stations, &mut wrenches, sim.dt);
+        slip_friction::resolve_all(&slips, &mut impulse, &mut slip_outcomes);
+        let friction = step.resolve_spin(t, &q, &stations, &mut wrenches);
         if k % sim.steps_per_sample == 0 {
             record_sample(
                 &mut signals,
@@ -255,6 +284,7 @@ pub fn run_multibody(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
                 &element_state,
                 &wrenches,
                 friction,
+                &slip_outcomes,
             );
             if let Err(e) = check_sample(spec, t, &q, &stations) {
                 failure = Some(e);
@@ -305,6 +335,8 @@ pub fn run_segmented(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
     mb.kinematics(&mut stations);
     forces.init_state(&stations, &mut element_state);
     let mut wrenches = WrenchSet::default();
+    let mut slips = Vec::new();
+    let mut slip_outcomes = Vec::new();
     let mut signals = Signals::with_capacity(sim.samples + 1);
     let mut nodes = Vec::new();
     let steps = sim.steps();
@@ -321,6 +353,7 @@ pub fn run_segmented(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
             &stations,
             &element_state,
             &mut wrenches,
+            &mut slips,
             &mut element_rate,
         );
         let t_next = (k + 1) as f64 * sim.dt;
@@ -338,6 +371,10 @@ pub fn run_segmented(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
             });
         }
         mb.apply(&stations, &wrenches);
+        mb.begin_step(theta_next, sim.dt)?;
+        // The contacts' friction at velocity level, then the bit's exact stop against the rest.
+        slip_outcomes.clear();
+        slip_friction::resolve_all(&slips, mb.as_mut(), &mut slip_outcomes);
         if let Some(f) = spin.filter(|_| mb.exact_spin_friction()) {
             friction = Some(mb.hold_spin(&f, theta_next, sim.dt)?);
         }
@@ -359,6 +396,7 @@ pub fn run_segmented(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
                 energy,
                 motor_torque,
                 friction,
+                &slip_outcomes,
             );
             mb.nodes(&mut nodes);
             signals.push_shaft_nodes(&nodes);
@@ -417,6 +455,7 @@ pub fn run_reference(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
     let mut sample_view = LumpedOde::new(rig, spec.drive.clone(), &forces);
     let sample_shaft = LumpedShaft::new(rig);
     let mut sample_wrenches = WrenchSet::default();
+    let mut sample_slips = Vec::new();
     let mut sample_rate = vec![0.0; forces.state_len()];
     let result = solver.integrate_sampled(&mut ode, 0.0, &y0, t_end, sim.sample_dt(), |k, t, y| {
         let (q, stations) = sample_view.stations_at(t, y);
@@ -434,6 +473,7 @@ pub fn run_reference(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
             stations,
             element_state,
             &mut sample_wrenches,
+            &mut sample_slips,
             &mut sample_rate,
         );
         record_sample(
@@ -445,6 +485,7 @@ pub fn run_reference(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
             element_state,
             &sample_wrenches,
             friction,
+            &[],
         );
         if k % tick == 0 {
             progress(t);

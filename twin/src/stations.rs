@@ -79,6 +79,20 @@ pub struct Wrench {
     pub torque: Vector3<f64>,
 }
 
+impl Wrench {
+    /// Adds a force `force` [N] acting at the world point `point` [m] to a wrench about the
+    /// station's point `origin` [m].
+    pub fn add_force_at(
+        &mut self,
+        origin: &Vector3<f64>,
+        point: &Vector3<f64>,
+        force: &Vector3<f64>,
+    ) {
+        self.force += force;
+        self.torque += (point - origin).cross(force);
+    }
+}
+
 /// Kinematics of all stations, indexed by `Station`.
 pub type StationSet = [StationKinematics; STATION_COUNT];
 /// Wrenches at all stations, indexed by `Station`.

@@ -1,6 +1,7 @@
 //! The run's figures: orbit radius, spectra of X and Y and their dominant lines, and the JSON
 //! summary written beside the recording.
 
+use crate::analysis::orbit::{whirl_direction, whirl_index, Whirl};
 use crate::analysis::spectrum::{
     dominant_frequencies, Detrend, Spectrum, SpectrumAnalyzer, Window,
 };
@@ -72,6 +73,12 @@ pub struct RunSummary {
     pub contact_fraction_by_pair: ContactFractions,
     /// Largest normal contact force of the run [N].
     pub max_normal_force_n: f64,
+    /// Largest penetration into each contact over the run (p = δ_ax − gap) [m].
+    pub max_penetration_m: ContactPenetrations,
+    /// The disc's whirl over the spectrum window: `forward` (with the spin), `backward` or
+    /// `mixed`, from the whirl index κ = Σh/Σ|h| of the orbit's angular momentum (±1: always
+    /// one way).
+    pub whirl: WhirlSummary,
     /// Change of the total mechanical energy over the run, E_end − E_0 (the drive's work less the
     /// dissipated energy) [J].
     pub energy_change_j: f64,
@@ -100,6 +107,38 @@ pub struct DriveSummary {
     pub max_bit_speed_rad_s: f64,
     /// Mean motor torque over the run [N m].
     pub mean_motor_torque_nm: f64,
+}
+
+/// Largest penetration per pair [m].
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct ContactPenetrations {
+    /// Disc into the casing.
+    pub casing: f64,
+    /// Shaft into the rub screw.
+    pub rub_screw: f64,
+}
+
+/// The whirl direction of the disc's orbit.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct WhirlSummary {
+    /// `forward`, `backward` or `mixed`.
+    pub direction: &'static str,
+    /// κ ∈ [−1, 1] [-].
+    pub index: f64,
+}
+
+impl WhirlSummary {
+    /// The whirl of samples `first..` of a run's orbit (mixed and 0 when too short).
+    pub fn of(x: &[f64], y: &[f64], first: usize) -> Self {
+        let (x, y) = (&x[first.min(x.len())..], &y[first.min(y.len())..]);
+        let index = whirl_index(x, y).unwrap_or(0.0);
+        let direction = match whirl_direction(x, y) {
+            Ok(Whirl::Forward) => "forward",
+            Ok(Whirl::Backward) => "backward",
+            _ => "mixed",
+        };
+        WhirlSummary { direction, index }
+    }
 }
 
 /// Contact duty per pair [-].
@@ -228,6 +267,15 @@ pub fn summarize(spec: &RunSpec, output: &RunOutput, spectra: &RunSpectra) -> Ru
             rub_screw: screw.contact_fraction(),
         },
         max_normal_force_n,
+        max_penetration_m: ContactPenetrations {
+            casing: casing.max_penetration(),
+            rub_screw: screw.max_penetration(),
+        },
+        whirl: WhirlSummary::of(
+            &s.x,
+            &s.y,
+            s.time.partition_point(|&t| t < spectra.window_s[0]),
+        ),
         scenario: spec.name.clone(),
         model: output.model.name().to_owned(),
         solver: (output.model == crate::scenario::ModelKind::Segmented)

@@ -37,6 +37,7 @@ impl ForceElement for Bearing {
         stations: &StationSet,
         _: &[f64],
         wrenches: &mut WrenchSet,
+        _: &mut Vec<super::SlipFriction>,
         _: &mut [f64],
     ) {
         let k = &stations[Station::Bit as usize];

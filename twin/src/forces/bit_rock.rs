@@ -143,6 +143,7 @@ impl ForceElement for BitRock {
         stations: &StationSet,
         _: &[f64],
         wrenches: &mut WrenchSet,
+        _: &mut Vec<super::SlipFriction>,
         _: &mut [f64],
     ) {
         let c = self.contact(t, stations);

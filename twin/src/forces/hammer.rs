@@ -49,7 +49,15 @@ impl ForceElement for Hammer {
         "hammer"
     }
 
-    fn apply(&self, t: f64, _: &StationSet, _: &[f64], wrenches: &mut WrenchSet, _: &mut [f64]) {
+    fn apply(
+        &self,
+        t: f64,
+        _: &StationSet,
+        _: &[f64],
+        wrenches: &mut WrenchSet,
+        _: &mut Vec<super::SlipFriction>,
+        _: &mut [f64],
+    ) {
         wrenches[self.station as usize].force += self.force(t);
     }
 }

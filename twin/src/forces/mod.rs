@@ -10,6 +10,7 @@ mod hammer;
 mod motor_torque;
 mod rub;
 mod shaft_spring;
+pub mod slip_friction;
 mod slosh;
 pub mod spin_friction;
 mod torsion_spring;
@@ -20,6 +21,7 @@ pub use hammer::Hammer;
 pub use motor_torque::MotorTorque;
 pub use rub::{contact_force, Rub, RubForce, RubPair};
 pub use shaft_spring::ShaftSpring;
+pub use slip_friction::{PointImpulse, SlipFriction, SlipOutcome};
 pub use slosh::FluidSlosh;
 pub use spin_friction::{FrictionOutcome, SpinFriction};
 pub use torsion_spring::TorsionSpring;
@@ -48,13 +50,16 @@ pub trait ForceElement: Send + Sync {
     /// Writes the element's initial states at the stations' initial kinematics.
     fn init_state(&self, _stations: &StationSet, _state: &mut [f64]) {}
 
-    /// Adds the element's wrenches at time `t` [s] to `wrenches` and writes its state rates.
+    /// Adds the element's wrenches at time `t` [s] to `wrenches`, the dry friction of its
+    /// sliding contacts to `slips` (which the dynamics resolve: `slip_friction`), and writes its
+    /// state rates.
     fn apply(
         &self,
         t: f64,
         stations: &StationSet,
         state: &[f64],
         wrenches: &mut WrenchSet,
+        slips: &mut Vec<SlipFriction>,
         state_rate: &mut [f64],
     );
 
@@ -236,16 +241,19 @@ impl ForceSet {
             .find_map(|(e, &o)| e.slosh(stations, &state[o..o + e.state_len()]))
     }
 
-    /// Clears `wrenches` and sums every element's contribution.
+    /// Clears `wrenches` and `slips` and sums every element's contribution: the wrenches, and
+    /// the sliding contacts' dry friction that the dynamics resolve (`slip_friction`).
     pub fn apply(
         &self,
         t: f64,
         stations: &StationSet,
         state: &[f64],
         wrenches: &mut WrenchSet,
+        slips: &mut Vec<SlipFriction>,
         state_rate: &mut [f64],
     ) {
         *wrenches = WrenchSet::default();
+        slips.clear();
         for (e, &o) in self.elements.iter().zip(&self.offsets) {
             let n = e.state_len();
             e.apply(
@@ -253,6 +261,7 @@ impl ForceSet {
                 stations,
                 &state[o..o + n],
                 wrenches,
+                slips,
                 &mut state_rate[o..o + n],
             );
         }

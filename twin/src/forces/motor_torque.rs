@@ -34,6 +34,7 @@ impl ForceElement for MotorTorque {
         stations: &StationSet,
         _: &[f64],
         wrenches: &mut WrenchSet,
+        _: &mut Vec<super::SlipFriction>,
         _: &mut [f64],
     ) {
         wrenches[Station::Motor as usize].torque.z += self.torque(stations);

@@ -7,14 +7,18 @@
 //! onset and never pulls). Friction opposes the sliding velocity v of the body's material point at the
 //! contact point (the disc's surface speed from spin plus its whirl and axial motion), smoothed as
 //! μF_N v/√(|v|² + v_s²) with v_s the `slip_velocity` scale: it never does positive work. The
+//! element applies the normal force and offers the friction as a [`SlipFriction`], which the
+//! dynamics resolve (`slip_friction`: at velocity level in a fixed step, the law at the present
+//! slip in continuous time). The
 //! force acts at the contact point; its moment about the station gives the friction torque on the
 //! spin (the physical form of eq 14, R × μF_N). A ring prestressed all around (δ_ax > δ, eq 11's
 //! third case) also presses the far side of the rim (`Rub::evaluate_far`): the two contacts give the
 //! restoring force −2K_s Δ near the centre, where eq 9 as printed is singular.
 
+use super::slip_friction::{law_force, SlipFriction};
 use super::ForceElement;
 use crate::model::RigModel;
-use crate::params::{ContactParams, FrictionModel};
+use crate::params::ContactParams;
 use crate::stations::{Station, StationKinematics, StationSet, WrenchSet};
 use geometry::{BodyState, Contact, RigGeometry};
 use nalgebra::Vector3;
@@ -67,6 +71,8 @@ pub struct RubForce {
     pub point: Vector3<f64>,
     /// Sliding velocity at the contact point [m/s].
     pub slip: Vector3<f64>,
+    /// Contact normal, unit, from the moving body towards the obstacle [-].
+    pub normal: Vector3<f64>,
 }
 
 impl RubForce {
@@ -101,25 +107,13 @@ pub fn contact_force(law: &ContactParams, preload: f64, c: &Contact) -> RubForce
     };
     let slip = v - n * approach;
     let friction = if normal_force > 0.0 && law.friction > 0.0 {
-        let mu_fn = law.friction * normal_force;
-        let vs2 = law.slip_velocity * law.slip_velocity;
-        match law.friction_model {
-            FrictionModel::Coulomb => -slip * (mu_fn / (slip.norm_squared() + vs2).sqrt()),
-            FrictionModel::Paper => {
-                // Circumferential and axial components each opposed with μF_N (eq 9). The axial
-                // direction is the shaft axis projected on the tangent plane, so that both parts
-                // stay in it and friction never does positive work.
-                let ez = Vector3::z();
-                let t_axial = ez - n * ez.dot(&n);
-                let axial = match t_axial.try_normalize(1e-12) {
-                    Some(t) => t * slip.dot(&t),
-                    None => Vector3::zeros(),
-                };
-                let circumferential = slip - axial;
-                -circumferential * (mu_fn / (circumferential.norm_squared() + vs2).sqrt())
-                    - axial * (mu_fn / (axial.norm_squared() + vs2).sqrt())
-            }
-        }
+        law_force(
+            law.friction * normal_force,
+            law.slip_velocity,
+            law.friction_model,
+            &n,
+            &slip,
+        )
     } else {
         Vector3::zeros()
     };
@@ -131,6 +125,29 @@ pub fn contact_force(law: &ContactParams, preload: f64, c: &Contact) -> RubForce
         force: -n * normal_force + friction,
         point,
         slip,
+        normal: n,
+    }
+}
+
+impl RubForce {
+    /// The contact's friction as the dynamics resolve it (`None` when apart or frictionless),
+    /// for the body at `station` under the law `law`.
+    pub fn slip_friction(
+        &self,
+        pair: RubPair,
+        station: Station,
+        law: &ContactParams,
+    ) -> Option<SlipFriction> {
+        (self.in_contact() && law.friction > 0.0).then_some(SlipFriction {
+            pair,
+            station,
+            point: self.point,
+            normal: self.normal,
+            limit: law.friction * self.normal_force,
+            slip_velocity: law.slip_velocity,
+            model: law.friction_model,
+            slip: self.slip,
+        })
     }
 }
 
@@ -283,18 +300,22 @@ impl ForceElement for Rub {
         stations: &StationSet,
         _: &[f64],
         wrenches: &mut WrenchSet,
+        slips: &mut Vec<SlipFriction>,
         _: &mut [f64],
     ) {
-        let station = self.pair.station() as usize;
-        let position = stations[station].position;
+        let station = self.pair.station();
+        let position = stations[station as usize].position;
         for f in std::iter::once(self.evaluate(stations)).chain(self.evaluate_far(stations)) {
             if !f.in_contact() {
                 continue;
             }
+            // The normal force here; the friction through the dynamics (`slip_friction`).
+            let normal = -f.normal * f.normal_force;
             let arm = f.point - position;
-            let w = &mut wrenches[station];
-            w.force += f.force;
-            w.torque += arm.cross(&f.force);
+            let w = &mut wrenches[station as usize];
+            w.force += normal;
+            w.torque += arm.cross(&normal);
+            slips.extend(f.slip_friction(self.pair, station, &self.law));
         }
     }
 

@@ -44,6 +44,7 @@ impl ForceElement for ShaftSpring {
         stations: &StationSet,
         _: &[f64],
         wrenches: &mut WrenchSet,
+        _: &mut Vec<super::SlipFriction>,
         _: &mut [f64],
     ) {
         let disc = &stations[Station::Disc as usize];

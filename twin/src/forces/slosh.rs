@@ -78,6 +78,7 @@ impl ForceElement for FluidSlosh {
         stations: &StationSet,
         state: &[f64],
         wrenches: &mut WrenchSet,
+        _: &mut Vec<super::SlipFriction>,
         rate: &mut [f64],
     ) {
         let d = stations[Station::Disc as usize].position;

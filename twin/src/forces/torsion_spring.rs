@@ -37,6 +37,7 @@ impl ForceElement for TorsionSpring {
         stations: &StationSet,
         _: &[f64],
         wrenches: &mut WrenchSet,
+        _: &mut Vec<super::SlipFriction>,
         _: &mut [f64],
     ) {
         let (psi, psi_rate) = deflection(stations);

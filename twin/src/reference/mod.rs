@@ -25,7 +25,7 @@
 
 pub mod dopri5;
 
-use crate::forces::{spin_friction, ForceSet, FrictionOutcome};
+use crate::forces::{slip_friction, spin_friction, ForceSet, FrictionOutcome, SlipFriction};
 use crate::model::{Drive, RigModel};
 use crate::stations::{LumpedForces, LumpedShaft, LumpedState, Station, StationSet, WrenchSet};
 use dopri5::OdeSystem;
@@ -42,6 +42,7 @@ pub struct LumpedOde<'a> {
     forces: &'a ForceSet,
     stations: StationSet,
     wrenches: WrenchSet,
+    slips: Vec<SlipFriction>,
 }
 
 impl<'a> LumpedOde<'a> {
@@ -54,6 +55,7 @@ impl<'a> LumpedOde<'a> {
             forces,
             stations: StationSet::default(),
             wrenches: WrenchSet::default(),
+            slips: Vec::new(),
         }
     }
 
@@ -135,6 +137,7 @@ impl OdeSystem for LumpedOde<'_> {
             &self.stations,
             &y[MECH_STATES..],
             &mut self.wrenches,
+            &mut self.slips,
             element_rate,
         );
         let acc = accelerations(
@@ -254,19 +257,40 @@ pub struct LumpedStep<'a> {
 }
 
 impl LumpedStep<'_> {
-    /// Fills `wrenches` (and the elements' state rates) at time t and state q; returns the
-    /// resolved spin friction, if an element offers one.
-    pub fn wrenches(
+    /// Fills `wrenches` (and the elements' state rates) at time t and state q, and `slips` with
+    /// the sliding contacts' friction; in continuous time (`dt` = `None`) that friction is the law
+    /// at the present slip and goes into `wrenches` too, while a fixed-step dynamics resolves it
+    /// at velocity level (`slip_friction`) before `resolve_spin`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn loads(
+        &self,
+        t: f64,
+        stations: &StationSet,
+        element_state: &[f64],
+        wrenches: &mut WrenchSet,
+        slips: &mut Vec<SlipFriction>,
+        element_rate: &mut [f64],
+    ) {
+        self.forces
+            .apply(t, stations, element_state, wrenches, slips, element_rate);
+        if self.dt.is_none() {
+            for c in slips.iter() {
+                let f = slip_friction::resolve(c, None);
+                let station = c.station as usize;
+                wrenches[station].add_force_at(&stations[station].position, &c.point, &f.force);
+            }
+        }
+    }
+
+    /// Resolves the spin friction an element offers (the bit's) against the lumped inertia for
+    /// the wrenches so far and adds it to them; returns it.
+    pub fn resolve_spin(
         &self,
         t: f64,
         q: &LumpedState,
         stations: &StationSet,
-        element_state: &[f64],
         wrenches: &mut WrenchSet,
-        element_rate: &mut [f64],
     ) -> Option<FrictionOutcome> {
-        self.forces
-            .apply(t, stations, element_state, wrenches, element_rate);
         let friction = self.forces.spin_friction(t, stations)?;
         let station = friction.station as usize;
         let free = accelerations(
@@ -293,5 +317,22 @@ impl LumpedStep<'_> {
         );
         wrenches[station].torque.z += outcome.torque;
         Some(outcome)
+    }
+
+    /// Continuous time: `loads` then `resolve_spin`; returns the resolved spin friction, if an
+    /// element offers one.
+    #[allow(clippy::too_many_arguments)]
+    pub fn wrenches(
+        &self,
+        t: f64,
+        q: &LumpedState,
+        stations: &StationSet,
+        element_state: &[f64],
+        wrenches: &mut WrenchSet,
+        slips: &mut Vec<SlipFriction>,
+        element_rate: &mut [f64],
+    ) -> Option<FrictionOutcome> {
+        self.loads(t, stations, element_state, wrenches, slips, element_rate);
+        self.resolve_spin(t, q, stations, wrenches)
     }
 }

@@ -62,6 +62,7 @@ pub use rapier::SegmentedMultibody;
 
 use crate::error::{Result, TwinError};
 use crate::forces::spin_friction::{FrictionOutcome, SpinFriction};
+use crate::forces::PointImpulse;
 use crate::modal::{SegmentInertia, Segmented};
 use crate::model::{shaft_spec, Drive, RigModel};
 use crate::presets::pinned_static_shape;
@@ -94,8 +95,10 @@ impl SegmentedSolver {
     }
 }
 
-/// What the run loop needs from a solver of the segmented shaft.
-pub trait SegmentedDynamics {
+/// What the run loop needs from a solver of the segmented shaft. A step is: `apply`,
+/// `begin_step`, the contacts' friction through [`PointImpulse`] (velocity level,
+/// `forces::slip_friction`), `hold_spin` (if exact), `step`.
+pub trait SegmentedDynamics: PointImpulse {
     /// Total mass of the shaft and the disc (with the imbalance) [kg].
     fn shaft_mass(&self) -> f64;
     /// Puts the shaft in the lumped state's configuration (see [`JointStart`]).
@@ -112,6 +115,9 @@ pub trait SegmentedDynamics {
     /// Takes the stations' wrenches (each at its station's point, on the body that carries it)
     /// and the lateral damping for the next step.
     fn apply(&mut self, stations: &StationSet, wrenches: &WrenchSet);
+    /// Prepares the step of `dt` [s] with the loads of `apply` (a prescribed motor lands on
+    /// `theta_next` [rad]): what `PointImpulse` predicts from here on.
+    fn begin_step(&mut self, theta_next: Option<f64>, dt: f64) -> Result<()>;
     /// Whether the solver resolves dry spin friction exactly (`hold_spin`); otherwise the caller
     /// regularises it into the station's wrench.
     fn exact_spin_friction(&self) -> bool {
@@ -120,7 +126,7 @@ pub trait SegmentedDynamics {
     /// Resolves the station's dry spin friction for the next step with an exact stop in discrete
     /// time (`forces::spin_friction::resolve`: the torque that holds the station at rest after the
     /// step while within the static limit, the sliding torque otherwise) and takes it into the
-    /// step. Call after `apply` and before `step`, with the same `theta_next` [rad] and `dt` [s].
+    /// step. Call after `begin_step` and before `step`, with the same `theta_next` [rad] and `dt` [s].
     fn hold_spin(
         &mut self,
         friction: &SpinFriction,

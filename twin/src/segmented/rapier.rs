@@ -8,9 +8,10 @@
 
 use super::{JointStart, SegmentedDynamics, ShaftLayout};
 use crate::error::{Result, TwinError};
+use crate::forces::PointImpulse;
 use crate::multibody::{body, MOTOR_LINK_MASS};
 use crate::stations::{LumpedState, Station, StationKinematics, StationSet, WrenchSet};
-use nalgebra::Vector3;
+use nalgebra::{DVector, Matrix3xX, Vector3};
 use rapier3d_f64::prelude::*;
 
 fn na(v: Vector) -> Vector3<f64> {
@@ -44,6 +45,15 @@ pub struct SegmentedMultibody {
     added: Vec<(f64, Vector)>,
     /// What the shaft was built from (its inertias, springs, stations, damping).
     layout: ShaftLayout,
+    /// Link id of the disc.
+    disc_link: usize,
+    /// The prepared step [s] (`begin_step`).
+    h: f64,
+    /// `PointImpulse`: the joint-velocity change the resolved forces add over the step, the
+    /// changes per unit force along the last directions, and those directions.
+    added_rates: DVector<f64>,
+    unit_rates: [DVector<f64>; 2],
+    dirs: [Vector3<f64>; 2],
 }
 
 impl SegmentedMultibody {
@@ -237,6 +247,11 @@ impl SegmentedMultibody {
             joint_ang_dofs,
             added,
             layout,
+            disc_link: disc_link.id,
+            h: dt,
+            added_rates: DVector::zeros(expected),
+            unit_rates: [DVector::zeros(expected), DVector::zeros(expected)],
+            dirs: [Vector3::zeros(); 2],
         })
     }
 
@@ -293,6 +308,8 @@ impl SegmentedMultibody {
         if let Some(mb) = world.multibody_joints.get_multibody_mut(*multibody) {
             mb.forward_kinematics(&world.bodies, true);
             mb.update_rigid_bodies(&mut world.bodies, true);
+            // Factorise the joint-space inertia now, for `PointImpulse` before the first step.
+            mb.dof_inverse_inertia(&world.bodies);
             // The engine writes the bodies' velocities only in a step: set them from the body
             // Jacobians (centre-of-mass velocity, then angular), so that the first sample sees
             // the starting velocities.
@@ -510,6 +527,12 @@ impl SegmentedDynamics for SegmentedMultibody {
         }
     }
 
+    fn begin_step(&mut self, _theta_next: Option<f64>, dt: f64) -> Result<()> {
+        self.h = dt;
+        self.added_rates.fill(0.0);
+        Ok(())
+    }
+
     fn step(&mut self, theta_next: Option<f64>, dt: f64) -> Result<()> {
         if self.layout.prescribed {
             if let Some(theta_next) = theta_next {
@@ -536,5 +559,90 @@ impl SegmentedDynamics for SegmentedMultibody {
         });
         let k_t = self.layout.joint_torsion(self.segments.len() - 1).0;
         j_m * alpha - k_t * twist - mb.damping()[dof] * rate
+    }
+}
+
+impl SegmentedMultibody {
+    /// The body and link that carry a station.
+    fn station_body(&self, station: Station) -> (RigidBodyHandle, usize) {
+        let rp = self.layout.rub_screw_point.segment;
+        match station {
+            Station::Motor => (self.motor, self.motor_link),
+            Station::Disc => (self.disc, self.disc_link),
+            Station::RubScrew => (self.segments[rp], self.segment_links[rp]),
+            Station::Bit => (self.segments[0], self.segment_links[0]),
+        }
+    }
+
+    /// The Jacobian of the velocity of `station`'s body point at the world point `point` [m]
+    /// in the joint velocities: J_v − [p − c]× J_ω from the engine's body Jacobian (centre of
+    /// mass c).
+    fn point_jacobian(&self, station: Station, point: &Vector3<f64>) -> Matrix3xX<f64> {
+        let (handle, link) = self.station_body(station);
+        let n = self.mb().ndofs();
+        let Some(rb) = self.world.bodies.get(handle) else {
+            return Matrix3xX::zeros(n);
+        };
+        let arm = point - na(rb.center_of_mass());
+        let j = self.mb().body_jacobian(link);
+        let (lin, ang) = (j.fixed_rows::<3>(0), j.fixed_rows::<3>(3));
+        lin - arm.cross_matrix() * ang
+    }
+}
+
+/// The engine multibody's point motion: the velocity now plus what the resolved forces add (the
+/// step's other forces enter the friction one step later, as in the lumped multibody), the
+/// response through the engine's joint-space inertia of the last step (with its implicit springs
+/// and dampers, dt M⁻¹ Jᵀ), and a resolved force on the station's body for the engine's step.
+impl PointImpulse for SegmentedMultibody {
+    fn predicted_velocity(&mut self, station: Station, point: &Vector3<f64>) -> Vector3<f64> {
+        let (handle, _) = self.station_body(station);
+        let now = self
+            .world
+            .bodies
+            .get(handle)
+            .map_or(Vector3::zeros(), |rb| na(rb.velocity_at_point(glam(point))));
+        now + self.point_jacobian(station, point) * &self.added_rates
+    }
+
+    fn velocity_per_force(
+        &mut self,
+        station: Station,
+        point: &Vector3<f64>,
+        dirs: &[Vector3<f64>; 2],
+    ) -> [Vector3<f64>; 2] {
+        let jac = self.point_jacobian(station, point);
+        let md = self.motor_dof;
+        let prescribed = self.layout.prescribed;
+        let mut out = [Vector3::zeros(); 2];
+        for (i, d) in dirs.iter().enumerate() {
+            let g = jac.tr_mul(d);
+            // The engine factorises the free DoFs only, in order (a kinematic motor removed).
+            let kept: Vec<usize> = (0..g.len()).filter(|&k| !(prescribed && k == md)).collect();
+            let mut x = DVector::from_iterator(kept.len(), kept.iter().map(|&k| g[k]));
+            let lu = self.mb().inv_augmented_mass();
+            let ok = lu.l().nrows() == kept.len() && lu.solve_mut(&mut x);
+            let rates = &mut self.unit_rates[i];
+            rates.fill(0.0);
+            if ok {
+                for (row, &k) in kept.iter().enumerate() {
+                    rates[k] = self.h * x[row];
+                }
+            }
+            out[i] = &jac * &*rates;
+        }
+        self.dirs = *dirs;
+        out
+    }
+
+    fn add_force(&mut self, station: Station, point: &Vector3<f64>, force: &Vector3<f64>) {
+        let (handle, _) = self.station_body(station);
+        if let Some(rb) = self.world.bodies.get_mut(handle) {
+            rb.add_force_at_point(glam(force), glam(point), false);
+        }
+        for i in 0..2 {
+            let c = self.dirs[i].dot(force);
+            self.added_rates.axpy(c, &self.unit_rates[i], 1.0);
+        }
     }
 }
