@@ -3,16 +3,18 @@
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
+use report::print_summary;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use twin::recording::{partial_path, write_recording};
 use twin::segmented::SegmentedSolver;
-use twin::summary::{run_spectra, summarize, RunSummary};
+use twin::summary::{run_spectra, summarize};
 use twin::{ModelKind, RunSpec, Scenario, TwinError};
 
 mod calibrate_cmd;
 mod modes;
 mod plot;
+mod report;
 mod suite;
 mod sweep;
 
@@ -498,115 +500,6 @@ fn write_json(path: &Path, summary: &impl serde::Serialize) -> Result<()> {
     Ok(())
 }
 
-/// Prints the summary screen; a closed stdout (`rig run | head`) is not an error.
-fn print_summary(s: &RunSummary, rrd: &Path, json: &Path) {
-    let _ = write_summary(&mut std::io::stdout().lock(), s, rrd, json);
-}
-
-fn write_summary(
-    out: &mut impl std::io::Write,
-    s: &RunSummary,
-    rrd: &Path,
-    json: &Path,
-) -> std::io::Result<()> {
-    let lines: Vec<String> = s
-        .dominant_frequencies_hz
-        .iter()
-        .zip(&s.dominant_amplitudes_m)
-        .map(|(f, a)| format!("{f:.3} Hz ({a:.3e} m)"))
-        .collect();
-    writeln!(
-        out,
-        "{} — {} model{}{}",
-        s.scenario,
-        s.model,
-        s.solver
-            .as_ref()
-            .map_or(String::new(), |solver| format!(" ({solver} solver)")),
-        if s.completed {
-            ""
-        } else {
-            " — STOPPED EARLY"
-        }
-    )?;
-    if s.model == "reference" {
-        writeln!(
-            out,
-            "  simulated       {:.3} s in {} adaptive steps ({} rejected), sampled every {:.1e} s",
-            s.duration_s, s.steps, s.rejected_steps, s.sample_dt_s
-        )?;
-    } else {
-        writeln!(
-            out,
-            "  simulated       {:.3} s in {} steps of {:.3e} s",
-            s.duration_s, s.steps, s.dt_s
-        )?;
-    }
-    writeln!(
-        out,
-        "  wall time       {:.3} s  (real-time factor {})",
-        s.wall_s,
-        significant(s.real_time_factor)
-    )?;
-    writeln!(
-        out,
-        "  max orbit       {:.4e} m at t = {:.3} s",
-        s.max_orbit_radius_m, s.max_orbit_radius_at_s
-    )?;
-    writeln!(
-        out,
-        "  dominant lines  {} (X, {:.2}–{:.2} s)",
-        lines.join(", "),
-        s.spectrum_window_s[0],
-        s.spectrum_window_s[1]
-    )?;
-    writeln!(
-        out,
-        "  natural freqs   lateral {:.3} Hz, axial {:.3} Hz, torsional {:.3} Hz (motor held)",
-        s.natural_frequencies_hz.lateral,
-        s.natural_frequencies_hz.axial,
-        s.natural_frequencies_hz.torsional_locked
-    )?;
-    if !s.bending_modes_hz.is_empty() {
-        let modes: Vec<String> = s
-            .bending_modes_hz
-            .iter()
-            .map(|f| format!("{f:.3} Hz"))
-            .collect();
-        writeln!(
-            out,
-            "  bending modes   {} (the segmented chain at rest)",
-            modes.join(", ")
-        )?;
-    }
-    writeln!(
-        out,
-        "  energy change   {:.4e} J (drive work less dissipation)",
-        s.energy_change_j
-    )?;
-    writeln!(
-        out,
-        "  contact         {:.2} % of the time (casing {:.2} %, rub screw {:.2} %), max F_N {:.3e} N",
-        100.0 * s.contact_fraction,
-        100.0 * s.contact_fraction_by_pair.casing,
-        100.0 * s.contact_fraction_by_pair.rub_screw,
-        s.max_normal_force_n
-    )?;
-    if s.drive.on_bottom_fraction > 0.0 {
-        writeln!(
-            out,
-            "  bit             on bottom {:.2} %, stuck {:.2} % of the time; mean TOB {:.4} N m, mean WOB {:.4e} N",
-            100.0 * s.drive.on_bottom_fraction,
-            100.0 * s.drive.stick_fraction,
-            s.drive.mean_torque_on_bit_nm,
-            s.drive.mean_weight_on_bit_n
-        )?;
-    }
-    writeln!(out, "  recording       {}", rrd.display())?;
-    writeln!(out, "  summary         {}", json.display())?;
-    Ok(())
-}
-
 /// `rig fluid-curves`: the paper's Figure 6 as CSV tables and SVG plots.
 fn fluid_curves(dir: &Path, points: usize, modes: usize) -> Result<(), Failure> {
     use twin::fluid::hydro;
@@ -898,13 +791,4 @@ fn run_calibrate(
         println!("  wrote {}", f.display());
     }
     Ok(())
-}
-
-/// A ratio with three significant digits (12.1, 0.0188).
-fn significant(v: f64) -> String {
-    if !v.is_finite() || v == 0.0 {
-        return format!("{v}");
-    }
-    let digits = (2 - v.abs().log10().floor() as i32).max(0) as usize;
-    format!("{v:.digits$}")
 }

@@ -71,7 +71,7 @@ pub fn initial_state(spec: &RunSpec) -> LumpedState {
 /// Appends one sample of the lumped dynamics: the lumped state, the total mechanical energy
 /// (kinetic + springs and contacts + gravity), the rub pairs' contact forces and the drive's
 /// signals. `wrenches` are the elements' at this state with the spin friction `friction` resolved;
-/// `slips`, the contact friction a fixed-step dynamics resolved (empty: the law at this state).
+/// `slips`, the contact friction the dynamics resolved.
 #[allow(clippy::too_many_arguments)]
 fn record_sample(
     signals: &mut Signals,
@@ -129,27 +129,16 @@ fn push_sample(
     signals.push(t, q, energy);
     let mut rub_torque = 0.0;
     for (pair, mut f) in forces.rubs(stations) {
+        // The friction the dynamics applied, each contact's force at its own point.
         let origin = stations[pair.station() as usize].position;
-        if !slips.is_empty() {
-            // The friction the dynamics applied, in place of the law at this state.
-            f.force -= f.friction;
-            f.friction = Vector3::zeros();
-            for o in slips.iter().filter(|o| o.contact.pair == pair) {
-                f.friction += o.force;
-                f.force += o.force;
-            }
-            // Its moment: each contact's force at its own point.
-            rub_torque -= slips
-                .iter()
-                .filter(|o| o.contact.pair == pair)
-                .map(|o| (o.contact.point - origin).cross(&o.force).z)
-                .sum::<f64>();
-            rub_torque -= (f.point - origin).cross(&(f.force - f.friction)).z;
-            signals.push_rubs([(pair, f)]);
-            continue;
+        let normal = f.force - f.friction;
+        f.friction = Vector3::zeros();
+        rub_torque -= (f.point - origin).cross(&normal).z;
+        for o in slips.iter().filter(|o| o.contact.pair == pair) {
+            f.friction += o.force;
+            rub_torque -= (o.contact.point - origin).cross(&o.force).z;
         }
-        let arm = f.point - origin;
-        rub_torque -= arm.cross(&f.force).z;
+        f.force = normal + f.friction;
         signals.push_rubs([(pair, f)]);
     }
     if let Some(modes) = forces.slosh(stations, element_state) {
@@ -267,10 +256,10 @@ pub fn run_multibody(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
             &element_state,
             &mut wrenches,
             &mut slips,
+            &mut slip_outcomes,
             &mut element_rate,
         );
         // The contacts' friction at velocity level, then the bit's stick against the rest.
-        slip_outcomes.clear();
         let mut impulse = LumpedImpulse::new(&mut mb, &shaft, q, &stations, &mut wrenches, sim.dt);
         slip_friction::resolve_all(&slips, &mut impulse, &mut slip_outcomes);
         let friction = step.resolve_spin(t, &q, &stations, &mut wrenches);
@@ -456,6 +445,7 @@ pub fn run_reference(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
     let sample_shaft = LumpedShaft::new(rig);
     let mut sample_wrenches = WrenchSet::default();
     let mut sample_slips = Vec::new();
+    let mut sample_outcomes = Vec::new();
     let mut sample_rate = vec![0.0; forces.state_len()];
     let result = solver.integrate_sampled(&mut ode, 0.0, &y0, t_end, sim.sample_dt(), |k, t, y| {
         let (q, stations) = sample_view.stations_at(t, y);
@@ -474,6 +464,7 @@ pub fn run_reference(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
             element_state,
             &mut sample_wrenches,
             &mut sample_slips,
+            &mut sample_outcomes,
             &mut sample_rate,
         );
         record_sample(
@@ -485,7 +476,7 @@ pub fn run_reference(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
             element_state,
             &sample_wrenches,
             friction,
-            &[],
+            &sample_outcomes,
         );
         if k % tick == 0 {
             progress(t);

@@ -80,6 +80,26 @@ impl RubForce {
     pub fn in_contact(&self) -> bool {
         self.normal_force > 0.0
     }
+
+    /// The contact's friction as the dynamics resolve it (`None` when apart or frictionless),
+    /// for the body at `station` under the law `law`.
+    pub fn slip_friction(
+        &self,
+        pair: RubPair,
+        station: Station,
+        law: &ContactParams,
+    ) -> Option<SlipFriction> {
+        (self.in_contact() && law.friction > 0.0).then_some(SlipFriction {
+            pair,
+            station,
+            point: self.point,
+            normal: self.normal,
+            limit: law.friction * self.normal_force,
+            slip_velocity: law.slip_velocity,
+            model: law.friction_model,
+            slip: self.slip,
+        })
+    }
 }
 
 fn to_na(v: GVector) -> Vector3<f64> {
@@ -126,28 +146,6 @@ pub fn contact_force(law: &ContactParams, preload: f64, c: &Contact) -> RubForce
         point,
         slip,
         normal: n,
-    }
-}
-
-impl RubForce {
-    /// The contact's friction as the dynamics resolve it (`None` when apart or frictionless),
-    /// for the body at `station` under the law `law`.
-    pub fn slip_friction(
-        &self,
-        pair: RubPair,
-        station: Station,
-        law: &ContactParams,
-    ) -> Option<SlipFriction> {
-        (self.in_contact() && law.friction > 0.0).then_some(SlipFriction {
-            pair,
-            station,
-            point: self.point,
-            normal: self.normal,
-            limit: law.friction * self.normal_force,
-            slip_velocity: law.slip_velocity,
-            model: law.friction_model,
-            slip: self.slip,
-        })
     }
 }
 

@@ -25,7 +25,9 @@
 
 pub mod dopri5;
 
-use crate::forces::{slip_friction, spin_friction, ForceSet, FrictionOutcome, SlipFriction};
+use crate::forces::{
+    slip_friction, spin_friction, ForceSet, FrictionOutcome, SlipFriction, SlipOutcome,
+};
 use crate::model::{Drive, RigModel};
 use crate::stations::{LumpedForces, LumpedShaft, LumpedState, Station, StationSet, WrenchSet};
 use dopri5::OdeSystem;
@@ -43,6 +45,7 @@ pub struct LumpedOde<'a> {
     stations: StationSet,
     wrenches: WrenchSet,
     slips: Vec<SlipFriction>,
+    outcomes: Vec<SlipOutcome>,
 }
 
 impl<'a> LumpedOde<'a> {
@@ -56,6 +59,7 @@ impl<'a> LumpedOde<'a> {
             stations: StationSet::default(),
             wrenches: WrenchSet::default(),
             slips: Vec::new(),
+            outcomes: Vec::new(),
         }
     }
 
@@ -138,6 +142,7 @@ impl OdeSystem for LumpedOde<'_> {
             &y[MECH_STATES..],
             &mut self.wrenches,
             &mut self.slips,
+            &mut self.outcomes,
             element_rate,
         );
         let acc = accelerations(
@@ -257,10 +262,11 @@ pub struct LumpedStep<'a> {
 }
 
 impl LumpedStep<'_> {
-    /// Fills `wrenches` (and the elements' state rates) at time t and state q, and `slips` with
-    /// the sliding contacts' friction; in continuous time (`dt` = `None`) that friction is the law
-    /// at the present slip and goes into `wrenches` too, while a fixed-step dynamics resolves it
-    /// at velocity level (`slip_friction`) before `resolve_spin`.
+    /// Fills `wrenches` (and the elements' state rates) at time t, and `slips` with the sliding
+    /// contacts' friction; clears `outcomes`. In continuous time (`dt` = `None`) that friction is
+    /// the law at the present slip: it goes into `wrenches` and `outcomes`. A fixed-step dynamics
+    /// resolves it at velocity level (`slip_friction::resolve_all` into `outcomes`) before
+    /// `resolve_spin`.
     #[allow(clippy::too_many_arguments)]
     pub fn loads(
         &self,
@@ -269,15 +275,18 @@ impl LumpedStep<'_> {
         element_state: &[f64],
         wrenches: &mut WrenchSet,
         slips: &mut Vec<SlipFriction>,
+        outcomes: &mut Vec<SlipOutcome>,
         element_rate: &mut [f64],
     ) {
         self.forces
             .apply(t, stations, element_state, wrenches, slips, element_rate);
+        outcomes.clear();
         if self.dt.is_none() {
             for c in slips.iter() {
-                let f = slip_friction::resolve(c, None);
+                let o = slip_friction::resolve(c, None);
                 let station = c.station as usize;
-                wrenches[station].add_force_at(&stations[station].position, &c.point, &f.force);
+                wrenches[station].add_force_at(&stations[station].position, &c.point, &o.force);
+                outcomes.push(o);
             }
         }
     }
@@ -330,9 +339,18 @@ impl LumpedStep<'_> {
         element_state: &[f64],
         wrenches: &mut WrenchSet,
         slips: &mut Vec<SlipFriction>,
+        outcomes: &mut Vec<SlipOutcome>,
         element_rate: &mut [f64],
     ) -> Option<FrictionOutcome> {
-        self.loads(t, stations, element_state, wrenches, slips, element_rate);
+        self.loads(
+            t,
+            stations,
+            element_state,
+            wrenches,
+            slips,
+            outcomes,
+            element_rate,
+        );
         self.resolve_spin(t, q, stations, wrenches)
     }
 }

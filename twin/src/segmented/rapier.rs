@@ -11,7 +11,7 @@ use crate::error::{Result, TwinError};
 use crate::forces::PointImpulse;
 use crate::multibody::{body, MOTOR_LINK_MASS};
 use crate::stations::{LumpedState, Station, StationKinematics, StationSet, WrenchSet};
-use nalgebra::{DVector, Matrix3xX, Vector3};
+use nalgebra::{DVector, Vector3};
 use rapier3d_f64::prelude::*;
 
 fn na(v: Vector) -> Vector3<f64> {
@@ -54,6 +54,10 @@ pub struct SegmentedMultibody {
     added_rates: DVector<f64>,
     unit_rates: [DVector<f64>; 2],
     dirs: [Vector3<f64>; 2],
+    /// The DoFs the engine factorises (all but a kinematic motor), in order, and a scratch
+    /// vector for the solves.
+    free_dofs: Vec<usize>,
+    scratch: DVector<f64>,
 }
 
 impl SegmentedMultibody {
@@ -234,6 +238,9 @@ impl SegmentedMultibody {
         }
         mb.damping_mut()[axial_dof] = layout.axial_damping;
         mb.armature_mut()[axial_dof] = -layout.added_total();
+        let free_dofs = (0..expected)
+            .filter(|&k| !(layout.prescribed && k == motor_dof))
+            .collect();
         Ok(SegmentedMultibody {
             world,
             multibody,
@@ -252,6 +259,8 @@ impl SegmentedMultibody {
             added_rates: DVector::zeros(expected),
             unit_rates: [DVector::zeros(expected), DVector::zeros(expected)],
             dirs: [Vector3::zeros(); 2],
+            free_dofs,
+            scratch: DVector::zeros(expected),
         })
     }
 
@@ -574,19 +583,43 @@ impl SegmentedMultibody {
         }
     }
 
-    /// The Jacobian of the velocity of `station`'s body point at the world point `point` [m]
-    /// in the joint velocities: J_v − [p − c]× J_ω from the engine's body Jacobian (centre of
+    /// The velocity of `station`'s body point at the world point `point` [m] for the joint
+    /// velocities `rates`: (J_v − [p − c]× J_ω) rates from the engine's body Jacobian (centre of
     /// mass c).
-    fn point_jacobian(&self, station: Station, point: &Vector3<f64>) -> Matrix3xX<f64> {
+    fn point_velocity(
+        &self,
+        station: Station,
+        point: &Vector3<f64>,
+        rates: &DVector<f64>,
+    ) -> Vector3<f64> {
         let (handle, link) = self.station_body(station);
-        let n = self.mb().ndofs();
         let Some(rb) = self.world.bodies.get(handle) else {
-            return Matrix3xX::zeros(n);
+            return Vector3::zeros();
         };
         let arm = point - na(rb.center_of_mass());
         let j = self.mb().body_jacobian(link);
-        let (lin, ang) = (j.fixed_rows::<3>(0), j.fixed_rows::<3>(3));
-        lin - arm.cross_matrix() * ang
+        let (lin, ang) = (j.fixed_rows::<3>(0) * rates, j.fixed_rows::<3>(3) * rates);
+        lin - arm.cross(&ang)
+    }
+
+    /// Jᵀ d: the generalized force of a force `d` [N] at the world point `point` of `station`'s
+    /// body, into `out`.
+    fn point_force(
+        &self,
+        station: Station,
+        point: &Vector3<f64>,
+        d: &Vector3<f64>,
+        out: &mut DVector<f64>,
+    ) {
+        out.fill(0.0);
+        let (handle, link) = self.station_body(station);
+        let Some(rb) = self.world.bodies.get(handle) else {
+            return;
+        };
+        let arm = point - na(rb.center_of_mass());
+        let j = self.mb().body_jacobian(link);
+        out.gemv_tr(1.0, &j.fixed_rows::<3>(0), d, 0.0);
+        out.gemv_tr(1.0, &j.fixed_rows::<3>(3), &arm.cross(d), 1.0);
     }
 }
 
@@ -602,7 +635,7 @@ impl PointImpulse for SegmentedMultibody {
             .bodies
             .get(handle)
             .map_or(Vector3::zeros(), |rb| na(rb.velocity_at_point(glam(point))));
-        now + self.point_jacobian(station, point) * &self.added_rates
+        now + self.point_velocity(station, point, &self.added_rates)
     }
 
     fn velocity_per_force(
@@ -611,26 +644,29 @@ impl PointImpulse for SegmentedMultibody {
         point: &Vector3<f64>,
         dirs: &[Vector3<f64>; 2],
     ) -> [Vector3<f64>; 2] {
-        let jac = self.point_jacobian(station, point);
-        let md = self.motor_dof;
-        let prescribed = self.layout.prescribed;
         let mut out = [Vector3::zeros(); 2];
+        let mut g = std::mem::take(&mut self.scratch);
         for (i, d) in dirs.iter().enumerate() {
-            let g = jac.tr_mul(d);
-            // The engine factorises the free DoFs only, in order (a kinematic motor removed).
-            let kept: Vec<usize> = (0..g.len()).filter(|&k| !(prescribed && k == md)).collect();
-            let mut x = DVector::from_iterator(kept.len(), kept.iter().map(|&k| g[k]));
+            let mut rates = std::mem::take(&mut self.unit_rates[i]);
+            self.point_force(station, point, d, &mut g);
+            // The engine factorises the free DoFs only, in order (a kinematic motor removed):
+            // gather them at the front, solve, scatter back.
+            for (row, &k) in self.free_dofs.iter().enumerate() {
+                g[row] = g[k];
+            }
+            let n = self.free_dofs.len();
             let lu = self.mb().inv_augmented_mass();
-            let ok = lu.l().nrows() == kept.len() && lu.solve_mut(&mut x);
-            let rates = &mut self.unit_rates[i];
+            let ok = lu.l().nrows() == n && lu.solve_mut(&mut g.rows_mut(0, n));
             rates.fill(0.0);
             if ok {
-                for (row, &k) in kept.iter().enumerate() {
-                    rates[k] = self.h * x[row];
+                for (row, &k) in self.free_dofs.iter().enumerate() {
+                    rates[k] = self.h * g[row];
                 }
             }
-            out[i] = &jac * &*rates;
+            out[i] = self.point_velocity(station, point, &rates);
+            self.unit_rates[i] = rates;
         }
+        self.scratch = g;
         self.dirs = *dirs;
         out
     }
