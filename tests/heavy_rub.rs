@@ -45,7 +45,9 @@ fn max_radius(out: &RunOutput) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Every dynamics completes a bounded run in a backward whirl; the multibody and the reference
+/// Every dynamics completes a bounded run in a backward whirl; in the lumped dynamics the energy
+/// balance (drive work − dissipation − stored change) closes within 1 % of the drive work; the
+/// multibody and the reference
 /// model agree on the whirl (measured: frequency within 1.31 %, mean radius within 3.8 %, both at
 /// 50 µm); both whirl within 7 % below √(1 + β) f_n (measured −6.4 % at 300 µm, +0.2 % at 50 µm).
 fn heavy_rub(clearance: f64) {
@@ -68,9 +70,14 @@ fn heavy_rub(clearance: f64) {
             .normal_force
             .iter()
             .fold(0.0f64, |a, &b| a.max(b));
+        let (drive, dissipated) = out.signals.work();
+        let e = &out.signals.energy;
+        let stored = e[e.len() - 1] - e[0];
+        let residual = (drive - dissipated - stored) / drive;
         println!(
             "δ = {:.0} µm {name:>9}: whirl {f:9.3} Hz (√(1+β) f_n = {f_roll:.3} Hz), mean radius \
-             {:.4} mm, max {:.4} mm, max F_N {f_n:.0} N",
+             {:.4} mm, max {:.4} mm, max F_N {f_n:.0} N; drive work {drive:.1} J, dissipated \
+             {dissipated:.1} J, stored {stored:.2} J: balance {residual:+.5} of the drive work",
             clearance * 1e6,
             r * 1e3,
             r_max * 1e3
@@ -79,6 +86,12 @@ fn heavy_rub(clearance: f64) {
         assert!(r_max < 5e-3, "{name}: orbit {r_max} m");
         assert!(f < 0.0, "{name}: the whirl is not backward ({f} Hz)");
         if kind != ModelKind::Segmented {
+            // Measured: at most 0.09 % (reference), 0.33 % (multibody). The segmented shaft's
+            // balance does not close yet (−8.6 % to +9.6 %): printed, not asserted.
+            assert!(
+                residual.abs() < 0.01,
+                "{name}: the energy balance misses by {residual:+.5} of the drive work"
+            );
             let off = (-f - f_roll) / f_roll;
             assert!(
                 (-0.07..0.01).contains(&off),

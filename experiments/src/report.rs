@@ -89,6 +89,12 @@ fn write_summary(
         "  energy change   {:.4e} J (drive work less dissipation)",
         s.energy_change_j
     )?;
+    let b = &s.energy_balance;
+    writeln!(
+        out,
+        "  energy balance  drive work {:.4e} J, dissipated {:.4e} J, left over {:.3e} J",
+        b.drive_work_j, b.dissipated_j, b.residual_j
+    )?;
     writeln!(
         out,
         "  contact         {:.2} % of the time (casing {:.2} %, rub screw {:.2} %), max F_N {:.3e} N",

@@ -166,6 +166,10 @@ pub struct Signals {
     pub phi_rate: Vec<f64>,
     /// Total mechanical energy: kinetic + springs + gravity [J].
     pub energy: Vec<f64>,
+    /// Power the drive puts into the rig, T_M θ̇ [W].
+    pub drive_power: Vec<f64>,
+    /// Power dissipated: dampers, contact damping, the contacts' and the bit's friction [W].
+    pub dissipation: Vec<f64>,
     /// The disc–casing contact.
     pub casing: RubSignals,
     /// The shaft–rub-screw contact.
@@ -197,12 +201,32 @@ impl Signals {
             phi: v(),
             phi_rate: v(),
             energy: v(),
+            drive_power: v(),
+            dissipation: v(),
             casing: RubSignals::with_capacity(n),
             rub_screw: RubSignals::with_capacity(n),
             drive: DriveSignals::with_capacity(n),
             slosh: Vec::new(),
             shaft_nodes: Vec::new(),
         }
+    }
+
+    /// Appends the latest sample's drive power and dissipated power [W].
+    pub fn push_power(&mut self, drive: f64, dissipation: f64) {
+        self.drive_power.push(drive);
+        self.dissipation.push(dissipation);
+    }
+
+    /// The energy balance over the samples, by the trapezoidal rule: (the drive's work, the
+    /// energy dissipated) [J].
+    pub fn work(&self) -> (f64, f64) {
+        let integral = |p: &[f64]| {
+            p.windows(2)
+                .zip(self.time.windows(2))
+                .map(|(p, t)| 0.5 * (p[0] + p[1]) * (t[1] - t[0]))
+                .sum::<f64>()
+        };
+        (integral(&self.drive_power), integral(&self.dissipation))
     }
 
     /// Appends the rub pairs' contact forces of the latest sample.

@@ -108,10 +108,12 @@ fn record_sample(
         motor_torque,
         friction,
         slips,
+        0.0,
     );
 }
 
-/// Appends a sample whose energy and motor torque the dynamics computed.
+/// Appends a sample whose energy and motor torque the dynamics computed; `internal` is the power
+/// the dynamics' own dampers dissipate [W].
 #[allow(clippy::too_many_arguments)]
 fn push_sample(
     signals: &mut Signals,
@@ -125,6 +127,7 @@ fn push_sample(
     motor_torque: f64,
     friction: Option<FrictionOutcome>,
     slips: &[SlipOutcome],
+    internal: f64,
 ) {
     signals.push(t, q, energy);
     let mut rub_torque = 0.0;
@@ -146,6 +149,11 @@ fn push_sample(
     }
     let bit = forces.bit(t, stations).unwrap_or_default();
     let friction = friction.unwrap_or_default();
+    let dissipation = internal
+        + forces.dissipation(t, stations, element_state)
+        + slips.iter().map(SlipOutcome::dissipation).sum::<f64>()
+        - friction.torque * stations[Station::Bit as usize].spin_rate;
+    signals.push_power(motor_torque * q.theta_rate, dissipation);
     signals.push_drive(&DriveSample {
         motor_torque,
         torque_on_bit: -(friction.torque + bit.viscous_torque),
@@ -386,6 +394,7 @@ pub fn run_segmented(spec: &RunSpec, progress: &mut dyn FnMut(f64)) -> Result<Ru
                 motor_torque,
                 friction,
                 &slip_outcomes,
+                mb.dissipation(),
             );
             mb.nodes(&mut nodes);
             signals.push_shaft_nodes(&nodes);

@@ -82,6 +82,10 @@ pub struct RunSummary {
     /// Change of the total mechanical energy over the run, E_end − E_0 (the drive's work less the
     /// dissipated energy) [J].
     pub energy_change_j: f64,
+    /// The energy balance over the run: the drive's work, the energy dissipated and what is left
+    /// over, drive − dissipated − (E_end − E_0), which is the integrator's error (the powers
+    /// integrated over the samples by the trapezoidal rule).
+    pub energy_balance: EnergyBalance,
     /// The drive and the bit.
     pub drive: DriveSummary,
     /// Whether the run finished; otherwise `failure` says why.
@@ -107,6 +111,17 @@ pub struct DriveSummary {
     pub max_bit_speed_rad_s: f64,
     /// Mean motor torque over the run [N m].
     pub mean_motor_torque_nm: f64,
+}
+
+/// The run's energy balance [J].
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct EnergyBalance {
+    /// ∫ T_M θ̇ dt [J].
+    pub drive_work_j: f64,
+    /// ∫ dissipated power dt: dampers, contact damping, the contacts' and the bit's friction [J].
+    pub dissipated_j: f64,
+    /// drive − dissipated − (E_end − E_0) [J].
+    pub residual_j: f64,
 }
 
 /// Largest penetration per pair [m].
@@ -300,6 +315,14 @@ pub fn summarize(spec: &RunSpec, output: &RunOutput, spectra: &RunSpectra) -> Ru
         },
         bending_modes_hz: bending_modes_hz(spec),
         energy_change_j,
+        energy_balance: {
+            let (drive_work_j, dissipated_j) = s.work();
+            EnergyBalance {
+                drive_work_j,
+                dissipated_j,
+                residual_j: drive_work_j - dissipated_j - energy_change_j,
+            }
+        },
         completed: output.failure.is_none(),
         failure: output.failure.as_ref().map(|e| e.to_string()),
     }

@@ -48,6 +48,11 @@ impl ForceElement for Bearing {
         );
     }
 
+    fn dissipation(&self, _t: f64, stations: &StationSet, _: &[f64]) -> f64 {
+        let v = stations[Station::Bit as usize].velocity;
+        self.damping * (v.x * v.x + v.y * v.y)
+    }
+
     fn potential_energy(&self, _t: f64, stations: &StationSet, _: &[f64]) -> f64 {
         let p = stations[Station::Bit as usize].position;
         0.5 * self.stiffness * (p.x * p.x + p.y * p.y)

@@ -155,6 +155,18 @@ impl ForceElement for BitRock {
         w.torque.z += c.viscous_torque;
     }
 
+    fn dissipation(&self, t: f64, stations: &StationSet, _: &[f64]) -> f64 {
+        let c = self.contact(t, stations);
+        let bit = &stations[Station::Bit as usize];
+        let rock = match self.params.weight_model {
+            WeightModel::Rock => self
+                .rock_force(bit)
+                .map_or(0.0, |f| f.damping_dissipation(self.law.stiffness)),
+            _ => 0.0,
+        };
+        rock - c.viscous_torque * bit.spin_rate
+    }
+
     fn potential_energy(&self, t: f64, stations: &StationSet, _: &[f64]) -> f64 {
         let c = self.contact(t, stations);
         0.5 * self.params.rock_stiffness * c.penetration * c.penetration

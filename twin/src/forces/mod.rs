@@ -63,6 +63,12 @@ pub trait ForceElement: Send + Sync {
         state_rate: &mut [f64],
     );
 
+    /// Power the element dissipates at the stations' kinematics [W] (≥ 0: dampers, contact
+    /// damping, viscous bit torque; the friction it offers in `slips` is the dynamics').
+    fn dissipation(&self, _t: f64, _stations: &StationSet, _state: &[f64]) -> f64 {
+        0.0
+    }
+
     /// Energy stored in the element [J] (springs; zero for dissipative or driving elements).
     fn potential_energy(&self, _t: f64, _stations: &StationSet, _state: &[f64]) -> f64 {
         0.0
@@ -265,6 +271,15 @@ impl ForceSet {
                 &mut state_rate[o..o + n],
             );
         }
+    }
+
+    /// Sum of the elements' dissipated powers [W].
+    pub fn dissipation(&self, t: f64, stations: &StationSet, state: &[f64]) -> f64 {
+        self.elements
+            .iter()
+            .zip(&self.offsets)
+            .map(|(e, &o)| e.dissipation(t, stations, &state[o..o + e.state_len()]))
+            .sum()
     }
 
     /// Sum of the elements' stored energies [J].

@@ -73,12 +73,24 @@ pub struct RubForce {
     pub slip: Vector3<f64>,
     /// Contact normal, unit, from the moving body towards the obstacle [-].
     pub normal: Vector3<f64>,
+    /// Approach speed along the normal, v·n [m/s].
+    pub approach: f64,
 }
 
 impl RubForce {
     /// Whether the bodies touch.
     pub fn in_contact(&self) -> bool {
         self.normal_force > 0.0
+    }
+
+    /// Power the contact's normal damping dissipates [W] (≥ 0): the part of F_N above the
+    /// elastic K_s·p (`stiffness` [N/m]) times the approach speed.
+    pub fn damping_dissipation(&self, stiffness: f64) -> f64 {
+        if self.in_contact() {
+            (self.normal_force - stiffness * self.penetration) * self.approach
+        } else {
+            0.0
+        }
     }
 
     /// The contact's friction as the dynamics resolve it (`None` when apart or frictionless),
@@ -146,6 +158,7 @@ pub fn contact_force(law: &ContactParams, preload: f64, c: &Contact) -> RubForce
         point,
         slip,
         normal: n,
+        approach,
     }
 }
 
@@ -315,6 +328,13 @@ impl ForceElement for Rub {
             w.torque += arm.cross(&normal);
             slips.extend(f.slip_friction(self.pair, station, &self.law));
         }
+    }
+
+    fn dissipation(&self, _t: f64, stations: &StationSet, _: &[f64]) -> f64 {
+        std::iter::once(self.evaluate(stations))
+            .chain(self.evaluate_far(stations))
+            .map(|f| f.damping_dissipation(self.law.stiffness))
+            .sum()
     }
 
     fn potential_energy(&self, _t: f64, stations: &StationSet, _: &[f64]) -> f64 {

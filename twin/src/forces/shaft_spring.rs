@@ -60,6 +60,11 @@ impl ForceElement for ShaftSpring {
         );
     }
 
+    fn dissipation(&self, _t: f64, stations: &StationSet, _: &[f64]) -> f64 {
+        let v = stations[Station::Disc as usize].velocity;
+        self.model.lateral_damping * (v.x * v.x + v.y * v.y) + self.model.axial_damping * v.z * v.z
+    }
+
     fn potential_energy(&self, _t: f64, stations: &StationSet, _: &[f64]) -> f64 {
         let d = stations[Station::Disc as usize].position - self.disc_rest;
         let (k_lat, k_ax) = self.stiffness(stations);

@@ -139,14 +139,16 @@ pub struct SlipOutcome {
     /// The friction force on the body, world frame [N].
     pub force: V3,
     /// The sliding velocity the force belongs to (at the end of the step; now in continuous
-    /// time), world frame [m/s]: the friction dissipates −force·slip [W].
+    /// time), world frame [m/s].
     pub slip: V3,
 }
 
 impl SlipOutcome {
-    /// The power the friction dissipates [W] (≥ 0).
+    /// The power the friction takes from the rig [W]: over a fixed step its impulse works on the
+    /// mean of the contact's sliding velocities at the step's start and end, −F·(u₀ + u)/2 (in
+    /// continuous time the law's −F·u, ≥ 0).
     pub fn dissipation(&self) -> f64 {
-        -self.force.dot(&self.slip)
+        -0.5 * self.force.dot(&(self.slip + self.contact.slip))
     }
 }
 

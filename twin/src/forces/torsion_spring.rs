@@ -46,6 +46,11 @@ impl ForceElement for TorsionSpring {
         wrenches[Station::Motor as usize].torque.z -= torque;
     }
 
+    fn dissipation(&self, _t: f64, stations: &StationSet, _: &[f64]) -> f64 {
+        let (_, psi_rate) = deflection(stations);
+        self.damping * psi_rate * psi_rate
+    }
+
     fn potential_energy(&self, _t: f64, stations: &StationSet, _: &[f64]) -> f64 {
         let (psi, _) = deflection(stations);
         0.5 * self.stiffness * psi * psi

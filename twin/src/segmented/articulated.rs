@@ -779,6 +779,35 @@ impl SegmentedDynamics for ArticulatedShaft {
         energy + lay.disc_mass() * g * com.z
     }
 
+    fn dissipation(&self) -> f64 {
+        let lay = &self.layout;
+        let ell = lay.inertia.length;
+        let lateral = |k: usize, local: V3, mass: f64| {
+            let l = &self.links[k];
+            let v = l.world_from_body * (l.vel.v + l.vel.w.cross(&local));
+            lay.lateral_alpha * mass * (v.x * v.x + v.y * v.y)
+        };
+        let mut power = lay.axial_damping * self.axial_rate * self.axial_rate;
+        for s in 0..lay.segments {
+            power += lateral(
+                self.link_of(s),
+                V3::new(0.0, 0.0, -0.5 * ell),
+                lay.inertia.mass,
+            );
+            let w = self.joint_rate[s];
+            if lay.bends(s) {
+                power += lay.bending_damping * (w.x * w.x + w.y * w.y);
+            }
+            power += lay.joint_torsion(s).1 * w.z * w.z;
+        }
+        power
+            + lateral(
+                self.link_of(lay.disc_point.segment),
+                self.disc_com_local(),
+                lay.disc_mass(),
+            )
+    }
+
     fn apply(&mut self, stations: &StationSet, wrenches: &WrenchSet) {
         let ell = self.layout.inertia.length;
         for l in &mut self.links {

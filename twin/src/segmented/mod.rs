@@ -112,6 +112,9 @@ pub trait SegmentedDynamics: PointImpulse {
     /// (bending, torsion, axial). The force elements' energies (contacts, bearing) are added by
     /// the caller.
     fn energy(&self) -> f64;
+    /// Power the shaft's own dampers dissipate [W]: the stationary lateral damping of every
+    /// body, the material damping on the bending joints, the torsion and axial dampers.
+    fn dissipation(&self) -> f64;
     /// Takes the stations' wrenches (each at its station's point, on the body that carries it)
     /// and the lateral damping for the next step.
     fn apply(&mut self, stations: &StationSet, wrenches: &WrenchSet);

@@ -464,6 +464,25 @@ impl SegmentedDynamics for SegmentedMultibody {
         energy
     }
 
+    fn dissipation(&self) -> f64 {
+        let mb = self.mb();
+        let v = mb.generalized_velocity();
+        let joints: f64 = mb
+            .damping()
+            .iter()
+            .zip(v.iter())
+            .map(|(c, w)| c * w * w)
+            .sum();
+        let lateral: f64 = self
+            .segments
+            .iter()
+            .chain([&self.disc])
+            .filter_map(|&h| self.world.bodies.get(h).map(|rb| (h, rb.linvel())))
+            .map(|(h, v)| self.layout.lateral_alpha * self.body_mass(h) * (v.x * v.x + v.y * v.y))
+            .sum();
+        joints + lateral
+    }
+
     fn apply(&mut self, stations: &StationSet, wrenches: &WrenchSet) {
         for i in 0..self.segments.len() + 2 {
             let h = match i {
