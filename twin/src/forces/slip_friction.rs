@@ -87,9 +87,13 @@ pub fn law_force(
     normal: &V3,
     slip: &V3,
 ) -> V3 {
+    if model_at(model, normal) == FrictionModel::Coulomb {
+        // Isotropic: the slip itself is the direction, no basis needed.
+        return -slip * (limit / (slip.norm_squared() + slip_velocity * slip_velocity).sqrt());
+    }
     let [t0, t1] = tangent_basis(normal);
     let u = Vector2::new(slip.dot(&t0), slip.dot(&t1));
-    let g = gradient(slip_velocity, model_at(model, normal), &u).0;
+    let g = gradient(slip_velocity, FrictionModel::Paper, &u).0;
     -(t0 * g.x + t1 * g.y) * limit
 }
 

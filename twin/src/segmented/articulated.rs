@@ -144,10 +144,16 @@ pub struct ArticulatedShaft {
     /// The free motion's pass, and the response to a unit spin torque at a station.
     free: Pass,
     unit: Pass,
-    /// The responses to unit forces at a point (`PointImpulse::velocity_per_force`) and their
-    /// world directions.
+    /// The responses to unit forces at a point (`PointImpulse::velocity_per_force`, solved down
+    /// to the point's link only) and their world directions.
     point_units: [Pass; 2],
     point_dirs: [V3; 2],
+    /// The resolved contact forces of the step, by link (in its frame, about its origin), which
+    /// `apply_contact_forces` takes into the step in one pass; and what they add to the
+    /// accelerations of the links at and above their own, for the next contacts' predictions.
+    contact_load: Vec<Force>,
+    contact_acc: Vec<Motion>,
+    contact_pending: bool,
     /// The prepared step [s].
     h: f64,
     /// Whether `free` already holds this step's accelerations (`begin_step`).
@@ -259,6 +265,9 @@ impl ArticulatedShaft {
             unit: Pass::new(n + TOP),
             point_units: [Pass::new(n + TOP), Pass::new(n + TOP)],
             point_dirs: [V3::zeros(); 2],
+            contact_load: vec![Force::default(); n + TOP],
+            contact_acc: vec![Motion::default(); n + TOP],
+            contact_pending: false,
             h: 0.0,
             prepared: false,
             layout,
@@ -522,8 +531,17 @@ impl ArticulatedShaft {
     /// Pass 2, bias forces (bottom to top), then pass 3 (top to bottom): the joint accelerations
     /// for the loads in `pass` (u holding the joints' own forces on entry), the base accelerating
     /// at `base`, the motor at `motor_acc` when prescribed. `velocity`: whether the
-    /// velocity-product terms count (not for the response to a unit load).
-    fn solve(&self, pass: &mut Pass, base: Motion, motor_acc: Option<f64>, velocity: bool) {
+    /// velocity-product terms count (not for the response to a unit load). Only links up to
+    /// `last` are solved: exact for them when the loads below `last` are zero (the chain's links
+    /// below have no load to carry up and no acceleration asked for).
+    fn solve(
+        &self,
+        pass: &mut Pass,
+        base: Motion,
+        motor_acc: Option<f64>,
+        velocity: bool,
+        last: usize,
+    ) {
         let c = |l: &Link| {
             if velocity {
                 l.bias_acc
@@ -531,7 +549,7 @@ impl ArticulatedShaft {
                 Motion::default()
             }
         };
-        for k in (0..self.links.len()).rev() {
+        for k in (0..=last).rev() {
             let l = &self.links[k];
             let pa = pass.pa[k];
             let (carried, u) = match k {
@@ -566,7 +584,7 @@ impl ArticulatedShaft {
             pass.pa[k - 1] = pass.pa[k - 1].add(&up);
         }
         let mut parent_acc = base;
-        for k in 0..self.links.len() {
+        for k in 0..=last {
             let l = &self.links[k];
             let acc = l.placement.motion_to_child(&parent_acc).add(&c(l));
             // The joint acceleration (a one-DoF joint's in z) and the motion it adds, S' q̈.
@@ -611,7 +629,7 @@ impl ArticulatedShaft {
             w: V3::zeros(),
             v: V3::new(0.0, 0.0, self.layout.gravity),
         };
-        self.solve(&mut pass, base, motor_acc, true);
+        self.solve(&mut pass, base, motor_acc, true, self.links.len() - 1);
         self.free = pass;
         Ok(())
     }
@@ -851,6 +869,9 @@ impl SegmentedDynamics for ArticulatedShaft {
 
     fn begin_step(&mut self, theta_next: Option<f64>, dt: f64) -> Result<()> {
         self.free_motion(self.motor_acc(theta_next, dt), dt)?;
+        self.contact_load.fill(Force::default());
+        self.contact_acc.fill(Motion::default());
+        self.contact_pending = false;
         self.h = dt;
         self.prepared = true;
         Ok(())
@@ -874,12 +895,20 @@ impl SegmentedDynamics for ArticulatedShaft {
         if !self.prepared {
             self.free_motion(motor_acc, dt)?;
         }
+        self.apply_contact_forces();
         let ks = self.station_link(friction.station);
         let mut unit = std::mem::take(&mut self.unit);
         unit.pa.fill(Force::default());
         unit.u.fill(V3::zeros());
         unit.pa[ks].n = -V3::z();
-        self.solve(&mut unit, Motion::default(), motor_acc.map(|_| 0.0), false);
+        let last = self.links.len() - 1;
+        self.solve(
+            &mut unit,
+            Motion::default(),
+            motor_acc.map(|_| 0.0),
+            false,
+            last,
+        );
         let speed = self.links[ks].vel.w.z;
         let free_acc = self.free.acc[ks].w.z;
         let gain = unit.acc[ks].w.z;
@@ -896,6 +925,7 @@ impl SegmentedDynamics for ArticulatedShaft {
         if !self.prepared {
             self.free_motion(self.motor_acc(theta_next, dt), dt)?;
         }
+        self.apply_contact_forces();
         self.prepared = false;
         self.integrate(theta_next, dt);
         Ok(())

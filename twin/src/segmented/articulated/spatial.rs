@@ -22,6 +22,7 @@ pub(super) struct Force {
 
 impl Motion {
     /// The motion cross product self ×m m.
+    #[inline]
     pub(super) fn cross(&self, m: &Motion) -> Motion {
         Motion {
             w: self.w.cross(&m.w),
@@ -30,6 +31,7 @@ impl Motion {
     }
 
     /// The force cross product self ×* f.
+    #[inline]
     pub(super) fn cross_force(&self, f: &Force) -> Force {
         Force {
             n: self.w.cross(&f.n) + self.v.cross(&f.f),
@@ -38,9 +40,12 @@ impl Motion {
     }
 
     /// The power of a force on this motion [W].
+    #[inline]
     pub(super) fn dot(&self, f: &Force) -> f64 {
         self.w.dot(&f.n) + self.v.dot(&f.f)
     }
+
+    #[inline]
 
     pub(super) fn add(&self, m: &Motion) -> Motion {
         Motion {
@@ -51,6 +56,7 @@ impl Motion {
 }
 
 impl Force {
+    #[inline]
     pub(super) fn add(&self, f: &Force) -> Force {
         Force {
             n: self.n + f.n,
@@ -72,6 +78,7 @@ pub(super) struct Inertia {
 }
 
 impl Inertia {
+    #[inline]
     pub(super) fn zero() -> Self {
         Inertia {
             a: M3::zeros(),
@@ -83,6 +90,7 @@ impl Inertia {
 
     /// A rigid body of `mass` [kg] with its centre of mass at `com` [m] and its inertia about the
     /// centre of mass `inertia` [kg m²]: A = I_c − m [c]×², B = m [c]×, C = m 1.
+    #[inline]
     pub(super) fn rigid(mass: f64, com: V3, inertia: M3) -> Self {
         let cx = com.cross_matrix();
         Inertia {
@@ -93,6 +101,8 @@ impl Inertia {
         }
     }
 
+    #[inline]
+
     pub(super) fn add(&self, i: &Inertia) -> Inertia {
         Inertia {
             a: self.a + i.a,
@@ -102,6 +112,8 @@ impl Inertia {
         }
     }
 
+    #[inline]
+
     pub(super) fn mul(&self, m: &Motion) -> Force {
         Force {
             n: self.a * m.w + self.b * m.v,
@@ -110,6 +122,7 @@ impl Inertia {
     }
 
     /// Iᵀ m: the row Sᵀ I of a joint axis m, as a force-shaped vector.
+    #[inline]
     pub(super) fn tr_mul(&self, m: &Motion) -> Force {
         Force {
             n: self.a.tr_mul(&m.w) + self.d.tr_mul(&m.v),
@@ -121,6 +134,7 @@ impl Inertia {
     /// velocity-product force v ×* I v (gyroscopic and centrifugal) taken at v + h a to first
     /// order. With F = I v = (N, F_v): ∂/∂v = (v ×*) I + [[−[N]×, −[F_v]×], [−[F_v]×, 0]]. A rigid
     /// body's C is m 1 and its D is Bᵀ, which this uses.
+    #[inline]
     pub(super) fn implicit_in_velocity(&self, v: &Motion, h: f64) -> Inertia {
         let m = self.c[(0, 0)];
         let f = self.mul(v);
@@ -146,12 +160,14 @@ pub(super) struct Placement {
 }
 
 /// [w]× M, column by column (w × each column).
+#[inline]
 pub(super) fn cross_mul(w: &V3, m: &M3) -> M3 {
     let col = |j: usize| w.cross(&m.column(j).into_owned());
     M3::from_columns(&[col(0), col(1), col(2)])
 }
 
 /// [r]× M for r = (0, 0, z).
+#[inline]
 pub(super) fn rx_mul(z: f64, m: &M3) -> M3 {
     M3::new(
         -z * m[(1, 0)],
@@ -167,6 +183,7 @@ pub(super) fn rx_mul(z: f64, m: &M3) -> M3 {
 }
 
 /// M [r]× for r = (0, 0, z).
+#[inline]
 pub(super) fn mul_rx(z: f64, m: &M3) -> M3 {
     M3::new(
         z * m[(0, 1)],
@@ -183,11 +200,13 @@ pub(super) fn mul_rx(z: f64, m: &M3) -> M3 {
 
 impl Placement {
     /// w × r for r = (0, 0, rz).
+    #[inline]
     pub(super) fn cross_r(&self, w: &V3) -> V3 {
         V3::new(w.y * self.rz, -w.x * self.rz, 0.0)
     }
 
     /// A parent's motion seen in the child's frame.
+    #[inline]
     pub(super) fn motion_to_child(&self, m: &Motion) -> Motion {
         Motion {
             w: self.e.tr_mul(&m.w),
@@ -196,6 +215,7 @@ impl Placement {
     }
 
     /// A child's force seen in the parent's frame.
+    #[inline]
     pub(super) fn force_to_parent(&self, f: &Force) -> Force {
         let fp = self.e * f.f;
         Force {
@@ -207,6 +227,7 @@ impl Placement {
     /// A child's inertia seen in the parent's frame, Xᵀ I X: rotated into the parent's axes, then
     /// moved from the child's origin to the parent's: A' = A − B R + R D − R C R, B' = B + R C,
     /// D' = D − C R, C' = C with R = [r]×.
+    #[inline]
     pub(super) fn inertia_to_parent(&self, i: &Inertia) -> Inertia {
         let rot = |m: &M3| self.e * m * self.e.transpose();
         let (a, b, d, c) = (rot(&i.a), rot(&i.b), rot(&i.d), rot(&i.c));
