@@ -11,7 +11,7 @@ pub fn run_toml(text: &str, model: ModelKind) -> (RunSpec, RunOutput) {
     let spec = RunSpec::new(&scenario, Some(model)).expect("scenario validates");
     let out = twin::sim::run(&spec, &mut |_| {}).expect("run starts");
     if let Some(e) = &out.failure {
-        panic!("run failed: {e}");
+        panic!("run failed: {}", e.report());
     }
     (spec, out)
 }

@@ -19,6 +19,7 @@
 //! # Ok::<(), twin::TwinError>(())
 //! ```
 
+pub mod dopri5;
 pub mod error;
 pub mod fluid;
 pub mod forces;
@@ -36,7 +37,7 @@ pub mod stations;
 pub mod summary;
 pub mod whirl_check;
 
-pub use error::{Result, TwinError};
+pub use error::{AssemblyError, Divergence, Result, SyntaxError, TwinError};
 pub use model::{Drive, RigModel, RunSpec, SimSettings};
 pub use scenario::{ModelKind, Scenario};
 pub use signals::Signals;

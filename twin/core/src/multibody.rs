@@ -18,7 +18,7 @@
 //! checks to 1.3e-7). The engine's own joint springs are not used: they are implicit and damp
 //! numerically near resonance.
 
-use crate::error::{Result, TwinError};
+use crate::error::{AssemblyError, Result, TwinError};
 use crate::forces::PointImpulse;
 use crate::model::{Drive, RigModel};
 use crate::stations::{LumpedForces, LumpedShaft, LumpedState, Station, StationSet, WrenchSet};
@@ -129,16 +129,17 @@ impl RigMultibody {
             && joints.insert(lateral, carrier, translate_z, true).is_some()
             && joints.insert(carrier, disc, spin_z, true).is_some();
         if !ok {
-            return Err(TwinError::Assembly(
-                "rapier refused a joint of the rig tree".into(),
-            ));
+            return Err(AssemblyError::JointRefused {
+                structure: "the rig tree",
+            }
+            .into());
         }
 
         let link = |h: RigidBodyHandle| {
             joints
                 .rigid_body_link(h)
                 .copied()
-                .ok_or_else(|| TwinError::Assembly("a rig body is not a multibody link".into()))
+                .ok_or(AssemblyError::NotALink { structure: "rig" })
         };
         let (motor_link, lateral_link, carrier_link, disc_link) =
             (link(motor)?, link(lateral)?, link(carrier)?, link(disc)?);
@@ -147,20 +148,21 @@ impl RigMultibody {
             .iter()
             .any(|l| l.multibody != multibody)
         {
-            return Err(TwinError::Assembly(
-                "the rig links are not one multibody".into(),
-            ));
+            return Err(AssemblyError::NotOneMultibody {
+                structure: "the rig",
+            }
+            .into());
         }
         let mb = world
             .multibody_joints
             .get_multibody_mut(multibody)
-            .ok_or_else(|| TwinError::Assembly("multibody index".into()))?;
+            .ok_or(AssemblyError::MissingMultibody)?;
         // Until the first forward kinematics the fixed root counts as 6 free DoFs.
         mb.forward_kinematics(&world.bodies, true);
         let dof = |id: usize| {
             mb.link(id)
                 .map(|l| l.assembly_id())
-                .ok_or_else(|| TwinError::Assembly("link index".into()))
+                .ok_or(AssemblyError::MissingLink)
         };
         let (motor_dof, lateral_dof, carrier_dof, disc_dof) = (
             dof(motor_link.id)?,
@@ -172,10 +174,11 @@ impl RigMultibody {
         // force elements' only.
         mb.damping_mut().fill(0.0);
         if mb.ndofs() != 5 {
-            return Err(TwinError::Assembly(format!(
-                "expected 5 DoFs, found {}",
-                mb.ndofs()
-            )));
+            return Err(AssemblyError::DofCount {
+                expected: 5,
+                found: mb.ndofs(),
+            }
+            .into());
         }
 
         Ok(RigMultibody {
@@ -279,7 +282,7 @@ impl RigMultibody {
         self.world
             .multibody_joints
             .get_multibody_mut(self.multibody)
-            .ok_or_else(|| TwinError::Assembly("multibody index".into()))
+            .ok_or(TwinError::Assembly(AssemblyError::MissingMultibody))
     }
 
     /// Sets the lumped state (positions by displacement from the current ones, velocities directly).

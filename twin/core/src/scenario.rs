@@ -18,7 +18,7 @@
 //! ```
 //! Unknown keys anywhere are errors.
 
-use crate::error::{Result, TwinError};
+use crate::error::{Result, SyntaxError, TwinError};
 use crate::params::RigParams;
 use crate::presets;
 use serde::{Deserialize, Serialize};
@@ -223,41 +223,40 @@ impl Scenario {
 
     /// Parses scenario text; `origin` names it in errors, `default_name` is used when it has no `name`.
     pub fn from_toml(text: &str, origin: &str, default_name: &str) -> Result<Self> {
-        let syntax = |message: String| TwinError::ScenarioSyntax {
+        let syntax = |source: SyntaxError| TwinError::ScenarioSyntax {
             origin: origin.to_owned(),
-            message,
+            source,
         };
-        let mut doc: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-            let at = e.span().map(|span| {
+        let mut doc: toml::Table = text.parse().map_err(|error: toml::de::Error| {
+            let line_column = error.span().map(|span| {
                 let before = &text[..span.start.min(text.len())];
                 let line = before.matches('\n').count() + 1;
                 let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-                format!(" at line {line}, column {column}")
+                (line, column)
             });
-            let message = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
-            syntax(format!(
-                "not valid TOML{}: {message}",
-                at.unwrap_or_default()
-            ))
+            syntax(SyntaxError::NotToml {
+                line_column,
+                error: Box::new(error),
+            })
         })?;
 
         let take_string = |doc: &mut toml::Table, key: &str| -> Result<Option<String>> {
             match doc.remove(key) {
                 None => Ok(None),
                 Some(toml::Value::String(s)) => Ok(Some(s)),
-                Some(other) => Err(syntax(format!(
-                    "field `{key}` must be a string, found {}",
-                    other.type_str()
-                ))),
+                Some(other) => Err(syntax(SyntaxError::WrongType {
+                    field: key.to_owned(),
+                    expected: "string",
+                    found: other.type_str(),
+                })),
             }
         };
         let name = take_string(&mut doc, "name")?.unwrap_or_else(|| default_name.to_owned());
         let description = take_string(&mut doc, "description")?.unwrap_or_default();
         let preset = take_string(&mut doc, "preset")?.ok_or_else(|| {
-            syntax(format!(
-                "missing field `preset` (allowed: {})",
-                presets::PRESET_NAMES.join(", ")
-            ))
+            syntax(SyntaxError::MissingPreset {
+                allowed: presets::PRESET_NAMES.join(", "),
+            })
         })?;
         let drive: DriveSpec = match doc.remove("drive") {
             None => DriveSpec::default(),
@@ -274,7 +273,7 @@ impl Scenario {
             allowed: presets::PRESET_NAMES.join(", "),
         })?;
         let mut merged = toml::Table::try_from(&base)
-            .map_err(|e| syntax(format!("internal: preset does not serialise: {e}")))?;
+            .map_err(|e| syntax(SyntaxError::PresetDoesNotSerialise(e)))?;
         merge_tables(&mut merged, doc, "").map_err(syntax)?;
         let rig: RigParams = deserialize_at(toml::Value::Table(merged), "").map_err(syntax)?;
 
@@ -294,7 +293,7 @@ impl Scenario {
 fn deserialize_at<T: serde::de::DeserializeOwned>(
     value: toml::Value,
     prefix: &str,
-) -> Result<T, String> {
+) -> Result<T, SyntaxError> {
     serde_path_to_error::deserialize(value).map_err(|e| {
         let inner = e.path().to_string();
         let path = match (prefix.is_empty(), inner == ".") {
@@ -302,19 +301,19 @@ fn deserialize_at<T: serde::de::DeserializeOwned>(
             (false, true) => prefix.to_owned(),
             (false, false) => format!("{prefix}.{inner}"),
         };
-        // toml appends its own context on further lines ("in `disc`"): the path says it already.
-        let message = e.into_inner().to_string();
-        let message = message.lines().next().unwrap_or_default().to_owned();
-        if path.is_empty() || path == "." {
-            message
-        } else {
-            format!("field `{path}`: {message}")
+        SyntaxError::Field {
+            path: if path == "." { String::new() } else { path },
+            error: Box::new(e.into_inner()),
         }
     })
 }
 
 /// Overrides `base` with `over`, table by table; a key absent from `base` is unknown.
-fn merge_tables(base: &mut toml::Table, over: toml::Table, prefix: &str) -> Result<(), String> {
+fn merge_tables(
+    base: &mut toml::Table,
+    over: toml::Table,
+    prefix: &str,
+) -> Result<(), SyntaxError> {
     for (key, value) in over {
         let path = if prefix.is_empty() {
             key.clone()
@@ -324,10 +323,11 @@ fn merge_tables(base: &mut toml::Table, over: toml::Table, prefix: &str) -> Resu
         match (base.get_mut(&key), value) {
             (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge_tables(b, o, &path)?,
             (Some(toml::Value::Table(_)), other) => {
-                return Err(format!(
-                    "field `{path}` must be a table, found {}",
-                    other.type_str()
-                ))
+                return Err(SyntaxError::WrongType {
+                    field: path,
+                    expected: "table",
+                    found: other.type_str(),
+                })
             }
             (Some(slot), value) => *slot = value,
             (None, value) => {
@@ -380,27 +380,42 @@ mod tests {
     #[test]
     fn unknown_key_is_named() {
         let e = parse("preset = \"bench\"\n[disc]\nmas = 2.5\n").unwrap_err();
-        let msg = e.to_string();
+        let msg = e.report();
         assert!(msg.contains("disc") && msg.contains("mas"), "{msg}");
         let e = parse("preset = \"bench\"\n[discs]\nmass = 2.5\n").unwrap_err();
-        assert!(e.to_string().contains("discs"), "{e}");
+        assert!(e.report().contains("discs"), "{}", e.report());
         let e = parse("preset = \"bench\"\n[simulation]\nstep = 1e-4\n").unwrap_err();
         assert!(
-            e.to_string().contains("simulation") && e.to_string().contains("step"),
-            "{e}"
+            e.report().contains("simulation") && e.report().contains("step"),
+            "{}",
+            e.report()
         );
     }
 
     #[test]
     fn unknown_preset_lists_the_allowed() {
         let e = parse("preset = \"lab\"\n").unwrap_err();
-        assert!(e.to_string().contains("paper, bench"), "{e}");
+        assert!(e.report().contains("paper, bench"), "{}", e.report());
     }
 
     #[test]
     fn not_toml() {
         let e = parse("preset = \n").unwrap_err();
-        assert!(e.to_string().contains("not valid TOML"), "{e}");
+        assert!(e.report().contains("not valid TOML"), "{}", e.report());
+        // The cause is typed: the parser's place and its own error.
+        assert!(
+            matches!(
+                e,
+                TwinError::ScenarioSyntax {
+                    source: SyntaxError::NotToml {
+                        line_column: Some((1, _)),
+                        ..
+                    },
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
     }
 
     #[test]
@@ -409,7 +424,7 @@ mod tests {
             parse("preset = \"paper\"\n[drive]\nprofile = \"free\"\nspeed_rpm = 100.0\n").unwrap();
         assert_eq!(s.drive, DriveSpec::Free { speed_rpm: 100.0 });
         let e = parse("preset = \"paper\"\n[drive]\nprofile = \"free\"\nspeed = 1\n").unwrap_err();
-        assert!(e.to_string().contains("speed"), "{e}");
+        assert!(e.report().contains("speed"), "{}", e.report());
     }
 
     #[test]

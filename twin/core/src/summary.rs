@@ -319,7 +319,7 @@ pub fn summarize(spec: &RunSpec, output: &RunOutput, spectra: &RunSpectra) -> Ru
             }
         },
         completed: output.failure.is_none(),
-        failure: output.failure.as_ref().map(|e| e.to_string()),
+        failure: output.failure.as_ref().map(|e| e.report()),
     }
 }
 

@@ -265,18 +265,13 @@ impl RunSpec {
     /// any physical interest) must stay below `SEGMENTED_OMEGA_DT` = 1.6.
     fn check_segmented_step(&self) -> Result<()> {
         let spec = shaft_spec(&self.rig);
-        let chain = twin_modal::Segmented::new(&spec, self.sim.segments).map_err(|e| {
-            TwinError::Inconsistent {
-                message: format!(
-                    "the segmented shaft (simulation.segments = {}): {e}",
-                    self.sim.segments
-                ),
-            }
-        })?;
+        let segmented = |source| TwinError::SegmentedShaft {
+            segments: self.sim.segments,
+            source,
+        };
+        let chain = twin_modal::Segmented::new(&spec, self.sim.segments).map_err(segmented)?;
         let top = twin_modal::modes(&chain, 0.0)
-            .map_err(|e| TwinError::Inconsistent {
-                message: format!("the segmented shaft's modes: {e}"),
-            })?
+            .map_err(segmented)?
             .last()
             .map_or(0.0, |m| m.omega);
         let seg = chain.segment_inertia();

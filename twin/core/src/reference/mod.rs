@@ -23,14 +23,12 @@
 //! (they drop the ψ̇² part of φ̇²); the printed matrix (41) couples Z to θ, X and Y, which T does not.
 //! Q holds the force elements' generalized forces and gravity −m g on Z.
 
-pub mod dopri5;
-
+use crate::dopri5::OdeSystem;
 use crate::forces::{
     slip_friction, spin_friction, ForceSet, FrictionOutcome, SlipFriction, SlipOutcome,
 };
 use crate::model::{Drive, RigModel};
 use crate::stations::{LumpedForces, LumpedShaft, LumpedState, Station, StationSet, WrenchSet};
-use dopri5::OdeSystem;
 use nalgebra::{Vector3, Vector5};
 
 /// Number of mechanical states: (X, Y, Z, θ, ψ) and their rates.

@@ -45,7 +45,7 @@ mod point;
 mod spatial;
 
 use super::{JointStart, SegmentedDynamics, ShaftLayout};
-use crate::error::{Result, TwinError};
+use crate::error::{AssemblyError, Result};
 use crate::forces::spin_friction::{self, FrictionOutcome, SpinFriction};
 use crate::multibody::MOTOR_LINK_MASS;
 use crate::stations::{LumpedState, Station, StationKinematics, StationSet, WrenchSet};
@@ -470,11 +470,9 @@ impl ArticulatedShaft {
                     d[(0, 0)] += h * c_b;
                     d[(1, 1)] += h * c_b;
                     d[(2, 2)] += h * h * k_t + h * c_t;
-                    let d_inv = d.try_inverse().ok_or_else(|| {
-                        TwinError::Assembly(format!(
-                            "segment {s}'s joint-space inertia is singular"
-                        ))
-                    })?;
+                    let d_inv = d
+                        .try_inverse()
+                        .ok_or(AssemblyError::SingularSegment { segment: s })?;
                     self.spherical[k] = SphericalSolve {
                         d_inv,
                         p,

@@ -60,7 +60,7 @@ mod rapier;
 pub use articulated::ArticulatedShaft;
 pub use rapier::SegmentedMultibody;
 
-use crate::error::{Result, TwinError};
+use crate::error::{AssemblyError, Result, TwinError};
 use crate::forces::spin_friction::{FrictionOutcome, SpinFriction};
 use crate::forces::PointImpulse;
 use crate::model::{shaft_spec, Drive, RigModel};
@@ -117,9 +117,7 @@ pub trait SegmentedDynamics: PointImpulse {
         dt: f64,
     ) -> Result<FrictionOutcome> {
         let _ = (friction, theta_next, dt);
-        Err(TwinError::Assembly(
-            "this solver does not resolve dry spin friction exactly".into(),
-        ))
+        Err(AssemblyError::NoExactSpinFriction.into())
     }
     /// Advances one step of `dt` \[s\]; a prescribed motor lands exactly on θ(t + dt) \[rad\].
     fn step(&mut self, theta_next: Option<f64>, dt: f64) -> Result<()>;
@@ -223,9 +221,8 @@ impl ShaftLayout {
             });
         }
         let spec = shaft_spec(model);
-        let chain = Segmented::new(&spec, segments).map_err(|e| TwinError::Inconsistent {
-            message: format!("the segmented shaft (simulation.segments = {segments}): {e}"),
-        })?;
+        let chain = Segmented::new(&spec, segments)
+            .map_err(|source| TwinError::SegmentedShaft { segments, source })?;
         let inertia = chain.segment_inertia();
         let ell = inertia.length;
         let (disc_segment, disc_xi) = chain.disc_segment();

@@ -7,7 +7,7 @@
 //! default; this one is the independent implementation it is checked against.
 
 use super::{JointStart, SegmentedDynamics, ShaftLayout};
-use crate::error::{Result, TwinError};
+use crate::error::{AssemblyError, Result, TwinError};
 use crate::forces::PointImpulse;
 use crate::multibody::{body, MOTOR_LINK_MASS};
 use crate::stations::{LumpedState, Station, StationKinematics, StationSet, WrenchSet};
@@ -163,15 +163,16 @@ impl SegmentedMultibody {
             .insert(segment_bodies[disc_segment], disc, fixed, true)
             .is_some();
         if !ok {
-            return Err(TwinError::Assembly(
-                "rapier refused a joint of the segmented shaft".into(),
-            ));
+            return Err(AssemblyError::JointRefused {
+                structure: "the segmented shaft",
+            }
+            .into());
         }
         let link = |h: RigidBodyHandle| {
             joints
                 .rigid_body_link(h)
                 .copied()
-                .ok_or_else(|| TwinError::Assembly("a shaft body is not a multibody link".into()))
+                .ok_or(AssemblyError::NotALink { structure: "shaft" })
         };
         let motor_link = link(motor)?;
         let multibody = motor_link.multibody;
@@ -179,27 +180,29 @@ impl SegmentedMultibody {
         for &h in &segment_bodies {
             let l = link(h)?;
             if l.multibody != multibody {
-                return Err(TwinError::Assembly(
-                    "the shaft's links are not one multibody".into(),
-                ));
+                return Err(AssemblyError::NotOneMultibody {
+                    structure: "the shaft",
+                }
+                .into());
             }
             segment_links.push(l.id);
         }
         let disc_link = link(disc)?;
         if disc_link.multibody != multibody {
-            return Err(TwinError::Assembly(
-                "the disc is not on the shaft's multibody".into(),
-            ));
+            return Err(AssemblyError::NotOneMultibody {
+                structure: "the shaft and its disc",
+            }
+            .into());
         }
         let mb = world
             .multibody_joints
             .get_multibody_mut(multibody)
-            .ok_or_else(|| TwinError::Assembly("multibody index".into()))?;
+            .ok_or(AssemblyError::MissingMultibody)?;
         mb.forward_kinematics(&world.bodies, true);
         let assembly = |mb: &Multibody, id: usize| {
             mb.link(id)
                 .map(|l| l.assembly_id())
-                .ok_or_else(|| TwinError::Assembly("link index".into()))
+                .ok_or(AssemblyError::MissingLink)
         };
         let motor_dof = assembly(mb, motor_link.id)?;
         let top_link = segment_links[segments - 1];
@@ -211,10 +214,11 @@ impl SegmentedMultibody {
         }
         let expected = 1 + 1 + 3 * segments;
         if mb.ndofs() != expected {
-            return Err(TwinError::Assembly(format!(
-                "expected {expected} DoFs, found {}",
-                mb.ndofs()
-            )));
+            return Err(AssemblyError::DofCount {
+                expected,
+                found: mb.ndofs(),
+            }
+            .into());
         }
         // Implicit springs and dampers: torsion GJ/ℓ at every segment's top joint, the axial
         // spring on the slide; no default damping anywhere else.
@@ -272,7 +276,7 @@ impl SegmentedMultibody {
         self.world
             .multibody_joints
             .get_multibody_mut(self.multibody)
-            .ok_or_else(|| TwinError::Assembly("multibody index".into()))
+            .ok_or(TwinError::Assembly(AssemblyError::MissingMultibody))
     }
 
     /// Number of segments.

@@ -7,7 +7,7 @@
 //! and the dynamics advance to t_{k+1}.
 
 use super::sample::LoopState;
-use crate::error::{Result, TwinError};
+use crate::error::{AssemblyError, Result};
 use crate::forces::{slip_friction, spin_friction, ForceSet, FrictionOutcome, SpinFriction};
 use crate::model::{RigModel, RunSpec};
 use crate::multibody::{LumpedImpulse, RigMultibody};
@@ -96,9 +96,14 @@ impl LumpedMultibody {
         let mut unit = WrenchSet::default();
         unit[station as usize].torque.z = 1.0;
         let unit = self.shaft.generalized_forces(&unit);
-        let no_inertia = || TwinError::Assembly("the engine has no joint-space inertia".into());
-        let free = self.mb.velocity_change(&loads, dt).ok_or_else(no_inertia)?;
-        let pushed = self.mb.velocity_change(&unit, dt).ok_or_else(no_inertia)?;
+        let free = self
+            .mb
+            .velocity_change(&loads, dt)
+            .ok_or(AssemblyError::NoJointSpaceInertia)?;
+        let pushed = self
+            .mb
+            .velocity_change(&unit, dt)
+            .ok_or(AssemblyError::NoJointSpaceInertia)?;
         Ok(spin_friction::resolve(
             friction,
             stations[station as usize].spin_rate,

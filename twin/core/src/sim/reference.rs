@@ -3,10 +3,10 @@
 //! `Dopri5::integrate_sampled`).
 
 use super::sample::{check_sample, motor_torque, push_sample, LoopState, Sample};
-use crate::error::{Result, TwinError};
+use crate::dopri5::{Dopri5, Dopri5Options, UROUND};
+use crate::error::{Divergence, Result, TwinError};
 use crate::forces::ForceSet;
 use crate::model::{Drive, RunSpec};
-use crate::reference::dopri5::{Dopri5, Dopri5Options, UROUND};
 use crate::reference::{LumpedOde, LumpedStep, MECH_STATES};
 use crate::signals::Signals;
 use crate::stations::{LumpedShaft, LumpedState, StationSet, WrenchSet};
@@ -102,7 +102,7 @@ impl ReferenceStepper {
         let t = self.t();
         self.solver
             .init(&mut ode, t, &self.y)
-            .map_err(|e| TwinError::Integrator(e.to_string()))
+            .map_err(TwinError::from)
     }
 
     /// The lumped state and the stations at the next sample.
@@ -198,9 +198,9 @@ impl ReferenceStepper {
         let tk = self.sample_time(self.k + 1);
         // An integrator failure stops the run at the last sample.
         let t_last = self.t();
-        let stopped = |e: crate::reference::dopri5::Dopri5Error| TwinError::Diverged {
+        let stopped = |e| TwinError::Diverged {
             t: t_last,
-            reason: format!("the reference integrator stopped: {e}"),
+            reason: Divergence::IntegratorStopped(e),
         };
         while self.solver.t() < tk {
             self.solver.step(&mut ode, self.t_end).map_err(stopped)?;

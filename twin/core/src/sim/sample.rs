@@ -1,7 +1,7 @@
 //! What every dynamics shares per step: the loop's buffers, the sample it appends to the signals,
 //! the divergence check, and what a run produced.
 
-use crate::error::{Result, TwinError};
+use crate::error::{Divergence, Result, TwinError};
 use crate::forces::{ForceSet, FrictionOutcome, Observation, SlipFriction, SlipOutcome};
 use crate::model::{RigModel, RunSpec};
 use crate::scenario::ModelKind;
@@ -197,7 +197,7 @@ pub(crate) fn check_sample(
     if !finite {
         return Err(TwinError::Diverged {
             t,
-            reason: "the state is not finite (NaN or infinity)".into(),
+            reason: Divergence::NotFinite,
         });
     }
     // The lateral orbit radius and the axial excursion, each against the limit.
@@ -205,10 +205,10 @@ pub(crate) fn check_sample(
     if r > spec.sim.max_displacement {
         return Err(TwinError::Diverged {
             t,
-            reason: format!(
-                "the disc moved {r:.4e} m from the axis (or axially), beyond simulation.max_displacement = {} m",
-                spec.sim.max_displacement
-            ),
+            reason: Divergence::Runaway {
+                distance: r,
+                limit: spec.sim.max_displacement,
+            },
         });
     }
     let disc = &stations[Station::Disc as usize];
@@ -222,10 +222,10 @@ pub(crate) fn check_sample(
         if wall.gap <= 0.0 {
             return Err(TwinError::Diverged {
                 t,
-                reason: format!(
-                    "the disc struck the tank wall at ({:.4}, {:.4}, {:.4}) m (gap {:.3e} m)",
-                    wall.point.x, wall.point.y, wall.point.z, wall.gap
-                ),
+                reason: Divergence::TankWall {
+                    world_from_contact: [wall.point.x, wall.point.y, wall.point.z],
+                    gap: wall.gap,
+                },
             });
         }
     }
