@@ -13,9 +13,16 @@
 
 use std::path::{Path, PathBuf};
 
-/// The workspace's root.
+/// The workspace's root: the first folder above the calling crate's that holds
+/// `ARCHITECTURE.md` (this file is also included, by path, into the tests of `geometry` and
+/// `twin-signal`, which cannot depend on this crate).
 pub fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
+    manifest
+        .ancestors()
+        .find(|dir| dir.join("ARCHITECTURE.md").is_file())
+        .unwrap_or(manifest)
+        .to_path_buf()
 }
 
 /// Where the measured figures are written.

@@ -2,6 +2,7 @@
 //! √((M + m_u)/(M + m_u + m_a)), the fluid's lowering of the first critical speed and of the
 //! resonant 1X amplitude, and the energy balance of time-domain sloshing.
 
+use rig_tests::figures::figure;
 use rig_tests::*;
 use twin::ModelKind;
 
@@ -17,10 +18,11 @@ fn rig(text: &str) -> twin::RigModel {
 }
 
 /// Free lateral vibration (no imbalance, no damping, motor at rest) in air and in water: the
-/// frequency ratio equals √(m/(m + m_a)) within 0.5 % in both models, for the paper's eq 39
+/// frequency ratio equals √(m/(m + m_a)) in both models (`fluid.wet_to_dry.*`), for the paper's eq 39
 /// added mass (12.54 kg on 17.1 kg) and for the bench's submerged disc (strip theory, Fritz).
 #[test]
 fn wet_to_dry_frequency_ratio() {
+    let mut worst = [0.0f64; 2];
     for (preset, wet) in [
         ("paper", "[fluid]\nmedium = \"water\"\n"),
         ("bench", BENCH_WET),
@@ -37,7 +39,7 @@ fn wet_to_dry_frequency_ratio() {
         let m = dry_rig.moving_mass();
         let m_a = wet_rig.lateral_added_mass();
         let expected = (m / (m + m_a)).sqrt();
-        for model in MODELS {
+        for (m, model) in MODELS.into_iter().enumerate() {
             let f = |text: &str| {
                 let (_, out) = run_toml(text, model);
                 zero_crossing_frequency(&out.signals.time, &out.signals.x, 0.0)
@@ -48,8 +50,28 @@ fn wet_to_dry_frequency_ratio() {
                 "{preset} {model:?}: m_a = {m_a:.5} kg, f dry {f_dry:.4} Hz, wet {f_wet:.4} Hz, ratio {ratio:.6} (expected {expected:.6})"
             );
             assert!(m_a > 0.0);
-            assert!((ratio / expected - 1.0).abs() < 5e-3, "{preset} {model:?}");
+            // 10× the largest error measured: 3.1e-7 (multibody), 2.5e-10 (reference).
+            let tol = match model {
+                ModelKind::Reference => 2.5e-9,
+                _ => 3.1e-6,
+            };
+            let err = (ratio / expected - 1.0).abs();
+            assert!(
+                err < tol,
+                "{preset} {model:?}: ratio off by {err:.2e} (measured at most 3.1e-7 multibody, 2.5e-10 reference)"
+            );
+            worst[m] = worst[m].max((ratio / expected - 1.0).abs());
         }
+    }
+    for (model, worst) in MODELS.into_iter().zip(worst) {
+        figure(
+            &format!("fluid.wet_to_dry.{}", model.name()),
+            &format!(
+                "free lateral vibration in water over air against √(m/(m + m_a)) (paper eq 39, bench strip theory), {}, largest relative error",
+                model.name()
+            ),
+            format!("{worst:.1e}"),
+        );
     }
 }
 
@@ -175,5 +197,13 @@ fn sloshing_exchanges_energy_and_creates_none() {
         };
         assert!(drift < tol, "{model:?}: drift {drift}");
         assert!(lo < 0.5 * vibration, "{model:?}: no exchange");
+        figure(
+            &format!("fluid.sloshing_energy.{}", model.name()),
+            &format!(
+                "three sloshing modes (eq 28) swapping energy with the rig, nothing damped: largest change of the total energy over the vibration energy, {}",
+                model.name()
+            ),
+            format!("{drift:.1e}"),
+        );
     }
 }

@@ -1,6 +1,7 @@
 //! Rub against physics-notes §3, both dynamics: the rub onset speed and the synchronous full
 //! annular rub radius of a Jeffcott rotor in a casing.
 
+use rig_tests::figures::figure;
 use rig_tests::*;
 use twin::ModelKind;
 
@@ -50,7 +51,7 @@ fn rub_onset_speed() {
 /// Synchronous full annular rub: |1 − Ω² + P + i(2ξΩ + fP)| R = ρΩ², P = β(1 − 1/R), R the orbit
 /// radius over δ, β = K_s/k. Soft casing (β = 5) so that R differs clearly from 1; friction f = 0
 /// and f = 0.03 (below the backward-whirl threshold 2ξ√(1+β)/β = 0.049). The simulated steady
-/// orbit is circular and its radius matches a root within 1 %.
+/// orbit is circular and its radius matches a root (`rub.annular_radius.*`).
 #[test]
 fn full_annular_rub_radius() {
     let base = twin::RigModel::new(twin::presets::bench()).unwrap();
@@ -58,6 +59,7 @@ fn full_annular_rub_radius() {
     let k = base.params().shaft.lateral_stiffness;
     let (beta, rho, omega) = (5.0, 0.5, 1.2);
     let delta = eps / rho;
+    let mut worst = [0.0f64; 2];
     for f in [0.0, 0.03] {
         // The roots of g(R) = |…| R − ρΩ² on (1, 10], by bisection between sign changes.
         let g = |r: f64| {
@@ -86,7 +88,7 @@ fn full_annular_rub_radius() {
             "clearance = {delta}\n[casing.contact]\nstiffness = {}\nfriction = {f}\n",
             beta * k
         );
-        for model in MODELS {
+        for (m, model) in MODELS.into_iter().enumerate() {
             let (_, out) = run_toml(&bench_with(&casing, omega, 3.0), model);
             let s = &out.signals;
             let n = s.len();
@@ -103,10 +105,16 @@ fn full_annular_rub_radius() {
                 }
             });
             let err = (r_sim - nearest) / nearest;
+            worst[m] = worst[m].max(err.abs());
             println!("{model:?} f = {f}: R = {r_sim:.5} (roots {roots:.5?}), error {err:+.2e}, orbit spread {spread:.1e}");
+            // 10× the largest error measured: 2.3e-4 (multibody), 4.2e-9 (reference).
+            let tol = match model {
+                ModelKind::Reference => 4.2e-8,
+                _ => 2.3e-3,
+            };
             assert!(
-                err.abs() < 0.01,
-                "{model:?} f = {f}: R = {r_sim}, roots {roots:?}"
+                err.abs() < tol,
+                "{model:?} f = {f}: R = {r_sim}, roots {roots:?}, error {err:+.2e} (measured at most 2.3e-4 multibody, 4.2e-9 reference)"
             );
             assert!(spread < 0.01, "{model:?}: orbit not circular ({spread})");
             assert!(
@@ -114,6 +122,16 @@ fn full_annular_rub_radius() {
                 "contact must be permanent"
             );
         }
+    }
+    for (model, worst) in MODELS.into_iter().zip(worst) {
+        figure(
+            &format!("rub.annular_radius.{}", model.name()),
+            &format!(
+                "synchronous full annular rub (β = 5, friction 0 and 0.03) against the closed-form orbit radius, {}, largest relative error",
+                model.name()
+            ),
+            format!("{worst:.1e}"),
+        );
     }
 }
 
@@ -294,11 +312,7 @@ fn disc_striking_the_tank_wall_stops_the_run() {
         let scenario = twin::Scenario::from_toml(text, "tank wall", "test").unwrap();
         let spec = twin::RunSpec::new(&scenario, Some(model)).unwrap();
         let out = twin::sim::run(&spec, &mut |_| {}).unwrap();
-        let e = out
-            .failure
-            .as_ref()
-            .map(|e| e.to_string())
-            .unwrap_or_default();
+        let e = out.failure.as_ref().map(|e| e.report()).unwrap_or_default();
         let n = out.signals.len();
         let y = out.signals.y[n - 1];
         println!(

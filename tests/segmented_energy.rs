@@ -189,6 +189,11 @@ fn segmented_energy_at_1600_rpm() {
     assert!(f.max_deviation < 1.1e-3, "deviation {:e}", f.max_deviation);
 
     let g = measure("material damping", 1600.0, BETA, 0.76, DT);
+    rig_tests::figures::figure(
+        "segmented.energy.damped.1600rpm",
+        "segmented shaft, free motor, the default material damping (β = 1e-6 s) only, 1600 rpm at dt = 1.25e-5 s: change per revolution of the energy plus the dampers' work, relative to E0 (fit)",
+        format!("{:+.2e} per revolution", g.fit_drift),
+    );
     // Measured: the balance loses 8.41e-7 of E0 per revolution (fit; 8.33e-7 last minus first),
     // steadily (8.75e-7 / 7.97e-7 over the halves), about twice what the material damping itself
     // dissipates over the run (3.95e-7 of E0); half the step halves it (4.29e-7 at 6.25e-6 s): an
@@ -233,6 +238,11 @@ fn segmented_energy_at_10000_rpm() {
     assert!(f.max_deviation < 4.1e-4, "deviation {:e}", f.max_deviation);
 
     let g = measure("material damping", 10000.0, BETA, 0.15, DT);
+    rig_tests::figures::figure(
+        "segmented.energy.damped.10000rpm",
+        "segmented shaft, free motor, the default material damping (β = 1e-6 s) only, 10000 rpm at dt = 1.25e-5 s: change per revolution of the energy plus the dampers' work, relative to E0 (fit)",
+        format!("{:+.2e} per revolution", g.fit_drift),
+    );
     // Measured: the balance loses 4.28e-6 of E0 per revolution (fit; 4.68e-6 last minus first;
     // 6.78e-6 / 2.17e-6 over the halves; 3.38e-6 at half the step); oscillation about the fit
     // 2.26e-5; max |B − E0|/E0 1.13e-4.

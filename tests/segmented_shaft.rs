@@ -2,6 +2,7 @@
 //! models: the modal analysis of the same chain and the Euler–Bernoulli FE beam (`twin_modal`),
 //! the lumped rig, and beam statics.
 
+use rig_tests::figures::figure;
 use rig_tests::*;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
@@ -86,6 +87,7 @@ fn hammer_tap_spectrum_shows_the_modal_frequencies() {
     let shaft = twin::model::shaft_spec(spec.rig());
     let chain = rest_frequencies(&Segmented::new(&shaft, DEFAULT_SEGMENTS).unwrap());
     let fe = rest_frequencies(&FeBeam::new(&shaft, 32).unwrap());
+    let (mut worst_chain, mut worst_fe) = (0.0f64, 0.0f64);
     for i in 0..3 {
         let f = peak(&x, 1e-4, (0.9 * chain[i], 1.1 * chain[i]));
         let (to_chain, to_fe) = (f / chain[i] - 1.0, f / fe[i] - 1.0);
@@ -99,7 +101,19 @@ fn hammer_tap_spectrum_shows_the_modal_frequencies() {
         );
         assert!(to_chain.abs() < 2e-3, "mode {}", i + 1);
         assert!(to_fe.abs() < 1e-2, "mode {}", i + 1);
+        worst_chain = worst_chain.max(to_chain.abs());
+        worst_fe = worst_fe.max(to_fe.abs());
     }
+    figure(
+        "segmented.tap.modal_chain",
+        "segmented shaft, hammer tap: the first three bending peaks against the modal analysis of the same chain, largest relative error",
+        format!("{worst_chain:.1e}"),
+    );
+    figure(
+        "segmented.tap.fe_beam",
+        "segmented shaft, hammer tap: the first three bending peaks against an Euler–Bernoulli FE beam (32 elements), largest relative error",
+        format!("{worst_fe:.1e}"),
+    );
     println!(
         "{} steps in {:.2} s wall: {:.1} µs per step, real-time factor {:.3}",
         out.steps,

@@ -36,6 +36,10 @@ const SECTION_HALF: f64 = 2.0 * RUB_SCREW_TIP_RADIUS;
 // The presets' dimensions (`common/mod.rs`).
 
 mod common;
+// The measured figures' record (`docs/validation.md`), shared with the workspace's tests.
+#[allow(dead_code)]
+#[path = "../../tests/figures.rs"]
+mod figures;
 use common::{bench, paper};
 
 fn preset_dims(name: &str) -> RigDimensions {
@@ -178,6 +182,7 @@ fn mesh_states(g: &RigGeometry) -> Vec<(&'static str, BodyState)> {
 #[test]
 fn bore_query_agrees_with_fine_trimeshes() {
     let mut report = String::new();
+    let mut worst = 0.0f64;
     for name in ["bench", "paper"] {
         let g = RigGeometry::new(preset_dims(name)).unwrap();
         let rb = g.casing_bore_radius;
@@ -232,8 +237,14 @@ fn bore_query_agrees_with_fine_trimeshes() {
              |mesh (aligned, corrected) − exact| = {worst_aligned:.3e} m, worst bracket \
              violation = {worst_bracket:.3e} m\n"
         );
+        worst = worst.max(worst_aligned);
     }
     eprintln!("{report}");
+    figures::figure(
+        "geometry.bore_vs_trimesh",
+        "exact casing-bore gap against parry's distance to fine TriMeshes of the bore (N = 2048, faceting corrected; bench and paper, largest difference)",
+        format!("{worst:.1e} m"),
+    );
 }
 
 /// Agreement asserted between the exact bore query and the corrected TriMesh distance \[m\]. parry's

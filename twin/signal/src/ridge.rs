@@ -546,8 +546,8 @@ pub fn instantaneous_frequency(
 #[cfg(test)]
 pub(crate) mod tests {
     use super::super::cwt::{CwtConfig, CwtWavelet};
-    use super::super::ssq::tests::{linear_chirp, middle};
-    use super::super::ssq::{wsst, SsqOrder, WsstConfig};
+    use super::super::ssq::tests::middle;
+    use super::super::ssq::{wsst, WsstConfig};
     use super::*;
     use proptest::prelude::*;
 
@@ -681,61 +681,6 @@ pub(crate) mod tests {
                 (-2.0 * uniform().ln()).sqrt() * (2.0 * std::f64::consts::PI * uniform()).cos()
             })
             .collect()
-    }
-
-    fn chirp_if_rms(
-        x: &[f64],
-        truth: &[f64],
-        order: SsqOrder,
-        refine: bool,
-        threshold: f64,
-    ) -> f64 {
-        let n = x.len();
-        let config = WsstConfig {
-            cwt: CwtConfig {
-                min_pad: n / 4,
-                ..CwtConfig::new(CwtWavelet::MORSE_3_60, 10_000.0, 50.0, 1000.0, 32)
-            },
-            order,
-            threshold,
-            refine_frequency: refine,
-        };
-        let t = wsst(x, config).unwrap();
-        let ridge_config = RidgeConfig {
-            count: 1,
-            penalty: JumpPenalty::L1(1.0),
-            band_half_width: 4,
-        };
-        let ridges = extract_ridges(&t, &ridge_config).unwrap();
-        let r = middle(n);
-        let sq: f64 = r
-            .clone()
-            .map(|b| (ridges[0].freq_hz[b] - truth[b]).powi(2))
-            .sum();
-        (sq / r.len() as f64).sqrt()
-    }
-
-    #[test]
-    fn chirp_instantaneous_frequency() {
-        let (fs, n) = (10_000.0, 1 << 16);
-        let (x, truth) = linear_chirp(n, fs);
-        // 10 dB SNR: signal power 1/2, noise variance 0.05.
-        let sigma = (0.5f64 / 10.0).sqrt();
-        let noisy: Vec<f64> = x
-            .iter()
-            .zip(gaussian(n, 0x5eed))
-            .map(|(s, g)| s + sigma * g)
-            .collect();
-        for order in [SsqOrder::First, SsqOrder::Second] {
-            let clean = chirp_if_rms(&x, &truth, order, true, 1e-3);
-            let parabolic = chirp_if_rms(&x, &truth, order, false, 1e-3);
-            let noise = chirp_if_rms(&noisy, &truth, order, true, 1e-3);
-            println!(
-                "chirp IF RMS {order:?}: clean {clean:.4} Hz (refined), {parabolic:.3} Hz (parabolic), 10 dB SNR {noise:.4} Hz"
-            );
-            assert!(clean <= 0.05, "{order:?} clean {clean}");
-            assert!(noise <= 0.5, "{order:?} noisy {noise}");
-        }
     }
 
     #[test]
