@@ -4,7 +4,7 @@ use crate::qp::QpError;
 
 /// Errors of the calibration routines. Range errors name the field, the
 /// value and the allowed range.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, Clone, thiserror::Error)]
 pub enum CalibrationError {
     /// A scalar input is outside its allowed range.
     #[error("{field} = {value} is out of range; allowed: {allowed}")]

@@ -57,7 +57,7 @@ use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
 /// Errors of the least-squares wrapper. Every variant names the offending
 /// field, its value and what is allowed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, Clone, thiserror::Error)]
 pub enum QpError {
     /// A vector or matrix does not have the size the design matrix implies.
     #[error("{field} has size {value}, allowed: exactly {expected}")]
@@ -115,8 +115,8 @@ pub enum QpError {
         params: usize,
     },
     /// Clarabel refused the problem data.
-    #[error("Clarabel setup failed: {0}")]
-    Setup(String),
+    #[error("Clarabel setup failed")]
+    Setup(#[source] std::sync::Arc<clarabel::solver::SolverError>),
     /// Clarabel finished with a status other than `Solved`.
     #[error("Clarabel did not solve the problem: status {status}")]
     NotSolved {
@@ -461,7 +461,7 @@ pub fn solve_lsq(pb: &LsqProblem<'_>) -> Result<LsqSolution, QpError> {
         ..DefaultSettings::default()
     };
     let mut solver = DefaultSolver::new(&p_csc, &q, &a_csc, &e_vals, &cones, settings)
-        .map_err(|e| QpError::Setup(e.to_string()))?;
+        .map_err(|e| QpError::Setup(std::sync::Arc::new(e)))?;
     solver.solve();
     let status = solver.solution.status;
     let iterations = solver.solution.iterations;

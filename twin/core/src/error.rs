@@ -88,7 +88,7 @@ pub enum TwinError {
     Assembly(#[from] AssemblyError),
 
     /// Signal analysis failed.
-    #[error("analysis: {0}")]
+    #[error("analysis")]
     Analysis(#[from] twin_signal::AnalysisError),
 
     /// The run is too short for its spectra.
