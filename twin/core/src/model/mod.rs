@@ -456,9 +456,14 @@ impl RigModel {
         }
     }
 
-    /// The stiffest elements' angular frequencies over the axial-load cycle, named [rad/s]; the
-    /// torsion mode is the disc against a held motor when `motor_held`, the two-inertia one if not.
-    pub fn element_frequencies(&self, motor_held: bool) -> Vec<(String, f64)> {
+    /// The stiffest elements' angular frequencies over the axial-load cycle, named with the body
+    /// they act on \[rad/s\]; the torsion mode is the disc against a held motor when `motor_held`,
+    /// the two-inertia one if not. The contacts push on the bodies of `bodies`.
+    pub fn element_frequencies(
+        &self,
+        motor_held: bool,
+        bodies: ContactBodies,
+    ) -> Vec<(String, f64)> {
         let p_max = self.params.axial_load.mean + self.params.axial_load.amplitude.abs();
         let p_min = self.params.axial_load.mean - self.params.axial_load.amplitude.abs();
         let k_lat = self
@@ -467,23 +472,56 @@ impl RigModel {
         let k_ax = self.axial_stiffness(p_min).max(self.axial_stiffness(p_max));
         let nf = self.natural_frequencies();
         let p = &self.params;
-        let screw = self.rub_screw_shape;
+        // A prestressed ring presses on both sides of the rim: twice the stiffness.
+        let ring = if p.casing.preload > p.casing.clearance {
+            2.0
+        } else {
+            1.0
+        } * p.casing.contact.stiffness;
+        let (casing, screw) = match bodies {
+            // The contacts move the lumped rotor against the shaft's lateral spring; the screw's
+            // station moves `rub_screw_shape` times as far as the disc.
+            ContactBodies::Lumped => {
+                let body = format!("the lumped rotor (M + m_u = {:.4} kg)", self.moving_mass);
+                let s = self.rub_screw_shape;
+                (
+                    (body.clone(), ((k_lat + ring) / self.moving_mass).sqrt()),
+                    (
+                        body,
+                        ((k_lat + s * s * p.rub_screw.contact.stiffness) / self.moving_mass).sqrt(),
+                    ),
+                )
+            }
+            // Each contact on its own rigid body; the bending springs to the neighbours are the
+            // chain's modes, checked with the chain.
+            ContactBodies::Segmented {
+                disc_mass,
+                segment_mass,
+            } => (
+                (
+                    format!("the disc and its segment ({disc_mass:.4} kg)"),
+                    (ring / disc_mass).sqrt(),
+                ),
+                (
+                    format!("the shaft segment at the rub screw ({segment_mass:.4} kg)"),
+                    (p.rub_screw.contact.stiffness / segment_mass).sqrt(),
+                ),
+            ),
+        };
         vec![
             (
-                "the casing contact (casing.contact.stiffness)".to_owned(),
-                // A prestressed ring presses on both sides of the rim: twice the stiffness.
-                ((k_lat
-                    + if p.casing.preload > p.casing.clearance {
-                        2.0
-                    } else {
-                        1.0
-                    } * p.casing.contact.stiffness)
-                    / self.moving_mass)
-                    .sqrt(),
+                format!(
+                    "the casing contact (casing.contact.stiffness) on {}",
+                    casing.0
+                ),
+                casing.1,
             ),
             (
-                "the rub-screw contact (rub_screw.contact.stiffness)".to_owned(),
-                ((k_lat + screw * screw * p.rub_screw.contact.stiffness) / self.moving_mass).sqrt(),
+                format!(
+                    "the rub-screw contact (rub_screw.contact.stiffness) on {}",
+                    screw.0
+                ),
+                screw.1,
             ),
             (
                 "the lateral shaft spring (shaft.lateral_stiffness)".to_owned(),
@@ -510,6 +548,22 @@ impl RigModel {
             ),
         ]
     }
+}
+
+/// The bodies the rig's contacts push on, for the step check
+/// ([`RigModel::element_frequencies`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ContactBodies {
+    /// The lumped rotor (M + m_u) carries every contact.
+    Lumped,
+    /// The segmented shaft: the casing pushes on the disc, welded to its segment, and the rub
+    /// screw on the segment at its height.
+    Segmented {
+        /// The disc, its imbalance and the segment it sits on \[kg\].
+        disc_mass: f64,
+        /// One segment of the shaft \[kg\].
+        segment_mass: f64,
+    },
 }
 
 /// The flexible shaft of a rig for the modal analysis (`modal`): its length, diameter and material,
@@ -742,6 +796,38 @@ mod tests {
         assert!(
             e.contains("simulation.dt") && e.contains("casing contact"),
             "{e}"
+        );
+    }
+
+    /// A contact is checked on the body it pushes: a stiff rub screw that the lumped rotor
+    /// (1.4 kg) carries at 1.25e-5 s is refused on the segmented shaft, whose 16 g segment
+    /// takes it, with the largest step 0.5/√(K/m_segment), m_segment = ρ (π d²/4) L/N.
+    #[test]
+    fn coarse_step_names_the_contact_and_its_body() {
+        let text = |model: &str| {
+            format!(
+                "preset = \"bench\"\n[rub_screw.contact]\nstiffness = 1e9\n\
+                 [simulation]\nmodel = \"{model}\"\ndt = 1.25e-5\n"
+            )
+        };
+        let parse = |model: &str| Scenario::from_toml(&text(model), "t.toml", "t").unwrap();
+        assert!(RunSpec::new(&parse("multibody"), None).is_ok());
+        let e = RunSpec::new(&parse("segmented"), None).unwrap_err();
+        let message = e.report();
+        assert!(
+            message.contains("rub-screw contact")
+                && message.contains("on the shaft segment at the rub screw"),
+            "{message}"
+        );
+        let TwinError::StepTooCoarse { dt_max, .. } = e else {
+            panic!("{message}");
+        };
+        let s = presets::bench().shaft;
+        let segment_mass = s.density * PI * s.diameter * s.diameter / 4.0 * s.length / 21.0;
+        let expected = MAX_OMEGA_DT / (1e9 / segment_mass).sqrt();
+        assert!(
+            (dt_max / expected - 1.0).abs() < 1e-12,
+            "{dt_max:e} against {expected:e}"
         );
     }
 }

@@ -303,7 +303,25 @@ impl RunSpec {
     /// too coarse to resolve it (Nyquist) for either model.
     fn check_time_step(&self) -> Result<()> {
         let spin = self.drive.max_speed();
-        let mut elements = self.rig.element_frequencies(self.drive.is_prescribed());
+        let bodies = match self.sim.model {
+            ModelKind::Segmented => {
+                let chain = twin_modal::Segmented::new(&shaft_spec(&self.rig), self.sim.segments)
+                    .map_err(|source| TwinError::SegmentedShaft {
+                    segments: self.sim.segments,
+                    source,
+                })?;
+                let p = self.rig.params();
+                let segment_mass = chain.segment_inertia().mass;
+                ContactBodies::Segmented {
+                    disc_mass: p.disc.mass + p.imbalance.mass + segment_mass,
+                    segment_mass,
+                }
+            }
+            ModelKind::Multibody | ModelKind::Reference => ContactBodies::Lumped,
+        };
+        let mut elements = self
+            .rig
+            .element_frequencies(self.drive.is_prescribed(), bodies);
         elements.push(("the spin (drive speed)".to_owned(), spin));
         let (element, omega) =
             elements.into_iter().fold(
