@@ -18,6 +18,31 @@
 //! # assert!(output.failure.is_none());
 //! # Ok::<(), twin::TwinError>(())
 //! ```
+//!
+//! Errors are typed ([`TwinError`]), their causes kept as sources; [`TwinError::report`] gives
+//! the whole chain on one line, as the command line prints it. A run that diverges ends there
+//! and keeps its signals up to the failure:
+//!
+//! ```
+//! use twin::{Divergence, TwinError};
+//! let typo = "preset = \"bench\"\n[disc]\nmas = 2.5\n";
+//! let e = twin::Scenario::from_toml(typo, "typo.toml", "typo").unwrap_err();
+//! assert!(matches!(e, TwinError::ScenarioSyntax { .. }));
+//! assert!(e.report().starts_with("scenario typo.toml: field `disc.mas`"));
+//!
+//! let text = "preset = \"bench\"\n[simulation]\nmax_displacement = 1e-4\n\
+//!             [simulation.initial]\nvx = 1.0\n";
+//! let scenario = twin::Scenario::from_toml(text, "push.toml", "push")?;
+//! let output = twin::Simulator::new(&scenario)?.run_to_end(&mut |_t| {})?;
+//! match &output.failure {
+//!     Some(TwinError::Diverged { t, reason: Divergence::Runaway { distance, limit } }) => {
+//!         assert!(distance > limit && *t < 1e-3);
+//!     }
+//!     other => panic!("expected a runaway, got {other:?}"),
+//! }
+//! assert!(output.signals.len() > 1);
+//! # Ok::<(), twin::TwinError>(())
+//! ```
 
 pub mod dopri5;
 pub mod error;
