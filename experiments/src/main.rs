@@ -364,6 +364,12 @@ fn preset(name: &str) -> Result<(), Failure> {
 
 /// Makes sure `path` can be written, without leaving a file behind.
 fn probe_writable(path: &Path) -> Result<()> {
+    if path.is_dir() {
+        anyhow::bail!(
+            "--out {}: is a directory (allowed: a file path; a file of that name is replaced)",
+            path.display()
+        );
+    }
     let probe = partial_path(path);
     std::fs::write(&probe, b"")
         .with_context(|| format!("cannot write the recording {}", path.display()))?;

@@ -119,6 +119,59 @@ fn bad_input_is_refused_with_exit_code_2_and_no_file() {
     );
     let o = rig(&["run", "--model", "fem"], dir.path());
     assert_eq!(o.status.code(), Some(2));
+    // An output path that is a directory is refused before the run, and left as it was.
+    let taken = dir.path().join("taken.rrd");
+    std::fs::create_dir(&taken).unwrap();
+    let o = rig(&["run", "--out", "taken.rrd", "--quiet"], dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("taken.rrd") && stderr(&o).contains("is a directory"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(files_in(&taken).is_empty());
+    assert!(!dir.path().join("taken.json").exists());
+}
+
+/// Two runs writing the same recording at once each write their own temporary: both finish,
+/// and the recording and its summary are whole (the summary parses, the recording's name is
+/// there and no temporary is left).
+#[test]
+fn two_runs_with_the_same_out_both_finish_and_leave_whole_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "preset = \"bench\"\n[simulation]\nduration = 0.5\n";
+    std::fs::write(dir.path().join("short.toml"), text).unwrap();
+    let exe = env!("CARGO_BIN_EXE_rig");
+    let spawn = || {
+        std::process::Command::new(exe)
+            .args(["run", "short.toml", "--out", "same.rrd", "--quiet"])
+            .current_dir(dir.path())
+            .spawn()
+            .unwrap()
+    };
+    let (a, b) = (spawn(), spawn());
+    for child in [a, b] {
+        let o = child.wait_with_output().unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("same.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["completed"], serde_json::Value::Bool(true));
+    // The recording decodes to its end with Rerun's own decoder.
+    let file = std::fs::File::open(dir.path().join("same.rrd")).unwrap();
+    let mut messages = 0usize;
+    for msg in re_log_encoding::rrd::DecoderApp::decode_lazy(std::io::BufReader::new(file)) {
+        let _ = msg.expect("the recording decodes");
+        messages += 1;
+    }
+    assert!(messages > 10, "{messages} messages");
+    let left: Vec<String> = files_in(dir.path())
+        .into_iter()
+        .filter(|f| f.ends_with(".partial"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
 }
 
 /// A run that diverges stops with a clear error (exit 1) and still closes its recording.

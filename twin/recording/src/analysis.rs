@@ -159,7 +159,7 @@ fn blueprint(tf_title: String) -> Blueprint {
     .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
 }
 
-/// Writes the analysis recording to `path` atomically (to `path.partial`, renamed once flushed).
+/// Writes the analysis recording to `path` atomically (to its temporary, renamed once flushed).
 pub fn write_analysis_recording(path: &Path, analysis: &Analysis) -> Result<(), RecordingError> {
     let summary_md = twin_signal::analyze::summary_markdown(&analysis.report);
     let r = &analysis.report;

@@ -14,7 +14,7 @@ use twin_modal::CampbellTable;
 /// Timeline of the Campbell recording.
 pub const SPEED_TIMELINE: &str = "spin_rpm";
 
-/// Writes the Campbell recording to `path` atomically (via `path.partial`).
+/// Writes the Campbell recording to `path` atomically (via its temporary).
 pub fn write_campbell_recording(
     path: &Path,
     name: &str,

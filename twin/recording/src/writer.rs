@@ -1,6 +1,7 @@
-//! The one atomic file writer: every recording, summary, table and plot is written to
-//! `path.partial` and renamed to `path` once complete, so that a reader never sees half a file and
-//! a failed write leaves nothing behind.
+//! The one atomic file writer: every recording, summary, table and plot is written to a
+//! temporary beside it, `path.<process id>.partial`, and renamed to `path` once complete, so that
+//! a reader never sees half a file, a failed write leaves nothing behind, and two processes
+//! writing the same path never write into one file.
 
 use rerun::blueprint::Blueprint;
 use rerun::RecordingStream;
@@ -19,7 +20,7 @@ pub const APP_ID: &str = "drill_string_twin";
 /// Why a file could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordingError {
-    /// Writing `path` failed; nothing is left at `path` or `path.partial`.
+    /// Writing `path` failed; nothing is left at `path` or at its temporary.
     #[error("cannot write {path}: {source}")]
     Write {
         /// The file that was to be written.
@@ -56,15 +57,16 @@ pub enum WriteError {
     Other(String),
 }
 
-/// The temporary file a file is written to before it is complete.
+/// The temporary file this process writes `path` to before it is complete:
+/// `path.<process id>.partial`, its own (another process writing the same path has another).
 pub fn partial_path(path: &Path) -> PathBuf {
     let mut name = path.as_os_str().to_owned();
-    name.push(".partial");
+    name.push(format!(".{}.partial", std::process::id()));
     PathBuf::from(name)
 }
 
-/// Runs `write` on `path.partial`, then renames it to `path`; on an error the partial file is
-/// removed and the error names `path`.
+/// Runs `write` on this process's temporary for `path` (`partial_path`), then renames it to
+/// `path`; on an error the temporary is removed and the error names `path`.
 pub fn write_atomically_with<F>(path: &Path, write: F) -> Result<(), RecordingError>
 where
     F: FnOnce(&Path) -> Result<(), WriteError>,
