@@ -262,8 +262,9 @@ impl RunSpec {
 
     /// The segmented shaft's explicit bending springs and bottom bearing: symplectic Euler is
     /// stable for ω dt < 2; its chain's highest mode (an unresolved segment rocking, far above
-    /// any physical interest) must stay below `SEGMENTED_OMEGA_DT` = 1.6.
-    fn check_segmented_step(&self) -> Result<()> {
+    /// any physical interest) must stay below `SEGMENTED_OMEGA_DT` = 1.6. Returns the mass of
+    /// one segment \[kg\], for the contacts' check.
+    fn check_segmented_step(&self) -> Result<f64> {
         let spec = shaft_spec(&self.rig);
         let segmented = |source| TwinError::SegmentedShaft {
             segments: self.sim.segments,
@@ -296,7 +297,7 @@ impl RunSpec {
                 dt_max: SEGMENTED_OMEGA_DT / omega,
             });
         }
-        Ok(())
+        Ok(seg.mass)
     }
 
     /// Refuses a multibody step too coarse for the stiffest element, and a sampling interval
@@ -305,13 +306,8 @@ impl RunSpec {
         let spin = self.drive.max_speed();
         let bodies = match self.sim.model {
             ModelKind::Segmented => {
-                let chain = twin_modal::Segmented::new(&shaft_spec(&self.rig), self.sim.segments)
-                    .map_err(|source| TwinError::SegmentedShaft {
-                    segments: self.sim.segments,
-                    source,
-                })?;
+                let segment_mass = self.check_segmented_step()?;
                 let p = self.rig.params();
-                let segment_mass = chain.segment_inertia().mass;
                 ContactBodies::Segmented {
                     disc_mass: p.disc.mass + p.imbalance.mass + segment_mass,
                     segment_mass,
@@ -328,9 +324,6 @@ impl RunSpec {
                 ("".to_owned(), 0.0),
                 |acc, e| if e.1 > acc.1 { e } else { acc },
             );
-        if self.sim.model == ModelKind::Segmented {
-            self.check_segmented_step()?;
-        }
         let dt = match self.sim.model {
             ModelKind::Multibody | ModelKind::Segmented => self.sim.dt,
             // The reference steps adaptively; its samples must still resolve the fastest mode.
