@@ -60,7 +60,7 @@ fn wet_to_dry_frequency_ratio() {
                 err < tol,
                 "{preset} {model:?}: ratio off by {err:.2e} (measured at most 3.1e-7 multibody, 2.5e-10 reference)"
             );
-            worst[m] = worst[m].max((ratio / expected - 1.0).abs());
+            worst[m] = worst[m].max(err);
         }
     }
     for (model, worst) in MODELS.into_iter().zip(worst) {

@@ -13,11 +13,16 @@
 
 #![warn(missing_docs)]
 
+// The measured figures' record (`docs/validation.md`), shared with the workspace's tests.
 pub mod analyze;
 pub mod cwt;
 pub mod denoise;
 pub mod dwt;
 pub mod error;
+#[cfg(test)]
+#[allow(dead_code)]
+#[path = "../../../tests/figures.rs"]
+mod figures;
 pub mod indicators;
 pub mod orbit;
 pub mod probes;

@@ -546,8 +546,8 @@ pub fn instantaneous_frequency(
 #[cfg(test)]
 pub(crate) mod tests {
     use super::super::cwt::{CwtConfig, CwtWavelet};
-    use super::super::ssq::tests::middle;
-    use super::super::ssq::{wsst, WsstConfig};
+    use super::super::ssq::tests::{linear_chirp, middle};
+    use super::super::ssq::{wsst, SsqOrder, WsstConfig};
     use super::*;
     use proptest::prelude::*;
 
@@ -681,6 +681,84 @@ pub(crate) mod tests {
                 (-2.0 * uniform().ln()).sqrt() * (2.0 * std::f64::consts::PI * uniform()).cos()
             })
             .collect()
+    }
+
+    fn chirp_if_rms(
+        x: &[f64],
+        truth: &[f64],
+        order: SsqOrder,
+        refine: bool,
+        threshold: f64,
+    ) -> f64 {
+        let n = x.len();
+        let config = WsstConfig {
+            cwt: CwtConfig {
+                min_pad: n / 4,
+                ..CwtConfig::new(CwtWavelet::MORSE_3_60, 10_000.0, 50.0, 1000.0, 32)
+            },
+            order,
+            threshold,
+            refine_frequency: refine,
+        };
+        let t = wsst(x, config).unwrap();
+        let ridge_config = RidgeConfig {
+            count: 1,
+            penalty: JumpPenalty::L1(1.0),
+            band_half_width: 4,
+        };
+        let ridges = extract_ridges(&t, &ridge_config).unwrap();
+        let r = middle(n);
+        let sq: f64 = r
+            .clone()
+            .map(|b| (ridges[0].freq_hz[b] - truth[b]).powi(2))
+            .sum();
+        (sq / r.len() as f64).sqrt()
+    }
+
+    #[test]
+    fn chirp_instantaneous_frequency() {
+        let (fs, n) = (10_000.0, 1 << 16);
+        let (x, truth) = linear_chirp(n, fs);
+        // 10 dB SNR: signal power 1/2, noise variance 0.05.
+        let sigma = (0.5f64 / 10.0).sqrt();
+        let noisy: Vec<f64> = x
+            .iter()
+            .zip(gaussian(n, 0x5eed))
+            .map(|(s, g)| s + sigma * g)
+            .collect();
+        // Tolerances: 10× the clean RMS errors measured (1.8e-3 Hz first order, 1.1e-4 Hz
+        // second), and 0.5 Hz at 10 dB SNR (measured 0.45 Hz and 0.36 Hz: the noise sets it).
+        for (order, key, clean_tol, noise_tol) in [
+            (SsqOrder::First, "signal.chirp_if.first_order", 1.8e-2, 0.5),
+            (
+                SsqOrder::Second,
+                "signal.chirp_if.second_order",
+                1.1e-3,
+                0.5,
+            ),
+        ] {
+            let clean = chirp_if_rms(&x, &truth, order, true, 1e-3);
+            let parabolic = chirp_if_rms(&x, &truth, order, false, 1e-3);
+            let noise = chirp_if_rms(&noisy, &truth, order, true, 1e-3);
+            println!(
+                "chirp IF RMS {order:?}: clean {clean:.4} Hz (refined), {parabolic:.3} Hz (parabolic), 10 dB SNR {noise:.4} Hz"
+            );
+            assert!(
+                clean <= clean_tol,
+                "{order:?} clean {clean:.2e} Hz (measured 1.8e-3 Hz first order, 1.1e-4 Hz second)"
+            );
+            assert!(
+                noise <= noise_tol,
+                "{order:?} at 10 dB SNR {noise:.3} Hz (measured 0.45 Hz first order, 0.36 Hz second)"
+            );
+            crate::figures::figure(
+                key,
+                &format!(
+                    "linear chirp 100 → 400 Hz: RMS error of the {order:?}-order WSST ridge's frequency against the chirp's, clean and at 10 dB SNR"
+                ),
+                format!("{clean:.1e} Hz, {noise:.2} Hz"),
+            );
+        }
     }
 
     #[test]
