@@ -95,3 +95,84 @@ fn inputs_that_do_not_fit_are_refused() {
     let out = sim.run_to_end(&mut |_| {}).unwrap();
     assert!(out.failure.is_none());
 }
+
+/// The streamed run is the whole run: its chunks put end to end are the signals `run_to_end`
+/// keeps, bit for bit, and the summary of the running figures is the summary of the whole
+/// signals (every figure exact, the spectra's included), for all three dynamics.
+#[test]
+fn a_streamed_run_has_the_samples_and_the_summary_of_the_whole_run() {
+    use std::ops::ControlFlow;
+    use twin::signals::Signals;
+    use twin::sim::SampleSink;
+    use twin::summary::{summarize, RunStats};
+    struct Chunks {
+        all: Signals,
+        stats: RunStats,
+        chunks: usize,
+    }
+    impl SampleSink for Chunks {
+        fn samples(&mut self, chunk: &Signals) -> ControlFlow<()> {
+            self.all.append(chunk);
+            self.stats.absorb(chunk);
+            self.chunks += 1;
+            ControlFlow::Continue(())
+        }
+    }
+    // With an imbalance, the casing close enough to rub and long enough for a 2 s window.
+    let text = "preset = \"bench\"\n[drive]\nprofile = \"constant\"\nspeed_rpm = 1600.0\n\
+                [casing]\nclearance = 3.0e-4\n[simulation]\nduration = 0.3\ndt = 1.25e-5\n";
+    for model in [
+        ModelKind::Multibody,
+        ModelKind::Reference,
+        ModelKind::Segmented,
+    ] {
+        let scenario = Scenario::from_toml(text, "test scenario", "test").unwrap();
+        let spec = RunSpec::new(&scenario, Some(model)).unwrap();
+        let whole = Simulator::from_spec(spec.clone())
+            .unwrap()
+            .run_to_end(&mut |_| {})
+            .unwrap();
+        let mut sink = Chunks {
+            all: Signals::default(),
+            stats: RunStats::new(spec.sim().sample_dt()),
+            chunks: 0,
+        };
+        let streamed = Simulator::from_spec(spec.clone())
+            .unwrap()
+            .run_streaming(97, &mut sink)
+            .unwrap();
+        assert!(sink.chunks > 10, "{model:?}: {} chunks", sink.chunks);
+        assert!(streamed.signals.is_empty() && !streamed.stopped);
+        assert_eq!(sink.all, whole.signals, "{model:?}");
+        let mut a = serde_json::to_value(summarize(&spec, &whole)).unwrap();
+        let mut b = serde_json::to_value(sink.stats.summary(&spec, &streamed)).unwrap();
+        for v in [&mut a, &mut b] {
+            for key in ["wall_s", "real_time_factor"] {
+                v[key] = serde_json::Value::Null;
+            }
+        }
+        assert_eq!(a, b, "{model:?}");
+        assert!(!whole.signals.casing.events.is_empty(), "{model:?}: no rub");
+    }
+}
+
+/// A run too short for a spectrum still has its summary, with the figures it lacks named.
+#[test]
+fn a_run_too_short_for_a_spectrum_is_summarised_with_its_missing_figures() {
+    let text = "preset = \"bench\"\n[simulation]\nduration = 0.001\n";
+    let scenario = Scenario::from_toml(text, "test scenario", "test").unwrap();
+    let spec = RunSpec::new(&scenario, None).unwrap();
+    let out = twin::sim::run(&spec, &mut |_| {}).unwrap();
+    let summary = twin::summary::summarize(&spec, &out);
+    assert!(summary.completed);
+    assert_eq!(summary.samples, out.signals.len());
+    assert!(summary.samples < 16);
+    assert!(summary.spectrum_window_s.is_none());
+    assert!(summary.dominant_frequencies_hz.is_empty());
+    assert_eq!(summary.missing.len(), 1, "{:?}", summary.missing);
+    assert!(
+        summary.missing[0].contains("at least 16 samples"),
+        "{:?}",
+        summary.missing
+    );
+}

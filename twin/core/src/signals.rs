@@ -25,7 +25,7 @@ pub struct RubSignals {
     pub friction_force: Vec<f64>,
     /// Penetration p = δ_ax − gap of the (near) contact, zero when apart \[m\].
     pub penetration: Vec<f64>,
-    /// The samples in contact, with their points and forces.
+    /// The samples in contact, with their points and forces (`sample` indexes these signals).
     pub events: Vec<ContactEvent>,
 }
 
@@ -38,6 +38,18 @@ impl RubSignals {
             penetration: Vec::with_capacity(n),
             events: Vec::new(),
         }
+    }
+
+    fn append(&mut self, other: &RubSignals, offset: usize) {
+        self.gap.extend_from_slice(&other.gap);
+        self.normal_force.extend_from_slice(&other.normal_force);
+        self.friction_force.extend_from_slice(&other.friction_force);
+        self.penetration.extend_from_slice(&other.penetration);
+        self.events
+            .extend(other.events.iter().map(|e| ContactEvent {
+                sample: e.sample + offset,
+                ..*e
+            }));
     }
 
     /// Largest penetration of the run \[m\].
@@ -119,6 +131,15 @@ impl DriveSignals {
             axial_load: v(),
             rub_torque: v(),
         }
+    }
+
+    fn append(&mut self, other: &DriveSignals) {
+        self.motor_torque.extend_from_slice(&other.motor_torque);
+        self.torque_on_bit.extend_from_slice(&other.torque_on_bit);
+        self.weight_on_bit.extend_from_slice(&other.weight_on_bit);
+        self.stuck.extend_from_slice(&other.stuck);
+        self.axial_load.extend_from_slice(&other.axial_load);
+        self.rub_torque.extend_from_slice(&other.rub_torque);
     }
 
     /// Fraction of samples with the bit stuck \[-\].
@@ -209,6 +230,39 @@ impl Signals {
             slosh: Vec::new(),
             shaft_nodes: Vec::new(),
         }
+    }
+
+    /// Appends the samples of `other`, which follow these in time (a run's next chunk).
+    pub fn append(&mut self, other: &Signals) {
+        let offset = self.len();
+        for (a, b) in [
+            (&mut self.time, &other.time),
+            (&mut self.x, &other.x),
+            (&mut self.y, &other.y),
+            (&mut self.z, &other.z),
+            (&mut self.vx, &other.vx),
+            (&mut self.vy, &other.vy),
+            (&mut self.vz, &other.vz),
+            (&mut self.theta, &other.theta),
+            (&mut self.theta_rate, &other.theta_rate),
+            (&mut self.phi, &other.phi),
+            (&mut self.phi_rate, &other.phi_rate),
+            (&mut self.energy, &other.energy),
+            (&mut self.drive_power, &other.drive_power),
+            (&mut self.dissipation, &other.dissipation),
+        ] {
+            a.extend_from_slice(b);
+        }
+        self.casing.append(&other.casing, offset);
+        self.rub_screw.append(&other.rub_screw, offset);
+        self.drive.append(&other.drive);
+        if self.slosh.is_empty() {
+            self.slosh = vec![Vec::new(); other.slosh.len()];
+        }
+        for (a, b) in self.slosh.iter_mut().zip(&other.slosh) {
+            a.extend_from_slice(b);
+        }
+        self.shaft_nodes.extend(other.shaft_nodes.iter().cloned());
     }
 
     /// Appends the latest sample's drive power and dissipated power \[W\].

@@ -3,8 +3,10 @@
 
 use crate::error::{Result, TwinError};
 use crate::model::RunSpec;
+use crate::signals::Signals;
 use crate::sim::RunOutput;
 use serde::Serialize;
+use std::collections::VecDeque;
 use twin_signal::orbit::{whirl_direction, whirl_index, Whirl};
 use twin_signal::spectrum::{dominant_frequencies, Detrend, Spectrum, SpectrumAnalyzer, Window};
 
@@ -41,6 +43,8 @@ pub struct RunSummary {
     pub dt_s: f64,
     /// Sampling interval of the signals \[s\].
     pub sample_dt_s: f64,
+    /// Samples recorded.
+    pub samples: usize,
     /// Integration steps taken.
     pub steps: u64,
     /// Rejected adaptive steps (reference model).
@@ -57,8 +61,8 @@ pub struct RunSummary {
     pub dominant_frequencies_hz: Vec<f64>,
     /// Their amplitudes \[m\].
     pub dominant_amplitudes_m: Vec<f64>,
-    /// The analysed window \[s\].
-    pub spectrum_window_s: [f64; 2],
+    /// The analysed window \[s\]; `null` for a run too short for spectra (see `missing`).
+    pub spectrum_window_s: Option<[f64; 2]>,
     /// Linearised natural frequencies from the inputs \[Hz\].
     pub natural_frequencies_hz: NaturalFrequenciesHz,
     /// The segmented shaft's first three bending frequencies at rest, from the modal analysis of
@@ -90,6 +94,9 @@ pub struct RunSummary {
     pub completed: bool,
     /// The failure message of a run that stopped early.
     pub failure: Option<String>,
+    /// The figures this run could not give, each with the reason (a run too short for a
+    /// spectrum has no dominant lines, spectrum window or whirl); empty when all are there.
+    pub missing: Vec<String>,
 }
 
 /// The drive's and the bit's figures.
@@ -176,151 +183,347 @@ pub struct NaturalFrequenciesHz {
     pub torsional_free: f64,
 }
 
-/// Spectra of the last `SPECTRUM_WINDOW_S` of the run.
-pub fn run_spectra(output: &RunOutput) -> Result<RunSpectra> {
-    let s = &output.signals;
-    let dt = s.dt();
-    let n = s.len();
-    if n < 16 || dt <= 0.0 {
-        return Err(TwinError::RunTooShort { samples: n });
-    }
-    let t_end = s.time[n - 1];
-    let window = if t_end >= 2.0 * SPECTRUM_WINDOW_S {
-        SPECTRUM_WINDOW_S
-    } else {
-        t_end
-    };
-    let first = s.time.partition_point(|&t| t < t_end - window - 0.5 * dt);
-    let mut analyzer = SpectrumAnalyzer::new(n - first)?;
-    let mut spectrum = |v: &[f64]| {
-        analyzer
-            .amplitude_spectrum_with(&v[first..], dt, Window::Hann, Detrend::Mean)
-            .map_err(TwinError::from)
-    };
-    Ok(RunSpectra {
-        window_s: [s.time[first], t_end],
-        x: spectrum(&s.x)?,
-        y: spectrum(&s.y)?,
-    })
+/// What a run's summary needs, accumulated chunk by chunk in memory that does not grow with the
+/// run: running extremes, counts and sums, the energy balance's integrals, and a ring of the last
+/// `2 × SPECTRUM_WINDOW_S` of the orbit for the spectra and the whirl.
+#[derive(Clone, Debug)]
+pub struct RunStats {
+    /// Longest the ring holds \[samples\].
+    ring_capacity: usize,
+    ring_t: VecDeque<f64>,
+    ring_x: VecDeque<f64>,
+    ring_y: VecDeque<f64>,
+    samples: usize,
+    last_t: f64,
+    max_r: f64,
+    max_r_at: f64,
+    any_contact: usize,
+    casing_contacts: usize,
+    screw_contacts: usize,
+    max_normal_force: f64,
+    max_penetration: [f64; 2],
+    first_energy: Option<f64>,
+    last_energy: f64,
+    /// The previous sample's (t, drive power, dissipated power), for the trapezoidal rule.
+    last_power: Option<(f64, f64, f64)>,
+    drive_work: f64,
+    dissipated: f64,
+    on_bottom: usize,
+    stuck: usize,
+    drive_samples: usize,
+    sum_tob_on_bottom: f64,
+    sum_wob_on_bottom: f64,
+    max_tob: f64,
+    max_bit_speed: f64,
+    sum_motor_torque: f64,
 }
 
-/// The summary of a run.
-pub fn summarize(spec: &RunSpec, output: &RunOutput, spectra: &RunSpectra) -> RunSummary {
-    let s = &output.signals;
-    let (max_r, at) =
-        s.x.iter()
-            .zip(&s.y)
-            .zip(&s.time)
-            .fold((0.0f64, 0.0), |acc, ((x, y), t)| {
-                let r = x.hypot(*y);
-                if r > acc.0 {
-                    (r, *t)
-                } else {
-                    acc
-                }
-            });
-    // The lines must be at least two bins apart to count as separate.
-    let resolution = 1.0 / (spectra.window_s[1] - spectra.window_s[0]).max(f64::MIN_POSITIVE);
-    let peaks = dominant_frequencies(&spectra.x, DOMINANT_LINES, 2.0 * resolution);
-    let nf = spec.rig.natural_frequencies();
-    let hz = |w: f64| w / (2.0 * std::f64::consts::PI);
-    let energy_change_j = match (s.energy.first(), s.energy.last()) {
-        (Some(&e0), Some(&e1)) => e1 - e0,
-        _ => 0.0,
-    };
-    let (casing, screw) = (&s.casing, &s.rub_screw);
-    let any_contact = casing
-        .normal_force
-        .iter()
-        .zip(&screw.normal_force)
-        .filter(|(a, b)| **a > 0.0 || **b > 0.0)
-        .count();
-    let contact_fraction = if s.is_empty() {
-        0.0
-    } else {
-        any_contact as f64 / s.len() as f64
-    };
-    let max_normal_force_n = casing
-        .normal_force
-        .iter()
-        .chain(&screw.normal_force)
-        .fold(0.0f64, |a, &b| a.max(b));
-    let d = &s.drive;
-    let on_bottom: Vec<usize> = (0..d.weight_on_bit.len())
-        .filter(|&k| d.weight_on_bit[k] > 0.0)
-        .collect();
-    let mean_over = |v: &[f64]| {
-        if on_bottom.is_empty() {
-            0.0
+impl RunStats {
+    /// Empty statistics for signals sampled every `sample_dt` \[s\].
+    pub fn new(sample_dt: f64) -> Self {
+        let ring_capacity = if sample_dt > 0.0 {
+            ((2.0 * SPECTRUM_WINDOW_S / sample_dt).ceil() as usize).saturating_add(2)
         } else {
-            on_bottom.iter().map(|&k| v[k]).sum::<f64>() / on_bottom.len() as f64
+            2
+        };
+        RunStats {
+            ring_capacity,
+            ring_t: VecDeque::new(),
+            ring_x: VecDeque::new(),
+            ring_y: VecDeque::new(),
+            samples: 0,
+            last_t: 0.0,
+            max_r: 0.0,
+            max_r_at: 0.0,
+            any_contact: 0,
+            casing_contacts: 0,
+            screw_contacts: 0,
+            max_normal_force: 0.0,
+            max_penetration: [0.0; 2],
+            first_energy: None,
+            last_energy: 0.0,
+            last_power: None,
+            drive_work: 0.0,
+            dissipated: 0.0,
+            on_bottom: 0,
+            stuck: 0,
+            drive_samples: 0,
+            sum_tob_on_bottom: 0.0,
+            sum_wob_on_bottom: 0.0,
+            max_tob: 0.0,
+            max_bit_speed: 0.0,
+            sum_motor_torque: 0.0,
         }
-    };
-    let drive = DriveSummary {
-        on_bottom_fraction: d.on_bottom_fraction(),
-        stick_fraction: d.stick_fraction(),
-        mean_torque_on_bit_nm: mean_over(&d.torque_on_bit),
-        max_torque_on_bit_nm: d.torque_on_bit.iter().fold(0.0f64, |a, &b| a.max(b)),
-        mean_weight_on_bit_n: mean_over(&d.weight_on_bit),
-        max_bit_speed_rad_s: s.phi_rate.iter().fold(0.0f64, |a, &b| a.max(b)),
-        mean_motor_torque_nm: if d.motor_torque.is_empty() {
-            0.0
-        } else {
-            d.motor_torque.iter().sum::<f64>() / d.motor_torque.len() as f64
-        },
-    };
-    RunSummary {
-        drive,
-        contact_fraction,
-        contact_fraction_by_pair: ContactFractions {
-            casing: casing.contact_fraction(),
-            rub_screw: screw.contact_fraction(),
-        },
-        max_normal_force_n,
-        max_penetration_m: ContactPenetrations {
-            casing: casing.max_penetration(),
-            rub_screw: screw.max_penetration(),
-        },
-        whirl: WhirlSummary::of(
-            &s.x,
-            &s.y,
-            s.time.partition_point(|&t| t < spectra.window_s[0]),
-        ),
-        scenario: spec.name.clone(),
-        model: output.model.name().to_owned(),
-        solver: (output.model == crate::scenario::ModelKind::Segmented)
-            .then(|| spec.sim.segmented_solver.name().to_owned()),
-        duration_s: output.simulated_s(),
-        dt_s: spec.sim.dt,
-        sample_dt_s: spec.sim.sample_dt(),
-        steps: output.steps,
-        rejected_steps: output.rejected_steps,
-        wall_s: output.wall_s,
-        real_time_factor: output.real_time_factor(),
-        max_orbit_radius_m: max_r,
-        max_orbit_radius_at_s: at,
-        dominant_frequencies_hz: peaks.iter().map(|p| p.freq_hz).collect(),
-        dominant_amplitudes_m: peaks.iter().map(|p| p.amplitude).collect(),
-        spectrum_window_s: spectra.window_s,
-        natural_frequencies_hz: NaturalFrequenciesHz {
-            lateral: hz(nf.lateral),
-            axial: hz(nf.axial),
-            torsional_locked: hz(nf.torsional_locked),
-            torsional_free: hz(nf.torsional_free),
-        },
-        bending_modes_hz: bending_modes_hz(spec),
-        energy_change_j,
-        energy_balance: {
-            let (drive_work_j, dissipated_j) = s.work();
-            EnergyBalance {
-                drive_work_j,
-                dissipated_j,
-                residual_j: drive_work_j - dissipated_j - energy_change_j,
-            }
-        },
-        completed: output.failure.is_none(),
-        failure: output.failure.as_ref().map(|e| e.report()),
     }
+
+    /// The statistics of signals held whole.
+    pub fn of(signals: &Signals) -> Self {
+        let mut stats = RunStats::new(signals.dt());
+        stats.absorb(signals);
+        stats
+    }
+
+    /// Samples absorbed so far.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// Time of the last sample absorbed \[s\].
+    pub fn last_time(&self) -> f64 {
+        self.last_t
+    }
+
+    /// Largest orbit radius so far \[m\] and its time \[s\].
+    pub fn max_orbit_radius(&self) -> (f64, f64) {
+        (self.max_r, self.max_r_at)
+    }
+
+    /// Largest disc spin speed so far \[rad/s\].
+    pub fn max_bit_speed(&self) -> f64 {
+        self.max_bit_speed
+    }
+
+    /// Takes in the next chunk of a run's samples.
+    pub fn absorb(&mut self, s: &Signals) {
+        for k in 0..s.len() {
+            let t = s.time[k];
+            let r = s.x[k].hypot(s.y[k]);
+            if r > self.max_r {
+                self.max_r = r;
+                self.max_r_at = t;
+            }
+            if self.ring_t.len() == self.ring_capacity {
+                self.ring_t.pop_front();
+                self.ring_x.pop_front();
+                self.ring_y.pop_front();
+            }
+            self.ring_t.push_back(t);
+            self.ring_x.push_back(s.x[k]);
+            self.ring_y.push_back(s.y[k]);
+            let casing = s.casing.normal_force.get(k).copied().unwrap_or(0.0);
+            let screw = s.rub_screw.normal_force.get(k).copied().unwrap_or(0.0);
+            if casing > 0.0 || screw > 0.0 {
+                self.any_contact += 1;
+            }
+            self.max_normal_force = self.max_normal_force.max(casing).max(screw);
+            for (i, rub) in [&s.casing, &s.rub_screw].into_iter().enumerate() {
+                if let Some(&p) = rub.penetration.get(k) {
+                    self.max_penetration[i] = self.max_penetration[i].max(p);
+                }
+            }
+            if let Some(&e) = s.energy.get(k) {
+                self.first_energy.get_or_insert(e);
+                self.last_energy = e;
+            }
+            if let (Some(&p), Some(&d)) = (s.drive_power.get(k), s.dissipation.get(k)) {
+                if let Some((t0, p0, d0)) = self.last_power {
+                    self.drive_work += 0.5 * (p0 + p) * (t - t0);
+                    self.dissipated += 0.5 * (d0 + d) * (t - t0);
+                }
+                self.last_power = Some((t, p, d));
+            }
+            self.max_bit_speed = self.max_bit_speed.max(s.phi_rate[k]);
+            let d = &s.drive;
+            if let (Some(&w), Some(&tob), Some(&stuck), Some(&tm)) = (
+                d.weight_on_bit.get(k),
+                d.torque_on_bit.get(k),
+                d.stuck.get(k),
+                d.motor_torque.get(k),
+            ) {
+                self.drive_samples += 1;
+                if w > 0.0 {
+                    self.on_bottom += 1;
+                    self.sum_tob_on_bottom += tob;
+                    self.sum_wob_on_bottom += w;
+                }
+                self.stuck += usize::from(stuck);
+                self.max_tob = self.max_tob.max(tob);
+                self.sum_motor_torque += tm;
+            }
+            self.last_t = t;
+        }
+        self.samples += s.len();
+        self.casing_contacts += s.casing.events.len();
+        self.screw_contacts += s.rub_screw.events.len();
+    }
+
+    /// The analysed window's first sample in the ring and its span \[s\]: the last
+    /// `SPECTRUM_WINDOW_S`, or the whole run when it is shorter than twice that.
+    fn window(&self) -> Option<(usize, f64)> {
+        let n = self.ring_t.len();
+        let dt = if n >= 2 {
+            self.ring_t[1] - self.ring_t[0]
+        } else {
+            0.0
+        };
+        if n < 16 || dt <= 0.0 {
+            return None;
+        }
+        let t_end = self.ring_t[n - 1];
+        let window = if t_end >= 2.0 * SPECTRUM_WINDOW_S {
+            SPECTRUM_WINDOW_S
+        } else {
+            t_end
+        };
+        let first = self
+            .ring_t
+            .partition_point(|&t| t < t_end - window - 0.5 * dt);
+        (n - first >= 16).then_some((first, dt))
+    }
+
+    /// Spectra of the run's end: the last `SPECTRUM_WINDOW_S` (the whole run when shorter than
+    /// twice that). A run of fewer than 16 samples has none.
+    pub fn spectra(&self) -> Result<RunSpectra> {
+        let Some((first, dt)) = self.window() else {
+            return Err(TwinError::RunTooShort {
+                samples: self.samples,
+            });
+        };
+        let n = self.ring_t.len();
+        let mut analyzer = SpectrumAnalyzer::new(n - first)?;
+        let mut spectrum = |v: &VecDeque<f64>| {
+            let v: Vec<f64> = v.range(first..).copied().collect();
+            analyzer
+                .amplitude_spectrum_with(&v, dt, Window::Hann, Detrend::Mean)
+                .map_err(TwinError::from)
+        };
+        Ok(RunSpectra {
+            window_s: [self.ring_t[first], self.ring_t[n - 1]],
+            x: spectrum(&self.ring_x)?,
+            y: spectrum(&self.ring_y)?,
+        })
+    }
+
+    /// The whirl over the spectrum window (mixed and 0 without one).
+    fn whirl(&self) -> WhirlSummary {
+        match self.window() {
+            Some((first, _)) => {
+                let x: Vec<f64> = self.ring_x.range(first..).copied().collect();
+                let y: Vec<f64> = self.ring_y.range(first..).copied().collect();
+                WhirlSummary::of(&x, &y, 0)
+            }
+            None => WhirlSummary {
+                direction: "mixed",
+                index: 0.0,
+            },
+        }
+    }
+
+    /// The summary of a run whose samples these statistics absorbed; `output` gives the
+    /// dynamics, the step counts, the wall time and the failure.
+    pub fn summary(&self, spec: &RunSpec, output: &RunOutput) -> RunSummary {
+        let spectra = self.spectra();
+        let mut missing = Vec::new();
+        let (peaks, window) = match &spectra {
+            Ok(spectra) => {
+                // The lines must be at least two bins apart to count as separate.
+                let resolution =
+                    1.0 / (spectra.window_s[1] - spectra.window_s[0]).max(f64::MIN_POSITIVE);
+                (
+                    dominant_frequencies(&spectra.x, DOMINANT_LINES, 2.0 * resolution),
+                    Some(spectra.window_s),
+                )
+            }
+            Err(e) => {
+                missing.push(format!(
+                    "dominant lines, spectrum window and whirl: {}",
+                    e.report()
+                ));
+                (Vec::new(), None)
+            }
+        };
+        let nf = spec.rig.natural_frequencies();
+        let hz = |w: f64| w / (2.0 * std::f64::consts::PI);
+        let energy_change_j = self.first_energy.map_or(0.0, |e0| self.last_energy - e0);
+        let fraction = |count: usize, of: usize| {
+            if of == 0 {
+                0.0
+            } else {
+                count as f64 / of as f64
+            }
+        };
+        let mean_on_bottom = |sum: f64| {
+            if self.on_bottom == 0 {
+                0.0
+            } else {
+                sum / self.on_bottom as f64
+            }
+        };
+        let drive = DriveSummary {
+            on_bottom_fraction: fraction(self.on_bottom, self.drive_samples),
+            stick_fraction: fraction(self.stuck, self.drive_samples),
+            mean_torque_on_bit_nm: mean_on_bottom(self.sum_tob_on_bottom),
+            max_torque_on_bit_nm: self.max_tob,
+            mean_weight_on_bit_n: mean_on_bottom(self.sum_wob_on_bottom),
+            max_bit_speed_rad_s: self.max_bit_speed,
+            mean_motor_torque_nm: if self.drive_samples == 0 {
+                0.0
+            } else {
+                self.sum_motor_torque / self.drive_samples as f64
+            },
+        };
+        RunSummary {
+            drive,
+            contact_fraction: fraction(self.any_contact, self.samples),
+            contact_fraction_by_pair: ContactFractions {
+                casing: fraction(self.casing_contacts, self.samples),
+                rub_screw: fraction(self.screw_contacts, self.samples),
+            },
+            max_normal_force_n: self.max_normal_force,
+            max_penetration_m: ContactPenetrations {
+                casing: self.max_penetration[0],
+                rub_screw: self.max_penetration[1],
+            },
+            whirl: self.whirl(),
+            scenario: spec.name.clone(),
+            model: output.model.name().to_owned(),
+            solver: (output.model == crate::scenario::ModelKind::Segmented)
+                .then(|| spec.sim.segmented_solver.name().to_owned()),
+            duration_s: self.last_t,
+            dt_s: spec.sim.dt,
+            sample_dt_s: spec.sim.sample_dt(),
+            samples: self.samples,
+            steps: output.steps,
+            rejected_steps: output.rejected_steps,
+            wall_s: output.wall_s,
+            real_time_factor: if output.wall_s > 0.0 {
+                self.last_t / output.wall_s
+            } else {
+                f64::INFINITY
+            },
+            max_orbit_radius_m: self.max_r,
+            max_orbit_radius_at_s: self.max_r_at,
+            dominant_frequencies_hz: peaks.iter().map(|p| p.freq_hz).collect(),
+            dominant_amplitudes_m: peaks.iter().map(|p| p.amplitude).collect(),
+            spectrum_window_s: window,
+            natural_frequencies_hz: NaturalFrequenciesHz {
+                lateral: hz(nf.lateral),
+                axial: hz(nf.axial),
+                torsional_locked: hz(nf.torsional_locked),
+                torsional_free: hz(nf.torsional_free),
+            },
+            bending_modes_hz: bending_modes_hz(spec),
+            energy_change_j,
+            energy_balance: EnergyBalance {
+                drive_work_j: self.drive_work,
+                dissipated_j: self.dissipated,
+                residual_j: self.drive_work - self.dissipated - energy_change_j,
+            },
+            completed: output.failure.is_none() && !output.stopped,
+            failure: output.failure.as_ref().map(|e| e.report()),
+            missing,
+        }
+    }
+}
+
+/// Spectra of the last `SPECTRUM_WINDOW_S` of a run held whole.
+pub fn run_spectra(output: &RunOutput) -> Result<RunSpectra> {
+    RunStats::of(&output.signals).spectra()
+}
+
+/// The summary of a run held whole.
+pub fn summarize(spec: &RunSpec, output: &RunOutput) -> RunSummary {
+    RunStats::of(&output.signals).summary(spec, output)
 }
 
 /// The first three bending frequencies at rest of a segmented run's chain \[Hz\]; empty otherwise.

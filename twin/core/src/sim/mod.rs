@@ -21,7 +21,42 @@ use fixed::{FixedStepDynamics, LumpedMultibody, SegmentedShaft, StepContext};
 use nalgebra::Vector3;
 use reference::ReferenceStepper;
 use sample::{check_sample, motor_torque, push_sample, LoopState, Sample};
+use std::ops::ControlFlow;
 use std::time::Instant;
+
+/// What receives a run's samples as they are made ([`Simulator::run_streaming`]): a recording,
+/// a CSV writer, running statistics, a live view.
+pub trait SampleSink {
+    /// The samples since the previous call, oldest first (`ContactEvent::sample` indexes this
+    /// chunk). `Break` stops the run here, as [`SampleSink::stop_requested`] does.
+    fn samples(&mut self, chunk: &Signals) -> ControlFlow<()>;
+
+    /// Asked before every step: `true` stops the run there (an interrupt). The samples up to
+    /// that step still reach [`SampleSink::samples`].
+    fn stop_requested(&mut self) -> bool {
+        false
+    }
+
+    /// The simulated time now and then, about 200 times per run \[s\].
+    fn progress(&mut self, _t: f64) {}
+}
+
+/// The sink of [`Simulator::run_to_end`]: keeps every sample, forwards the progress.
+struct Collect<'a> {
+    signals: Signals,
+    progress: &'a mut dyn FnMut(f64),
+}
+
+impl SampleSink for Collect<'_> {
+    fn samples(&mut self, chunk: &Signals) -> ControlFlow<()> {
+        self.signals.append(chunk);
+        ControlFlow::Continue(())
+    }
+
+    fn progress(&mut self, t: f64) {
+        (self.progress)(t);
+    }
+}
 
 /// Whether a run can go on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -91,6 +126,8 @@ pub struct Simulator {
     failure: Option<TwinError>,
     /// Whether the last sample (at the end, or at the failure) is recorded.
     closed: bool,
+    /// Time of the last sample recorded \[s\].
+    last_sample_t: f64,
     wall_s: f64,
 }
 
@@ -125,7 +162,8 @@ impl Simulator {
         let buffers = LoopState::new(&forces, stations);
         Ok(Simulator {
             drive: spec.drive.clone(),
-            signals: Signals::with_capacity(spec.sim.samples + 1),
+            signals: Signals::with_capacity((spec.sim.samples + 1).min(INITIAL_CAPACITY)),
+            last_sample_t: 0.0,
             spec,
             forces,
             engine,
@@ -171,7 +209,7 @@ impl Simulator {
         }
     }
 
-    /// The signals sampled so far.
+    /// The signals sampled so far (since the last [`Simulator::take_signals`]).
     pub fn signals(&self) -> &Signals {
         &self.signals
     }
@@ -203,23 +241,96 @@ impl Simulator {
         Ok(progress)
     }
 
-    /// Steps to the end; `progress` receives the simulated time about 200 times.
-    pub fn run_to_end(mut self, progress: &mut dyn FnMut(f64)) -> Result<RunOutput> {
+    /// Steps to the end and returns every sample; `progress` receives the simulated time about
+    /// 200 times. The whole run stays in memory: for long runs use [`Simulator::run_streaming`].
+    pub fn run_to_end(self, progress: &mut dyn FnMut(f64)) -> Result<RunOutput> {
+        let mut collect = Collect {
+            signals: Signals::default(),
+            progress,
+        };
+        let mut output = self.run_streaming(usize::MAX, &mut collect)?;
+        output.signals = collect.signals;
+        Ok(output)
+    }
+
+    /// Steps to the end (or until `sink` stops the run), handing the samples to `sink` in chunks
+    /// of `chunk_samples` (the last one may be shorter) as the run makes them, so that memory
+    /// does not grow with the run's length. The output returned has no samples (they all went to
+    /// `sink`); its `stopped` says whether the sink stopped the run.
+    ///
+    /// ```
+    /// use std::ops::ControlFlow;
+    /// use twin::{signals::Signals, sim::SampleSink, Scenario, Simulator};
+    /// struct Peak(f64);
+    /// impl SampleSink for Peak {
+    ///     fn samples(&mut self, chunk: &Signals) -> ControlFlow<()> {
+    ///         self.0 = chunk.orbit_radius().into_iter().fold(self.0, f64::max);
+    ///         ControlFlow::Continue(())
+    ///     }
+    /// }
+    /// let text = "preset = \"bench\"\n[simulation]\nduration = 0.02\n";
+    /// let scenario = Scenario::from_toml(text, "example", "example")?;
+    /// let mut peak = Peak(0.0);
+    /// let output = Simulator::new(&scenario)?.run_streaming(64, &mut peak)?;
+    /// assert!(output.signals.is_empty() && !output.stopped && peak.0 > 0.0);
+    /// # Ok::<(), twin::TwinError>(())
+    /// ```
+    pub fn run_streaming(
+        mut self,
+        chunk_samples: usize,
+        sink: &mut dyn SampleSink,
+    ) -> Result<RunOutput> {
         let started = Instant::now();
+        let chunk_samples = chunk_samples.max(1);
         let total = match &self.engine {
             Engine::Fixed(_) => self.spec.sim.steps(),
             Engine::Reference(_) => self.spec.sim.samples,
         };
         let tick = (total / PROGRESS_TICKS).max(1);
         let mut n = 0usize;
-        while self.step_inner()? == Progress::Running {
+        let mut stopped = false;
+        // The sink's time is not the integration's.
+        let mut sink_s = 0.0;
+        loop {
+            if sink.stop_requested() {
+                stopped = true;
+                break;
+            }
+            let progress = self.step_inner()?;
             if n.is_multiple_of(tick) {
-                progress(self.time());
+                sink.progress(self.time());
             }
             n += 1;
+            if self.signals.len() >= chunk_samples {
+                let chunk = self.take_signals();
+                let handed = Instant::now();
+                let flow = sink.samples(&chunk);
+                sink_s += handed.elapsed().as_secs_f64();
+                if flow.is_break() {
+                    stopped = true;
+                    break;
+                }
+            }
+            if progress == Progress::Ended {
+                break;
+            }
         }
-        self.wall_s += started.elapsed().as_secs_f64();
-        self.finish()
+        self.wall_s += started.elapsed().as_secs_f64() - sink_s;
+        let mut output = self.finish()?;
+        if !output.signals.is_empty() {
+            // The last chunk: a sink that asked to stop still gets the samples up to the stop.
+            let _ = sink.samples(&output.signals);
+            output.signals = Signals::default();
+        }
+        output.stopped = stopped;
+        Ok(output)
+    }
+
+    /// Takes the samples made since the last call (or the start), leaving none: a caller that
+    /// steps the run itself hands them on in chunks and keeps memory bounded.
+    pub fn take_signals(&mut self) -> Signals {
+        let capacity = self.signals.len();
+        std::mem::replace(&mut self.signals, Signals::with_capacity(capacity))
     }
 
     /// Ends the run: records the last sample (unless it diverged) and returns the signals, the
@@ -241,7 +352,9 @@ impl Simulator {
             }
         };
         Ok(RunOutput {
+            t_end: self.last_sample_t,
             signals: self.signals,
+            stopped: false,
             model,
             steps,
             rejected_steps,
@@ -392,6 +505,14 @@ impl Simulator {
 
     /// The loads, the friction and (on the sampling grid) the sample at the present time.
     fn sample_now(&mut self) -> Result<()> {
+        let result = self.load_and_sample();
+        if let Some(&t) = self.signals.time.last() {
+            self.last_sample_t = t;
+        }
+        result
+    }
+
+    fn load_and_sample(&mut self) -> Result<()> {
         let Simulator {
             spec,
             drive,
@@ -469,6 +590,9 @@ impl Simulator {
         }
     }
 }
+
+/// Samples the signals' buffers hold before they grow.
+const INITIAL_CAPACITY: usize = 4096;
 
 /// Progress is reported about this many times per run.
 const PROGRESS_TICKS: usize = 200;

@@ -14,8 +14,13 @@ use parry3d_f64::math::Vector as GVector;
 /// What a run produced. A diverged run keeps its signals up to the failure.
 #[derive(Debug)]
 pub struct RunOutput {
-    /// The sampled signals.
+    /// The sampled signals: every sample ([`crate::Simulator::run_to_end`]), the ones not yet
+    /// taken ([`crate::Simulator::finish`]) or none ([`crate::Simulator::run_streaming`]).
     pub signals: Signals,
+    /// Time of the run's last sample \[s\].
+    pub t_end: f64,
+    /// Whether the caller stopped the run before its end (an interrupt).
+    pub stopped: bool,
     /// Which dynamics ran.
     pub model: ModelKind,
     /// Integration steps taken (fixed-step dynamics: steps; reference: accepted adaptive steps).
@@ -31,7 +36,7 @@ pub struct RunOutput {
 impl RunOutput {
     /// Simulated time covered \[s\].
     pub fn simulated_s(&self) -> f64 {
-        self.signals.time.last().copied().unwrap_or(0.0)
+        self.t_end
     }
 
     /// Simulated seconds per wall-clock second.
