@@ -33,7 +33,7 @@ pub(crate) use order::fit_orders;
 pub use order::{order_amplitudes, order_amplitudes_with, shaft_angle, OrderLine, PhaseReference};
 pub use peaks::{dominant_frequencies, dominant_frequencies_windowed, Peak};
 pub use tracking::{order_tracking, resample_to_angle, AngleResampled, OrderSpectrum};
-pub use waterfall::{waterfall, Waterfall};
+pub use waterfall::{waterfall, Waterfall, WaterfallStream};
 pub use window::{Detrend, Window};
 
 // ---------------------------------------------------------------------------
