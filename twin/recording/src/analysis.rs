@@ -14,7 +14,8 @@
 //! - `/summary` — the report, markdown.
 
 use crate::common::{colormap, log_orbit_origin, log_series, rgb, RecResult};
-use crate::writer::{fnv1a, write_rrd_atomically, RecordingError, RecordingName};
+use crate::rrd_file::{write_rrd_atomically, RecordingName};
+use crate::writer::{fnv1a, RecordingError};
 use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
     BarChartView, Blueprint, BlueprintPanel, Horizontal, SelectionPanel, Spatial2DView,

@@ -7,7 +7,8 @@
 //! vector's path in µm, `/spectra/{measured_x,twin_x}` the spectra of X.
 
 use crate::common::{log_series, rgb, TIMELINE};
-use crate::writer::{write_rrd_atomically, RecordingError, RecordingName, GIT_COMMIT, VERSION};
+use crate::rrd_file::{write_rrd_atomically, RecordingName};
+use crate::writer::{RecordingError, GIT_COMMIT, VERSION};
 use rerun::blueprint::{
     BarChartView, Blueprint, Horizontal, Spatial2DView, Spatial3DView, Tabs, TextDocumentView,
     TimeSeriesView, Vertical,

@@ -50,6 +50,37 @@ pub(crate) fn log_orbit_origin(rec: &RecordingStream, label: &str) -> RecResult 
     Ok(())
 }
 
+/// A series' legend and colour (static).
+pub(crate) fn style_series(
+    rec: &RecordingStream,
+    path: &str,
+    name: &str,
+    color: rerun::Color,
+) -> RecResult {
+    rec.log_static(
+        path,
+        &rerun::SeriesLines::new()
+            .with_names([name])
+            .with_colors([color]),
+    )?;
+    Ok(())
+}
+
+/// A series' values at `times`, as one column.
+pub(crate) fn send_scalars(
+    rec: &RecordingStream,
+    path: &str,
+    times: &[f64],
+    values: &[f64],
+) -> RecResult {
+    rec.send_columns(
+        path,
+        [time_column(times.iter().copied())],
+        rerun::Scalars::new(values.iter().copied()).columns_of_unit_batches()?,
+    )?;
+    Ok(())
+}
+
 pub(crate) fn log_series(
     rec: &RecordingStream,
     path: &str,

@@ -5,8 +5,8 @@
 //! The run recording's schema (timeline `sim_time`, seconds; every path with its archetype and
 //! unit in `docs/recording-schema.md`):
 //! - `/rig/...` — the rig in 3-D, world frame, z up: `tank`, `rock`, `casing`, `rub_screw`, `shaft`
-//!   (a line strip through the bottom support, the rub screw's station, the disc and the motor,
-//!   deflections magnified by the factor in the view's name), `disc` (transform over time: the
+//!   (a line strip through the bottom support, the rub screw's station, the disc and the motor;
+//!   gaps and deflections magnified by the factor in the view's name), `disc` (transform over time: the
 //!   disc centre and its spin angle; `disc/body` the disc, `disc/imbalance` the mass m_u).
 //! - `/orbit/disc` — the disc centre's orbit (X, Y, Z − Z₀) at true scale, drawn in mm: a trail of the last
 //!   `TRAIL_S` seconds and `/orbit/disc/now` the current point.
@@ -23,20 +23,25 @@
 //! - `/spectra/{x,y}` — single-sided amplitude spectra of X and Y over the run's end [m vs Hz].
 //! - `/contacts/{casing,rub_screw}/{normal_force,friction_force}` \[N\], `.../state` (1 in contact),
 //!   and at the contact instants `.../point` (world \[m\]) and `.../arrow` (the contact force on the
-//!   moving body, drawn `ARROW_LENGTH` long for the run's largest force).
+//!   moving body, at most `ARROW_LENGTH` long).
+//!
+//! A run's recording is written as the run goes (`RunRecorder`), through `RrdStream`: the `.rrd`
+//! encoder on this process's temporary file, with a live viewer beside it when asked.
 //! - `/scenario` (the scenario text) and `/summary` (the run's figures), as text documents.
 
 pub mod analysis;
 pub mod calibration;
 mod common;
 pub mod modes;
+mod rrd_file;
 pub mod run;
 pub mod sweep;
 pub mod writer;
 
 pub use common::TIMELINE;
-pub use run::{deflection_scale, write_recording};
+pub use rrd_file::{viewer_listening, Live, RrdStream};
+pub use run::{deflection_scale, gap_scale, write_recording, RunRecorder};
 pub use writer::{
-    partial_path, write_atomically, write_atomically_with, RecordingError, WriteError, APP_ID,
-    GIT_COMMIT, VERSION,
+    commit_together, partial_path, write_atomically, write_atomically_with, write_pending,
+    PendingFile, RecordingError, WriteError, APP_ID, GIT_COMMIT, VERSION,
 };

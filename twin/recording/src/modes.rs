@@ -5,7 +5,8 @@
 //! diagram as a table and the critical speeds (the crossings with 1X … 3X).
 
 use crate::common::rgb;
-use crate::writer::{write_rrd_atomically, RecordingError, RecordingName, GIT_COMMIT, VERSION};
+use crate::rrd_file::{write_rrd_atomically, RecordingName};
+use crate::writer::{RecordingError, GIT_COMMIT, VERSION};
 use rerun::blueprint::{Blueprint, Horizontal, TextDocumentView, TimeSeriesView};
 use rerun::{RecordingStream, TimeColumn};
 use std::path::Path;

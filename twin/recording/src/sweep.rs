@@ -8,7 +8,8 @@
 
 use crate::common::colormap;
 use crate::common::rgb;
-use crate::writer::{write_rrd_atomically, RecordingError, RecordingName, GIT_COMMIT, VERSION};
+use crate::rrd_file::{write_rrd_atomically, RecordingName};
+use crate::writer::{RecordingError, GIT_COMMIT, VERSION};
 use rerun::blueprint::{Blueprint, Horizontal, Spatial2DView, TextDocumentView, TimeSeriesView};
 use rerun::TimeColumn;
 use std::path::Path;

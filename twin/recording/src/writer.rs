@@ -3,8 +3,6 @@
 //! a reader never sees half a file, a failed write leaves nothing behind, and two processes
 //! writing the same path never write into one file.
 
-use rerun::blueprint::Blueprint;
-use rerun::RecordingStream;
 use std::path::{Path, PathBuf};
 
 /// The git commit the twin was built from (`unknown` outside a git checkout; uncommitted changes
@@ -20,6 +18,12 @@ pub const APP_ID: &str = "drill_string_twin";
 /// Why a file could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordingError {
+    /// The file system is full; nothing is left at `path` or at its temporary.
+    #[error("no space left on device writing {path}")]
+    NoSpace {
+        /// The file that was to be written.
+        path: PathBuf,
+    },
     /// Writing `path` failed; nothing is left at `path` or at its temporary.
     #[error("cannot write {path}: {source}")]
     Write {
@@ -30,6 +34,31 @@ pub enum RecordingError {
         source: WriteError,
     },
 }
+
+impl RecordingError {
+    /// The error of writing `path`: a full disk by its own name.
+    pub fn from_write(path: &Path, source: WriteError) -> Self {
+        let no_space = match &source {
+            WriteError::Io(e) => {
+                e.kind() == std::io::ErrorKind::StorageFull || e.raw_os_error() == Some(ENOSPC)
+            }
+            _ => false,
+        };
+        if no_space {
+            RecordingError::NoSpace {
+                path: path.to_owned(),
+            }
+        } else {
+            RecordingError::Write {
+                path: path.to_owned(),
+                source,
+            }
+        }
+    }
+}
+
+/// Linux's "no space left on device".
+const ENOSPC: i32 = 28;
 
 /// What failed while a file was written.
 #[derive(Debug, thiserror::Error)]
@@ -65,60 +94,104 @@ pub fn partial_path(path: &Path) -> PathBuf {
     PathBuf::from(name)
 }
 
+/// A file written completely to this process's temporary, not yet renamed into place. Dropped
+/// without [`PendingFile::commit`], it removes its temporary.
+#[derive(Debug)]
+pub struct PendingFile {
+    path: PathBuf,
+    committed: bool,
+}
+
+impl PendingFile {
+    /// The file `path`, to be written at `partial_path(path)`.
+    pub fn new(path: &Path) -> Self {
+        PendingFile {
+            path: path.to_owned(),
+            committed: false,
+        }
+    }
+
+    /// The target.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Renames the temporary to the target.
+    pub fn commit(self) -> Result<(), RecordingError> {
+        commit_together(vec![self])
+    }
+
+    fn rename(&mut self) -> Result<(), RecordingError> {
+        std::fs::rename(partial_path(&self.path), &self.path)
+            .map_err(|e| RecordingError::from_write(&self.path, e.into()))?;
+        self.committed = true;
+        Ok(())
+    }
+}
+
+impl Drop for PendingFile {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_file(partial_path(&self.path));
+        }
+    }
+}
+
+/// Renames several complete files into place as one: under an exclusive lock on their folder,
+/// so that of two processes writing the same pair (a recording and its summary), the pair left
+/// is one process's, never a mix.
+pub fn commit_together(mut files: Vec<PendingFile>) -> Result<(), RecordingError> {
+    let folder = files.first().map(|f| {
+        let parent = f.path.parent().unwrap_or(Path::new(""));
+        if parent.as_os_str().is_empty() {
+            PathBuf::from(".")
+        } else {
+            parent.to_owned()
+        }
+    });
+    // The lock is advisory and released when `lock` is dropped; a folder that cannot be opened
+    // for it (no read permission) is renamed into without it.
+    let lock = folder.and_then(|d| std::fs::File::open(d).ok());
+    if let Some(lock) = &lock {
+        let _ = lock.lock();
+    }
+    for f in &mut files {
+        f.rename()?;
+    }
+    Ok(())
+}
+
 /// Runs `write` on this process's temporary for `path` (`partial_path`), then renames it to
 /// `path`; on an error the temporary is removed and the error names `path`.
 pub fn write_atomically_with<F>(path: &Path, write: F) -> Result<(), RecordingError>
 where
     F: FnOnce(&Path) -> Result<(), WriteError>,
 {
-    let partial = partial_path(path);
-    let result = write(&partial).and_then(|()| std::fs::rename(&partial, path).map_err(Into::into));
-    result.map_err(|source| {
-        let _ = std::fs::remove_file(&partial);
-        RecordingError::Write {
-            path: path.to_owned(),
-            source,
-        }
-    })
+    write_pending_with(path, write)?.commit()
+}
+
+/// Runs `write` on this process's temporary for `path` and returns it complete, not yet in place.
+pub fn write_pending_with<F>(path: &Path, write: F) -> Result<PendingFile, RecordingError>
+where
+    F: FnOnce(&Path) -> Result<(), WriteError>,
+{
+    let pending = PendingFile::new(path);
+    write(&partial_path(path)).map_err(|source| RecordingError::from_write(path, source))?;
+    Ok(pending)
 }
 
 /// Writes `bytes` to `path` atomically.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), RecordingError> {
-    write_atomically_with(path, |partial| Ok(std::fs::write(partial, bytes)?))
+    write_pending(path, bytes)?.commit()
 }
 
-/// A recording's identity: its name in the viewer and, when given, a stable recording id (the
-/// same scenario gives the same id, so a viewer replaces the old recording with the new).
-pub(crate) struct RecordingName {
-    pub name: String,
-    pub id: Option<String>,
-}
-
-impl RecordingName {
-    /// A name with a fresh recording id.
-    pub fn unnamed(name: String) -> Self {
-        Self { name, id: None }
-    }
-}
-
-/// Writes a recording with the layout `blueprint` to `path` atomically: the layout first (a
-/// viewer that sees data before a layout may build its own), then what `log` logs, flushed.
-pub(crate) fn write_rrd_atomically(
-    path: &Path,
-    name: RecordingName,
-    blueprint: Blueprint,
-    log: impl FnOnce(&RecordingStream) -> Result<(), WriteError>,
-) -> Result<(), RecordingError> {
-    write_atomically_with(path, |partial| {
-        let mut builder = rerun::RecordingStreamBuilder::new(APP_ID).recording_name(name.name);
-        if let Some(id) = name.id {
-            builder = builder.recording_id(id);
-        }
-        let rec = builder.with_default_blueprint(blueprint).save(partial)?;
-        rec.flush_blocking()?;
-        log(&rec)?;
-        rec.flush_blocking()?;
-        drop(rec);
+/// Writes `bytes` to this process's temporary for `path`, complete, not yet in place.
+pub fn write_pending(path: &Path, bytes: &[u8]) -> Result<PendingFile, RecordingError> {
+    write_pending_with(path, |partial| {
+        use std::io::Write;
+        let mut file = std::fs::File::create(partial)?;
+        file.write_all(bytes)?;
+        file.sync_all()?;
         Ok(())
     })
 }

@@ -2,28 +2,28 @@
 //! their archetypes and units are listed in `docs/recording-schema.md`.
 
 mod contacts;
+mod frames;
 mod rig;
-mod signals;
+mod series;
 mod time_frequency;
 
 pub use contacts::ARROW_LENGTH;
 pub use time_frequency::{TF_COLUMNS, TF_DB_RANGE, TF_ORDERS, TF_SEGMENT_S};
 
 use crate::common::RecResult;
-use crate::writer::{
-    fnv1a, write_rrd_atomically, RecordingError, RecordingName, GIT_COMMIT, VERSION,
-};
+use crate::rrd_file::{Footer, Live, RecordingName, RrdStream};
+use crate::writer::{fnv1a, PendingFile, RecordingError, GIT_COMMIT, VERSION};
 use geometry::RigGeometry;
 use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
     BarChartView, Blueprint, BlueprintPanel, Horizontal, SelectionPanel, Spatial2DView,
     Spatial3DView, Tabs, TextDocumentView, TimeSeriesView, Vertical,
 };
-use rerun::RecordingStream;
 use std::path::Path;
 use twin::model::RunSpec;
+use twin::signals::Signals;
 use twin::sim::RunOutput;
-use twin::summary::{RunSpectra, RunSummary};
+use twin::summary::{RunStats, RunSummary};
 
 /// Frames per simulated second of the 3-D views.
 pub const FRAME_RATE: f64 = 250.0;
@@ -55,7 +55,7 @@ pub fn deflection_scale(max_orbit_radius: f64) -> f64 {
 /// The default layout.
 fn blueprint(scale: f64) -> Blueprint {
     let rig_name = if scale > 1.0 {
-        format!("Rig (deflections drawn ×{scale})")
+        format!("Rig (gaps and deflections drawn ×{scale})")
     } else {
         "Rig".to_owned()
     };
@@ -142,62 +142,159 @@ fn blueprint(scale: f64) -> Blueprint {
     .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
 }
 
-/// Writes the recording of a run to `path` atomically (to `path.partial`, renamed once flushed).
+/// A run's recording written as the run goes: the layout, the scenario and the rig first, then
+/// each chunk of samples as it comes ([`RunRecorder::record`]), the spectra, the time–frequency
+/// map and the summary at the end ([`RunRecorder::finish`]). Its memory does not grow with the
+/// run: the 3-D frames' trail, the map's segment and its columns are bounded.
+pub struct RunRecorder {
+    stream: RrdStream,
+    spec: RunSpec,
+    /// The magnification of the gaps and the deflections in the rig view.
+    scale: f64,
+    frames: frames::Frames,
+    series: series::Series,
+    contacts: contacts::Contacts,
+    map: time_frequency::MapBuilder,
+}
+
+impl RunRecorder {
+    /// Starts the recording of `spec`'s run at this process's temporary for `path` (and on a live
+    /// viewer): the layout, the scenario text and the rig at rest.
+    pub fn create(path: &Path, spec: &RunSpec, live: &Live) -> Result<Self, RecordingError> {
+        let scale = gap_scale(spec.geometry());
+        let model = spec.sim().model().name();
+        let id = format!(
+            "{:016x}",
+            fnv1a(format!("{model}\n{}", spec.scenario_text()).as_bytes())
+        );
+        let name = RecordingName {
+            name: format!("{} ({model})", spec.name()),
+            id: Some(id),
+        };
+        // A run may go on for hours: no footer, whose index would grow with it.
+        let stream = RrdStream::create(path, name, blueprint(scale), live, Footer::Omit)?;
+        let rec = stream.rec();
+        let at = |source| RecordingError::from_write(path, source);
+        (|| -> RecResult {
+            rec.log_static("/", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+            rec.log_static(
+                "/scenario",
+                &rerun::TextDocument::from_markdown(format!(
+                    "twin {VERSION}, commit `{GIT_COMMIT}`\n\n```toml\n{}\n```",
+                    spec.scenario_text()
+                )),
+            )?;
+            rig::log_rig_static(rec, spec, spec.geometry(), scale)?;
+            Ok(())
+        })()
+        .map_err(at)?;
+        let sample_dt = spec.sim().sample_dt();
+        let recorder = RunRecorder {
+            frames: frames::Frames::new(spec, sample_dt, scale),
+            series: series::Series::default(),
+            contacts: contacts::Contacts::new(spec, sample_dt, scale),
+            map: time_frequency::MapBuilder::new(sample_dt, spec.sim().samples() + 1),
+            spec: spec.clone(),
+            scale,
+            stream,
+        };
+        recorder.stream.flush()?;
+        Ok(recorder)
+    }
+
+    /// The magnification of gaps and deflections in the rig view.
+    pub fn scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// The live viewer's address, when the recording also goes to one.
+    pub fn live(&self) -> Option<&str> {
+        self.stream.live()
+    }
+
+    /// Whether the live viewer was let go (it stopped answering, or lagged too far behind); the
+    /// file goes on.
+    pub fn live_dropped(&self) -> bool {
+        self.stream.live_dropped()
+    }
+
+    /// Records the run's next samples and hands them on to the file (and the live viewer).
+    pub fn record(&mut self, chunk: &Signals) -> Result<(), RecordingError> {
+        // The previous chunk written first (it had the run's time to get there): at most one in
+        // flight whatever the writer's pace.
+        self.stream.wait_written()?;
+        let path = self.stream_path();
+        let rec = self.stream.rec();
+        (|| -> RecResult {
+            self.series.log(rec, &self.spec, chunk)?;
+            self.contacts.log(rec, chunk)?;
+            self.frames.log(rec, chunk)?;
+            self.map.push(chunk)?;
+            Ok(())
+        })()
+        .map_err(|source| RecordingError::from_write(&path, source))?;
+        self.stream.flush_async()
+    }
+
+    fn stream_path(&self) -> std::path::PathBuf {
+        self.stream.target_path().to_owned()
+    }
+
+    /// Ends the recording: the last frame, the spectra of the run's end (when it has them), the
+    /// time–frequency map and the summary; the file complete at its temporary, to be put in
+    /// place (`PendingFile::commit`, or with the summary by `writer::commit_together`).
+    pub fn finish(
+        mut self,
+        stats: &RunStats,
+        summary: &RunSummary,
+    ) -> Result<PendingFile, RecordingError> {
+        let path = self.stream_path();
+        let rec = self.stream.rec();
+        (|| -> RecResult {
+            self.frames.log_last(rec)?;
+            if let Ok(spectra) = stats.spectra() {
+                time_frequency::log_spectra(rec, &spectra)?;
+            }
+            self.map.log(rec, stats.max_bit_speed())?;
+            rec.log_static(
+                "/summary",
+                &rerun::TextDocument::from_markdown(summary_markdown(summary)),
+            )?;
+            Ok(())
+        })()
+        .map_err(|source| RecordingError::from_write(&path, source))?;
+        self.stream.finish()
+    }
+}
+
+/// Writes the recording of a run held whole to `path` atomically (through this process's
+/// temporary, renamed once complete).
 pub fn write_recording(
     path: &Path,
     spec: &RunSpec,
     output: &RunOutput,
-    spectra: &RunSpectra,
     summary: &RunSummary,
 ) -> Result<(), RecordingError> {
-    // Deflections are magnified only when nothing touched: contacts are drawn at true scale.
-    let scale = if summary.contact_fraction > 0.0 {
-        1.0
-    } else {
-        deflection_scale(summary.max_orbit_radius_m)
-    };
-    let id = format!(
-        "{:016x}",
-        fnv1a(format!("{}\n{}", output.model.name(), spec.scenario_text()).as_bytes())
-    );
-    let name = RecordingName {
-        name: format!("{} ({})", spec.name(), output.model.name()),
-        id: Some(id),
-    };
-    write_rrd_atomically(path, name, blueprint(scale), |rec| {
-        log_all(rec, spec, output, spectra, summary, spec.geometry(), scale)
-    })
+    let mut recorder = RunRecorder::create(path, spec, &Live::None)?;
+    recorder.record(&output.signals)?;
+    recorder
+        .finish(&RunStats::of(&output.signals), summary)?
+        .commit()
 }
 
-fn log_all(
-    rec: &RecordingStream,
-    spec: &RunSpec,
-    output: &RunOutput,
-    spectra: &RunSpectra,
-    summary: &RunSummary,
-    geometry: &RigGeometry,
-    scale: f64,
-) -> RecResult {
-    rec.log_static("/", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
-    rec.log_static(
-        "/scenario",
-        &rerun::TextDocument::from_markdown(format!(
-            "twin {VERSION}, commit `{GIT_COMMIT}`\n\n```toml\n{}\n```",
-            spec.scenario_text()
-        )),
-    )?;
-    rec.log_static(
-        "/summary",
-        &rerun::TextDocument::from_markdown(summary_markdown(summary)),
-    )?;
-    rig::log_rig_static(rec, spec, geometry)?;
-    signals::log_signals(rec, spec, output)?;
-    rig::log_rig_motion(rec, spec, output, scale)?;
-    signals::log_orbit(rec, output)?;
-    time_frequency::log_spectra(rec, spectra)?;
-    contacts::log_contacts(rec, output)?;
-    time_frequency::log_time_frequency(rec, output)?;
-    Ok(())
+/// The magnification of the rig view: the smaller of the casing's clearance and the rub screw's
+/// gap drawn at about 2 cm (`deflection_scale`), gaps and deflections alike, so that a contact
+/// drawn is a contact made.
+pub fn gap_scale(g: &RigGeometry) -> f64 {
+    let gap = [g.dims.casing_clearance, g.dims.rub_screw_clearance]
+        .into_iter()
+        .filter(|c| *c > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    if gap.is_finite() {
+        deflection_scale(gap)
+    } else {
+        1.0
+    }
 }
 
 fn summary_markdown(s: &RunSummary) -> String {
@@ -223,7 +320,7 @@ fn summary_markdown(s: &RunSummary) -> String {
          | bit on bottom / stuck | {ob:.1} % / {st:.1} % of the time |\n\
          | mean torque on bit (on bottom) | {tob:.4} N m |\n\
          | mean weight on bit (on bottom) | {wob:.4e} N |\n\n\
-         Dominant lines of X over {w0:.2}–{w1:.2} s:\n\n| f [Hz] | amplitude [m] |\n|---|---|\n{lines}\n",
+         Dominant lines of X {window}:\n\n| f [Hz] | amplitude [m] |\n|---|---|\n{lines}\n",
         scenario = s.scenario,
         model = match &s.solver {
             Some(solver) => format!("{}, {solver} solver", s.model),
@@ -245,26 +342,10 @@ fn summary_markdown(s: &RunSummary) -> String {
         st = 100.0 * s.drive.stick_fraction,
         tob = s.drive.mean_torque_on_bit_nm,
         wob = s.drive.mean_weight_on_bit_n,
-        w0 = s.spectrum_window_s[0],
-        w1 = s.spectrum_window_s[1],
+        window = match s.spectrum_window_s {
+            Some([w0, w1]) => format!("over {w0:.2}–{w1:.2} s"),
+            None => "(none: the run is too short for a spectrum)".to_owned(),
+        },
         lines = lines.join("\n"),
     )
-}
-
-/// Indices of the samples shown as 3-D frames.
-pub(crate) fn frame_indices(output: &RunOutput) -> Vec<usize> {
-    let s = &output.signals;
-    let dt = s.dt();
-    let every = if dt > 0.0 {
-        ((1.0 / FRAME_RATE) / dt).round().max(1.0) as usize
-    } else {
-        1
-    };
-    let mut idx: Vec<usize> = (0..s.len()).step_by(every).collect();
-    if let Some(&last) = idx.last() {
-        if last + 1 != s.len() && !s.is_empty() {
-            idx.push(s.len() - 1);
-        }
-    }
-    idx
 }

@@ -1,13 +1,18 @@
 //! The rig in 3-D: the static parts, the shaft and disc in motion, the water and its sloshing surface.
 
-use crate::common::{f32x3, rgb, time_column, RecResult};
-use crate::run::frame_indices;
+use crate::common::{f32x3, rgb, RecResult};
 use geometry::{RigGeometry, TankKind, RUB_SCREW_LENGTH, RUB_SCREW_TIP_RADIUS};
 use rerun::RecordingStream;
 use twin::model::RunSpec;
-use twin::sim::RunOutput;
 
-pub(super) fn log_rig_static(rec: &RecordingStream, spec: &RunSpec, g: &RigGeometry) -> RecResult {
+/// The rig at rest; the casing's clearance and the rub screw's gap drawn magnified by `scale`
+/// like the deflections.
+pub(super) fn log_rig_static(
+    rec: &RecordingStream,
+    spec: &RunSpec,
+    g: &RigGeometry,
+    scale: f64,
+) -> RecResult {
     let d = &g.dims;
     let tank_centre = g.tank_centre_in_world();
     let water_blue = rgb(90, 150, 220);
@@ -84,7 +89,7 @@ pub(super) fn log_rig_static(rec: &RecordingStream, spec: &RunSpec, g: &RigGeome
         "/rig/casing",
         &rerun::Cylinders3D::from_lengths_and_radii(
             [d.casing_length as f32],
-            [g.casing_bore_radius as f32],
+            [(d.disc_radius + scale * d.casing_clearance) as f32],
         )
         .with_centers([[0.0, 0.0, d.disc_height as f32]])
         .with_colors([rgb(200, 200, 200)])
@@ -92,11 +97,16 @@ pub(super) fn log_rig_static(rec: &RecordingStream, spec: &RunSpec, g: &RigGeome
     )?;
     // The rub screw: its body along the radial direction behind the tip.
     let tip = g.rub_screw_tip_in_world();
+    let [tip_x, tip_y, tip_z] = super::contacts::magnified(
+        [tip.x, tip.y, tip.z],
+        d.shaft_radius + RUB_SCREW_TIP_RADIUS,
+        scale,
+    );
     let dir = [d.rub_screw_angle.cos(), d.rub_screw_angle.sin()];
     let body_centre = [
-        tip.x + dir[0] * (RUB_SCREW_TIP_RADIUS + 0.5 * RUB_SCREW_LENGTH),
-        tip.y + dir[1] * (RUB_SCREW_TIP_RADIUS + 0.5 * RUB_SCREW_LENGTH),
-        tip.z,
+        tip_x + dir[0] * (RUB_SCREW_TIP_RADIUS + 0.5 * RUB_SCREW_LENGTH),
+        tip_y + dir[1] * (RUB_SCREW_TIP_RADIUS + 0.5 * RUB_SCREW_LENGTH),
+        tip_z,
     ];
     rec.log_static(
         "/rig/rub_screw",
@@ -144,153 +154,6 @@ pub(super) fn log_rig_static(rec: &RecordingStream, spec: &RunSpec, g: &RigGeome
             .with_radii([(0.1 * d.disc_radius) as f32])
             .with_colors([rgb(220, 50, 50)])
             .with_labels(["m_u"]),
-    )?;
-    Ok(())
-}
-
-pub(super) fn log_rig_motion(
-    rec: &RecordingStream,
-    spec: &RunSpec,
-    output: &RunOutput,
-    scale: f64,
-) -> RecResult {
-    let s = &output.signals;
-    let idx = frame_indices(output);
-    let p = spec.rig().params();
-    let zd = p.disc.height;
-    let screw_shape = spec.rig().rub_screw_shape();
-    let times: Vec<f64> = idx.iter().map(|&i| s.time[i]).collect();
-    // Axially, the magnification applies to the motion about the start (the static sag is drawn
-    // at true scale): a ×1000 view must not move the disc by a thousand times its sag.
-    let z0 = s.z.first().copied().unwrap_or(0.0);
-    let z_drawn = |i: usize| z0 + scale * (s.z[i] - z0);
-    let translations: Vec<[f32; 3]> = idx
-        .iter()
-        .map(|&i| f32x3([scale * s.x[i], scale * s.y[i], zd + z_drawn(i)]))
-        .collect();
-    let quaternions: Vec<rerun::Quaternion> = idx
-        .iter()
-        .map(|&i| {
-            let half = 0.5 * s.phi[i];
-            rerun::Quaternion::from_xyzw([0.0, 0.0, half.sin() as f32, half.cos() as f32])
-        })
-        .collect();
-    rec.send_columns(
-        "/rig/disc",
-        [time_column(times.iter().copied())],
-        rerun::Transform3D::update_fields()
-            .with_many_translation(translations)
-            .with_many_quaternion(quaternions)
-            .columns_of_unit_batches()?,
-    )?;
-    // The segmented shaft draws its nodes (deflections magnified like the disc's); the lumped
-    // one its static shape through the rub screw's station and the disc.
-    let strips: Vec<Vec<[f32; 3]>> = idx
-        .iter()
-        .map(|&i| match s.shaft_nodes.get(i) {
-            Some(nodes) => nodes
-                .iter()
-                .map(|n| {
-                    // Node heights follow the axial motion like the disc's.
-                    let rest = n[2] - (s.z[i] - z0);
-                    f32x3([scale * n[0], scale * n[1], rest + z_drawn(i) - z0])
-                })
-                .collect(),
-            None => {
-                let (x, y, z) = (scale * s.x[i], scale * s.y[i], z_drawn(i));
-                vec![
-                    [0.0, 0.0, z as f32],
-                    f32x3([screw_shape * x, screw_shape * y, p.rub_screw.height + z]),
-                    f32x3([x, y, zd + z]),
-                    [0.0, 0.0, p.shaft.length as f32],
-                ]
-            }
-        })
-        .collect();
-    rec.log_static(
-        "/rig/shaft",
-        &rerun::LineStrips3D::update_fields()
-            .with_radii([(0.5 * p.shaft.diameter) as f32])
-            .with_colors([rgb(80, 80, 90)]),
-    )?;
-    rec.send_columns(
-        "/rig/shaft",
-        [time_column(times.iter().copied())],
-        rerun::LineStrips3D::update_fields()
-            .with_strips(strips)
-            .columns(std::iter::repeat_n(1, idx.len()))?,
-    )?;
-    log_water_surface(rec, spec, output, &idx, &times, scale)?;
-    Ok(())
-}
-
-/// The sloshing free surface (cylindrical tank): rings at a third, two thirds and the whole tank
-/// radius and four diameters, lifted by the elevation η (`fluid::SurfaceShape`) drawn with the
-/// deflections' magnification.
-pub(super) fn log_water_surface(
-    rec: &RecordingStream,
-    spec: &RunSpec,
-    output: &RunOutput,
-    idx: &[usize],
-    times: &[f64],
-    scale: f64,
-) -> RecResult {
-    let s = &output.signals;
-    let p = spec.rig().params();
-    if s.slosh.is_empty() || p.tank.shape != twin::params::TankShape::Cylindrical {
-        return Ok(());
-    }
-    let (w, h, level) = (p.tank.width, twin::fluid::depth(p), p.fluid.level);
-    let modes = s.slosh.len() / 2;
-    let shape = twin::fluid::SurfaceShape::new(w, h, modes);
-    let tau = std::f64::consts::TAU;
-    let mut lines: Vec<Vec<(f64, f64)>> = [1.0 / 3.0, 2.0 / 3.0, 1.0]
-        .iter()
-        .map(|&f| (0..=48).map(|j| (f * w, tau * j as f64 / 48.0)).collect())
-        .collect();
-    for k in 0..4 {
-        let t = tau * k as f64 / 8.0;
-        lines.push(
-            (0..=24)
-                .map(|j| {
-                    let u = -1.0 + 2.0 * j as f64 / 24.0;
-                    (u.abs() * w, if u < 0.0 { t + 0.5 * tau } else { t })
-                })
-                .collect(),
-        );
-    }
-    let strips: Vec<Vec<Vec<[f32; 3]>>> = idx
-        .iter()
-        .map(|&i| {
-            let q: Vec<[f64; 2]> = (0..modes)
-                .map(|n| [s.slosh[2 * n][i], s.slosh[2 * n + 1][i]])
-                .collect();
-            lines
-                .iter()
-                .map(|line| {
-                    line.iter()
-                        .map(|&(r, t)| {
-                            let eta = shape.elevation(&q, r, t);
-                            f32x3([r * t.cos(), r * t.sin(), level + scale * eta])
-                        })
-                        .collect()
-                })
-                .collect()
-        })
-        .collect();
-    let per_frame = lines.len();
-    rec.log_static(
-        "/rig/water/surface",
-        &rerun::LineStrips3D::update_fields()
-            .with_radii([0.003f32])
-            .with_colors([rgb(170, 220, 255)]),
-    )?;
-    rec.send_columns(
-        "/rig/water/surface",
-        [time_column(times.iter().copied())],
-        rerun::LineStrips3D::update_fields()
-            .with_strips(strips.into_iter().flatten())
-            .columns(std::iter::repeat_n(per_frame, idx.len()))?,
     )?;
     Ok(())
 }
