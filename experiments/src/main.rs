@@ -4,19 +4,17 @@
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
-use indicatif::{ProgressBar, ProgressStyle};
-use report::print_summary;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use twin::segmented::SegmentedSolver;
-use twin::summary::{run_spectra, summarize};
 use twin::{ModelKind, RunSpec, Scenario, TwinError};
-use twin_recording::{partial_path, write_recording};
+use twin_recording::partial_path;
 
 mod calibrate_cmd;
 mod modes;
 mod plot;
 mod report;
+mod run_cmd;
 mod suite;
 mod sweep;
 
@@ -59,6 +57,16 @@ enum Command {
         /// No progress bar and no summary screen.
         #[arg(long)]
         quiet: bool,
+        /// Also write the probe signals (time, x, y, z, speeds, contact state) to this CSV as the
+        /// run goes: the columns `rig analyze` reads.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Also stream the run to a running Rerun viewer at this gRPC address while it runs.
+        #[arg(long, num_args = 0..=1, default_missing_value = run_cmd::DEFAULT_VIEWER)]
+        connect: Option<String>,
+        /// Start a Rerun viewer (`rerun` on the PATH) and stream the run to it.
+        #[arg(long)]
+        spawn: bool,
     },
     /// Check a scenario without running it.
     Check {
@@ -230,6 +238,8 @@ impl From<SolverArg> for SegmentedSolver {
 enum Failure {
     Input(anyhow::Error),
     Run(anyhow::Error),
+    /// Stopped by a signal: the exit code 128 + its number.
+    Interrupted(anyhow::Error, u8),
 }
 
 fn input<E: Into<anyhow::Error>>(e: E) -> Failure {
@@ -245,13 +255,19 @@ fn main() -> ExitCode {
             model,
             solver,
             quiet,
-        } => run(
-            scenario.as_deref(),
+            csv,
+            connect,
+            spawn,
+        } => run_cmd::run(run_cmd::RunArgs {
+            scenario: scenario.as_deref(),
             out,
-            model.map(Into::into),
-            solver.map(Into::into),
+            model: model.map(Into::into),
+            solver: solver.map(Into::into),
             quiet,
-        ),
+            csv,
+            connect,
+            spawn,
+        }),
         Command::Check { scenario } => check(&scenario),
         Command::Analyze { probes, out, quiet } => analyze(&probes, out, quiet),
         Command::FluidCurves { out, points, modes } => fluid_curves(&out, points, modes),
@@ -303,6 +319,10 @@ fn main() -> ExitCode {
             eprintln!("error: {e:#}");
             ExitCode::from(1)
         }
+        Err(Failure::Interrupted(e, code)) => {
+            eprintln!("{e:#}");
+            ExitCode::from(code)
+        }
     }
 }
 
@@ -330,6 +350,23 @@ fn check(path: &Path) -> Result<(), Failure> {
         hz(nf.torsional_locked),
         hz(nf.torsional_free)
     );
+    let samples = spec.sim().samples() + 1;
+    let bytes = RECORDING_BYTES_PER_SAMPLE * samples as f64;
+    println!(
+        "  recording about {} on disk ({samples} samples every {} s); memory does not grow with \
+         the duration",
+        human_bytes(bytes),
+        spec.sim().sample_dt()
+    );
+    if bytes > LARGE_RECORDING_BYTES {
+        println!(
+            "  warning: the recording will be about {} (simulation.duration = {} s sampled every \
+             simulation.sample_dt = {} s): a coarser sample_dt or a shorter duration makes it smaller",
+            human_bytes(bytes),
+            spec.sim().duration(),
+            spec.sim().sample_dt()
+        );
+    }
     let depth = twin::whirl_check::casing_whirl_depth(spec.rig(), spec.drive().max_speed());
     if let Some((whirl, p)) = depth.too_deep() {
         println!(
@@ -343,6 +380,22 @@ fn check(path: &Path) -> Result<(), Failure> {
         );
     }
     Ok(())
+}
+
+/// A run recording's size per sample \[bytes\], measured: 400 for the default scenario
+/// (multibody, 10 kHz), 353 for the segmented shaft (docs/performance.md).
+const RECORDING_BYTES_PER_SAMPLE: f64 = 400.0;
+
+/// `rig check` warns above this recording size \[bytes\].
+const LARGE_RECORDING_BYTES: f64 = 2.0e9;
+
+/// `1.2 GB`, `35 MB`, `800 kB`.
+fn human_bytes(b: f64) -> String {
+    match b {
+        b if b >= 1e9 => format!("{:.1} GB", b / 1e9),
+        b if b >= 1e6 => format!("{:.0} MB", b / 1e6),
+        b => format!("{:.0} kB", b / 1e3),
+    }
 }
 
 fn preset(name: &str) -> Result<(), Failure> {
@@ -364,79 +417,7 @@ fn preset(name: &str) -> Result<(), Failure> {
 
 /// Makes sure `path` can be written, without leaving a file behind.
 fn probe_writable(path: &Path) -> Result<()> {
-    if path.is_dir() {
-        anyhow::bail!(
-            "--out {}: is a directory (allowed: a file path; a file of that name is replaced)",
-            path.display()
-        );
-    }
-    let probe = partial_path(path);
-    std::fs::write(&probe, b"")
-        .with_context(|| format!("cannot write the recording {}", path.display()))?;
-    std::fs::remove_file(&probe).with_context(|| format!("cannot remove {}", probe.display()))?;
-    Ok(())
-}
-
-fn run(
-    path: Option<&Path>,
-    out: Option<PathBuf>,
-    model: Option<ModelKind>,
-    solver: Option<SegmentedSolver>,
-    quiet: bool,
-) -> Result<(), Failure> {
-    let mut scenario = load(path).map_err(input)?;
-    if let Some(solver) = solver {
-        scenario.simulation.segmented_solver = solver;
-    }
-    let spec = RunSpec::new(&scenario, model).map_err(input)?;
-    let out = output_path(out, &format!("{}.rrd", spec.name()))?;
-    if out.extension().and_then(|e| e.to_str()) != Some("rrd") {
-        return Err(input(anyhow::anyhow!(
-            "--out {}: a recording's name must end in .rrd",
-            out.display()
-        )));
-    }
-    let json = out.with_extension("json");
-    probe_writable(&out).map_err(input)?;
-    probe_writable(&json).map_err(input)?;
-
-    let bar = if quiet {
-        ProgressBar::hidden()
-    } else {
-        let bar = ProgressBar::new(1000);
-        bar.set_style(
-            ProgressStyle::with_template("{prefix} [{bar:40}] {msg} ({elapsed}, eta {eta})")
-                .map_err(|e| Failure::Run(e.into()))?
-                .progress_chars("=> "),
-        );
-        bar.set_prefix(format!("{} / {}", spec.name(), spec.sim().model().name()));
-        bar
-    };
-    let duration = spec.sim().duration();
-    let mut progress = |t: f64| {
-        bar.set_position((1000.0 * t / duration) as u64);
-        bar.set_message(format!("t = {t:.2} s of {duration} s"));
-    };
-    let output = twin::Simulator::from_spec(spec.clone())
-        .and_then(|sim| sim.run_to_end(&mut progress))
-        .map_err(|e| Failure::Run(e.into()))?;
-    bar.finish_and_clear();
-
-    let spectra = run_spectra(&output).map_err(|e| Failure::Run(e.into()))?;
-    let summary = summarize(&spec, &output, &spectra);
-    write_recording(&out, &spec, &output, &spectra, &summary)
-        .map_err(|e| Failure::Run(e.into()))?;
-    write_json(&json, &summary).map_err(Failure::Run)?;
-    if !quiet {
-        print_summary(&summary, &out, &json);
-    }
-    match output.failure {
-        None => Ok(()),
-        Some(e) => Err(Failure::Run(anyhow::Error::new(e).context(format!(
-            "the run stopped early; the recording {} holds it up to there",
-            out.display()
-        )))),
-    }
+    run_cmd::check_output("--out", path)
 }
 
 /// The recording to write: `out`, or `recordings/<name>` (directory created).

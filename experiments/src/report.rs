@@ -58,13 +58,17 @@ fn write_summary(
         "  max orbit       {:.4e} m at t = {:.3} s",
         s.max_orbit_radius_m, s.max_orbit_radius_at_s
     )?;
-    writeln!(
-        out,
-        "  dominant lines  {} (X, {:.2}–{:.2} s)",
-        lines.join(", "),
-        s.spectrum_window_s[0],
-        s.spectrum_window_s[1]
-    )?;
+    match s.spectrum_window_s {
+        Some([w0, w1]) => writeln!(
+            out,
+            "  dominant lines  {} (X, {w0:.2}–{w1:.2} s)",
+            lines.join(", ")
+        )?,
+        None => writeln!(
+            out,
+            "  dominant lines  none: the run is too short for a spectrum"
+        )?,
+    }
     writeln!(
         out,
         "  natural freqs   lateral {:.3} Hz, axial {:.3} Hz, torsional {:.3} Hz (motor held)",

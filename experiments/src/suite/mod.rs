@@ -102,10 +102,9 @@ fn run_entry(entry: &'static Entry, quick: bool, dir: &Path) -> Result<Run> {
     let scenario = scenario(entry, quick).with_context(|| entry.name)?;
     let spec = RunSpec::new(&scenario, None).with_context(|| entry.name)?;
     let output = twin::sim::run(&spec, &mut |_| {}).with_context(|| entry.name)?;
-    let spectra = run_spectra(&output).with_context(|| entry.name)?;
-    let summary = summarize(&spec, &output, &spectra);
+    let summary = summarize(&spec, &output);
     let recording = dir.join(format!("{}.rrd", entry.name));
-    write_recording(&recording, &spec, &output, &spectra, &summary)?;
+    write_recording(&recording, &spec, &output, &summary)?;
     let json = serde_json::to_string_pretty(&summary)?;
     std::fs::write(recording.with_extension("json"), json)
         .with_context(|| format!("cannot write the summary of {}", entry.name))?;
