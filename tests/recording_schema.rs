@@ -391,10 +391,9 @@ fn run_and_check(
     dir: &Path,
 ) -> (BTreeSet<(String, String)>, Vec<String>) {
     let (spec, out) = run_toml(text, model);
-    let spectra = twin::summary::run_spectra(&out).expect("spectra");
-    let summary = twin::summary::summarize(&spec, &out, &spectra);
+    let summary = twin::summary::summarize(&spec, &out);
     let path = dir.join(format!("{name}.rrd"));
-    twin_recording::write_recording(&path, &spec, &out, &spectra, &summary).expect("written");
+    twin_recording::write_recording(&path, &spec, &out, &summary).expect("written");
     let p = spec.rig().params();
     let facts = RunFacts {
         cylindrical: p.tank.shape == twin::params::TankShape::Cylindrical,
