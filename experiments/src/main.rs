@@ -68,8 +68,15 @@ enum Command {
     /// Analyse measured probe data (CSV: time, x, y [, z] [, speed_rpm | speed_rad_s]) and write a
     /// recording (.rrd) and a JSON report beside it.
     Analyze {
-        /// Probe file (CSV, SI units: s, m; speed in rpm or rad/s as its column name says).
+        /// Probe file (CSV separated by `,`, `;` or tabs; SI units: s, m; speed in rpm or rad/s as
+        /// its column name says). Read as a stream: any length.
         probes: PathBuf,
+        /// First time to analyse [s], in the file's time base [default: the first row].
+        #[arg(long, allow_hyphen_values = true)]
+        from: Option<f64>,
+        /// Last time to analyse [s], in the file's time base [default: the last row].
+        #[arg(long, allow_hyphen_values = true)]
+        to: Option<f64>,
         /// Recording to write [default: recordings/<file stem>.analysis.rrd].
         #[arg(long)]
         out: Option<PathBuf>,
@@ -253,7 +260,21 @@ fn main() -> ExitCode {
             quiet,
         ),
         Command::Check { scenario } => check(&scenario),
-        Command::Analyze { probes, out, quiet } => analyze(&probes, out, quiet),
+        Command::Analyze {
+            probes,
+            from,
+            to,
+            out,
+            quiet,
+        } => analyze(
+            &probes,
+            twin_signal::probes::TimeRange {
+                from_s: from,
+                to_s: to,
+            },
+            out,
+            quiet,
+        ),
         Command::FluidCurves { out, points, modes } => fluid_curves(&out, points, modes),
         Command::Suite { out, jobs, quick } => run_suite(&out, jobs, quick),
         Command::Modes {
@@ -470,8 +491,12 @@ fn output_path_with(
     Ok(out)
 }
 
-fn analyze(probes: &Path, out: Option<PathBuf>, quiet: bool) -> Result<(), Failure> {
-    let record = twin_signal::probes::ProbeRecord::from_path(probes).map_err(input)?;
+fn analyze(
+    probes: &Path,
+    range: twin_signal::probes::TimeRange,
+    out: Option<PathBuf>,
+    quiet: bool,
+) -> Result<(), Failure> {
     let stem = probes
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -481,10 +506,15 @@ fn analyze(probes: &Path, out: Option<PathBuf>, quiet: bool) -> Result<(), Failu
     probe_writable(&out).map_err(input)?;
     probe_writable(&json).map_err(input)?;
     // The file is the only input: a record the analysis refuses (e.g. sampled too slowly for
-    // the band) is bad input too.
-    let analysis =
-        twin_signal::analyze::analyze(&record, &probes.display().to_string()).map_err(input)?;
-    twin_recording::analysis::write_analysis_recording(&out, &analysis)
+    // the band) is bad input too. The file is read as a stream, in windows.
+    let analysis = twin_signal::analyze::stream::analyze_file(
+        twin_signal::probes::Source::File(probes),
+        range,
+        &probes.display().to_string(),
+        twin_signal::analyze::stream::WINDOW,
+    )
+    .map_err(input)?;
+    twin_recording::analysis::write_analysis_view(&out, &analysis)
         .map_err(|e| Failure::Run(e.into()))?;
     write_json(&json, &analysis.report).map_err(Failure::Run)?;
     if !quiet {

@@ -280,6 +280,73 @@ fn analyze_writes_recording_and_report() {
     assert!(dir.path().join("a.rrd").exists() && dir.path().join("a.json").exists());
 }
 
+/// `--from/--to` analyse a time range of the file; µs-rounded times with a Unix-epoch offset are
+/// resampled and say so; a bad range is refused with exit code 2 and no file.
+#[test]
+fn analyze_reads_a_time_range_and_resamples_jittered_times() {
+    let dir = tempfile::tempdir().unwrap();
+    // 1 kHz probe rows, times 1.7e9 s + i/3 ms rounded to 1 µs (3 kHz): steps of 333 or 334 µs.
+    let mut text = String::from("time\tx\ty\tspeed_rpm\n");
+    let w = 2.0 * std::f64::consts::PI * 17.3;
+    for i in 0..9000 {
+        let t = i as f64 / 3e3;
+        text.push_str(&format!(
+            "{:.6}\t{:e}\t{:e}\t{}\n",
+            1.7e9 + t,
+            1e-4 * (w * t).cos(),
+            1e-4 * (w * t).sin(),
+            17.3 * 60.0
+        ));
+    }
+    std::fs::write(dir.path().join("epoch.csv"), &text).unwrap();
+    let o = rig(
+        &[
+            "analyze",
+            "epoch.csv",
+            "--from",
+            "1700000000.5",
+            "--to",
+            "1700000002.5",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let screen = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        screen.contains("resampled") && screen.contains("tab-separated"),
+        "{screen}"
+    );
+    let v: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("recordings/epoch.analysis.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(v["input"]["resampled"], true);
+    assert_eq!(v["samples"], 6001);
+    let start = v["start_s"].as_f64().unwrap();
+    assert!((start - 1.7e9 - 0.5).abs() < 1e-6, "{start}");
+    let a = v["orders"]["x_1x"]["amplitude_m"].as_f64().unwrap();
+    assert!((a - 1e-4).abs() < 1e-7, "{a}");
+    for (args, needle) in [
+        (
+            vec!["--from", "1700000002", "--to", "1700000001"],
+            "--to = 1700000001",
+        ),
+        (
+            vec!["--from", "1800000000"],
+            "0 data rows in the time range",
+        ),
+    ] {
+        let mut all = vec!["analyze", "epoch.csv", "--out", "bad.rrd"];
+        all.extend(args);
+        let o = rig(&all, dir.path());
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        let e = stderr(&o);
+        assert_eq!(e.lines().count(), 1, "{e}");
+        assert!(e.contains("epoch.csv") && e.contains(needle), "{e}");
+        assert!(!dir.path().join("bad.rrd").exists() && !dir.path().join("bad.json").exists());
+    }
+}
+
 /// Each bad probe file: exit code 2, one line naming the file, the line and the column, no file.
 #[test]
 fn analyze_refuses_bad_probe_files_with_exit_code_2_and_no_file() {

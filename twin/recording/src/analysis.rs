@@ -1,7 +1,9 @@
 //! The Rerun recording of a probe analysis (`rig analyze`), with its own layout.
 //!
 //! Schema (timeline `sim_time` = the file's `time` column, seconds):
-//! - `/signals/probe/{x,y}` \[m\], `/signals/probe/speed` [rad/s] when given;
+//! - `/signals/probe/{x,y}` \[m\], `/signals/probe/speed` [rad/s] when given: every sample up to
+//!   [`MAX_TRACE_POINTS`] samples, else every ⌈N / [`MAX_TRACE_POINTS`]⌉-th (the same for the
+//!   ridges' frequencies);
 //! - `/spectra/{x,y}` — single-sided amplitude spectra (Hann, mean removed) [m vs Hz], the
 //!   lowest [`MAX_BARS`] bins;
 //! - `/orbit/probe` — the measured orbit (x, y) in mm, z = 0;
@@ -22,6 +24,7 @@ use rerun::blueprint::{
 };
 use rerun::RecordingStream;
 use std::path::Path;
+use twin_signal::analyze::view::{AnalysisView, TfMap};
 use twin_signal::analyze::Analysis;
 
 /// Widest time–frequency image \[pixels\] (about the aspect of its view).
@@ -33,8 +36,7 @@ pub const DB_RANGE: f64 = 60.0;
 /// Most spectrum bars drawn; the bar charts end at 6 × 1X with a speed, else at twice the
 /// highest of the three strongest lines (never beyond fs/2).
 pub const MAX_BARS: usize = 8192;
-/// Most points of the drawn orbit.
-pub const MAX_ORBIT_POINTS: usize = 20_000;
+pub use twin_signal::analyze::view::{MAX_ORBIT_POINTS, MAX_TRACE_POINTS};
 
 /// The time–frequency image and how it maps to time and frequency.
 pub struct TfImage {
@@ -60,21 +62,26 @@ impl TfImage {
     }
 }
 
-/// Max-pools |T| of the WSST to at most [`MAX_COLS`] × [`MAX_ROWS`] and maps dB to colour.
+/// Max-pools |T| of the WSST of an in-memory analysis to at most [`MAX_COLS`] × [`MAX_ROWS`]
+/// and maps dB to colour.
 pub fn tf_image(a: &Analysis) -> TfImage {
-    let w = &a.nwsst.wsst;
-    let (n_rows, n_cols) = (w.n_rows(), w.n_cols);
-    let col_step = n_cols.div_ceil(MAX_COLS).max(1);
+    tf_image_of(&a.view().tf)
+}
+
+/// Max-pools a time–frequency map to at most [`MAX_COLS`] × [`MAX_ROWS`] and maps dB to colour.
+pub fn tf_image_of(map: &TfMap) -> TfImage {
+    let (n_rows, n_cols) = (map.freqs_hz.len(), map.cols);
+    let extra = n_cols.div_ceil(MAX_COLS).max(1);
+    let col_step = map.col_step * extra;
     let row_step = n_rows.div_ceil(MAX_ROWS).max(1);
-    let (width, pooled_rows) = (n_cols.div_ceil(col_step), n_rows.div_ceil(row_step));
+    let (width, pooled_rows) = (n_cols.div_ceil(extra), n_rows.div_ceil(row_step));
     let mut pooled = vec![0.0f32; width * pooled_rows];
     for k in 0..n_rows {
         let py = pooled_rows - 1 - k / row_step;
-        let row = &w.data[k * n_cols..(k + 1) * n_cols];
+        let row = &map.magnitude[k * n_cols..(k + 1) * n_cols];
         let out = &mut pooled[py * width..(py + 1) * width];
-        for (b, c) in row.iter().enumerate() {
-            let m = c.norm();
-            let p = &mut out[b / col_step];
+        for (b, &m) in row.iter().enumerate() {
+            let p = &mut out[b / extra];
             if m > *p {
                 *p = m;
             }
@@ -159,12 +166,19 @@ fn blueprint(tf_title: String) -> Blueprint {
     .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
 }
 
-/// Writes the analysis recording to `path` atomically (to its temporary, renamed once flushed).
+/// Writes the recording of an in-memory analysis to `path` atomically (to its temporary, renamed
+/// once flushed).
 pub fn write_analysis_recording(path: &Path, analysis: &Analysis) -> Result<(), RecordingError> {
+    write_analysis_view(path, &analysis.view())
+}
+
+/// Writes the recording of an analysis's bounded arrays (in-memory or streamed) to `path`
+/// atomically.
+pub fn write_analysis_view(path: &Path, analysis: &AnalysisView) -> Result<(), RecordingError> {
     let summary_md = twin_signal::analyze::summary_markdown(&analysis.report);
     let r = &analysis.report;
     let (t0, t1) = (r.start_s, r.start_s + r.duration_s);
-    let f = &analysis.nwsst.wsst.freqs_hz;
+    let f = &analysis.tf.freqs_hz;
     let (f0, f1) = (
         f.first().copied().unwrap_or(0.0),
         f.last().copied().unwrap_or(0.0),
@@ -183,15 +197,23 @@ pub fn write_analysis_recording(path: &Path, analysis: &Analysis) -> Result<(), 
     })
 }
 
-fn log_all(rec: &RecordingStream, a: &Analysis, summary_md: &str, ext: [f64; 4]) -> RecResult {
+fn log_all(rec: &RecordingStream, a: &AnalysisView, summary_md: &str, ext: [f64; 4]) -> RecResult {
     let r = &a.report;
-    let t = &a.time;
+    let tr = &a.trace;
+    let t = &tr.time;
     rec.log_static(
         "/summary",
         &rerun::TextDocument::from_markdown(summary_md.to_owned()),
     )?;
-    log_series(rec, "/signals/probe/x", "x [m]", rgb(220, 60, 60), t, &a.x)?;
-    log_series(rec, "/signals/probe/y", "y [m]", rgb(60, 120, 220), t, &a.y)?;
+    log_series(rec, "/signals/probe/x", "x [m]", rgb(220, 60, 60), t, &tr.x)?;
+    log_series(
+        rec,
+        "/signals/probe/y",
+        "y [m]",
+        rgb(60, 120, 220),
+        t,
+        &tr.y,
+    )?;
     log_series(
         rec,
         "/signals/probe/level_x",
@@ -208,7 +230,7 @@ fn log_all(rec: &RecordingStream, a: &Analysis, summary_md: &str, ext: [f64; 4])
         &r.trend.time_s,
         &r.trend.std_y_m,
     )?;
-    if let Some(speed) = &a.speed_rad_s {
+    if let Some(speed) = &tr.speed_rad_s {
         log_series(
             rec,
             "/signals/probe/speed",
@@ -247,13 +269,11 @@ fn log_all(rec: &RecordingStream, a: &Analysis, summary_md: &str, ext: [f64; 4])
         )?;
     }
     // The orbit at true scale in mm.
-    let stride = a.x.len().div_ceil(MAX_ORBIT_POINTS).max(1);
-    let strip: Vec<[f32; 3]> =
-        a.x.iter()
-            .zip(&a.y)
-            .step_by(stride)
-            .map(|(x, y)| [(1e3 * x) as f32, (1e3 * y) as f32, 0.0])
-            .collect();
+    let strip: Vec<[f32; 3]> = a
+        .orbit
+        .iter()
+        .map(|[x, y]| [(1e3 * x) as f32, (1e3 * y) as f32, 0.0])
+        .collect();
     rec.log_static("/orbit", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
     rec.log_static(
         "/orbit/probe",
@@ -263,26 +283,25 @@ fn log_all(rec: &RecordingStream, a: &Analysis, summary_md: &str, ext: [f64; 4])
     )?;
     log_orbit_origin(rec, "probe zero")?;
     // The time–frequency map and the ridges over it (pixel coordinates).
-    let img = tf_image(a);
+    let img = tf_image_of(&a.tf);
     rec.log_static(
         "/tf/map/image",
         &rerun::Image::from_rgb24(img.rgb.clone(), [img.width as u32, img.height as u32]),
     )?;
-    let w = &a.nwsst.wsst;
     // Translucent, so that the map stays readable under them.
     let colors = [
         rerun::Color::from_unmultiplied_rgba(80, 220, 255, 110),
         rerun::Color::from_unmultiplied_rgba(120, 255, 120, 110),
         rerun::Color::from_unmultiplied_rgba(255, 255, 255, 110),
     ];
-    for (k, ridge) in a.nwsst.ridges.iter().enumerate() {
+    let extra = img.col_step / a.tf.col_step.max(1);
+    for (k, rows) in a.tf.ridge_rows.iter().enumerate() {
         let color = colors[k % colors.len()];
-        let pts: Vec<[f32; 2]> = ridge
-            .rows
+        let pts: Vec<[f32; 2]> = rows
             .iter()
             .enumerate()
-            .step_by(img.col_step)
-            .map(|(b, &row)| [(b / img.col_step) as f32 + 0.5, img.y_of_row(row)])
+            .step_by(extra.max(1))
+            .map(|(c, &row)| [(c / extra.max(1)) as f32 + 0.5, img.y_of_row(row)])
             .collect();
         rec.log_static(
             format!("/tf/map/ridge_{k}"),
@@ -290,28 +309,36 @@ fn log_all(rec: &RecordingStream, a: &Analysis, summary_md: &str, ext: [f64; 4])
                 .with_colors([color])
                 .with_radii([rerun::Radius::new_ui_points(0.5)]),
         )?;
-        log_series(
-            rec,
-            &format!("/tf/ridges/{k}"),
-            &format!("ridge {k} IF [Hz]"),
-            color,
-            t,
-            &ridge.freq_hz,
-        )?;
+        if let Some(f) = tr.ridge_if_hz.get(k) {
+            log_series(
+                rec,
+                &format!("/tf/ridges/{k}"),
+                &format!("ridge {k} IF [Hz]"),
+                color,
+                t,
+                f,
+            )?;
+        }
     }
-    if let Some(top) = a.nwsst.ridges.first() {
+    if let Some(top) = tr.ridge_if_hz.first() {
         log_series(
             rec,
             "/tf/if",
             "IF of the strongest ridge [Hz]",
             rgb(255, 80, 80),
             t,
-            &top.freq_hz,
+            top,
         )?;
     }
     // Frequency ticks every octave, as labelled points at the left edge.
-    let nv = w.voices_per_octave.max(1);
-    let ticks: Vec<(usize, f64)> = w.freqs_hz.iter().copied().enumerate().step_by(nv).collect();
+    let nv = a.tf.voices_per_octave.max(1);
+    let ticks: Vec<(usize, f64)> =
+        a.tf.freqs_hz
+            .iter()
+            .copied()
+            .enumerate()
+            .step_by(nv)
+            .collect();
     rec.log_static(
         "/tf/map/ticks",
         &rerun::Points2D::new(

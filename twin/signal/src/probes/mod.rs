@@ -1,22 +1,34 @@
 //! Measured probe data: a CSV file of lateral displacements (and optionally the axial
 //! displacement and the shaft speed) sampled evenly in time.
 //!
-//! Columns, by header name (order free, extra columns ignored, `#` starts a comment line):
-//! - `time` \[s\], strictly increasing, evenly spaced (see [`SAMPLING_TOLERANCE`]);
+//! Columns, by header name (order free, extra columns ignored, `#` starts a comment line),
+//! separated by `,`, `;` or a tab (the one the header line holds most of):
+//! - `time` \[s\], strictly increasing, evenly spaced: steps within [`SAMPLING_TOLERANCE`] of
+//!   the mean step are taken as they are; steps within [`RESAMPLE_TOLERANCE`] of it (clock jitter,
+//!   times rounded to 1 µs) are resampled onto the mean step by linear interpolation; any
+//!   offset (Unix-epoch seconds) is allowed, since times are taken relative to the first;
 //! - `x`, `y` \[m\], the two lateral probes;
 //! - `z` \[m\], optional;
 //! - the shaft speed, optional: `speed_rpm` [rev/min] or `speed_rad_s` [rad/s], not both.
 //!
 //! Every value must be a finite number. Errors name the file, the line (1 = the header), the
 //! column and the value.
+//!
+//! [`reader`] reads the file as a stream in bounded memory ([`ProbeScan`]); [`ProbeRecord`]
+//! holds a whole record in memory.
 
+pub mod reader;
+
+pub use reader::{ProbeScan, Sample, Sampling, Source, TimeRange, RESAMPLE_TOLERANCE};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 /// Fewest data rows accepted.
 pub const MIN_ROWS: usize = 64;
 
-/// Largest accepted deviation of one time step from the mean step, relative to the mean step.
+/// Largest deviation of one time step from the mean step, relative to the mean step, for which
+/// the samples are taken as they are (beyond it, up to [`RESAMPLE_TOLERANCE`], they are
+/// resampled onto the mean step).
 pub const SAMPLING_TOLERANCE: f64 = 1e-6;
 
 /// Why a probe file was refused. Line numbers count from 1, the header being line 1.
@@ -82,8 +94,8 @@ pub enum ProbeError {
         /// The time on the line before \[s\].
         previous: f64,
     },
-    /// A time step departs from the mean step by more than the tolerance.
-    #[error("probe file {path}, line {line}, column `time`: {value} s is {step:e} s after the previous sample, the mean step is {mean_step:e} s; allowed within {tolerance:e} of it (relative): the sampling must be even")]
+    /// A time step departs from the mean step by more than [`RESAMPLE_TOLERANCE`].
+    #[error("probe file {path}, line {line}, column `time`: {value} s is {step:e} s after the previous sample, the mean step is {mean_step:e} s; allowed within {tolerance:e} of it (relative; the sampling must be even up to jitter, which is resampled)")]
     UnevenSampling {
         /// The file.
         path: PathBuf,
@@ -95,11 +107,11 @@ pub enum ProbeError {
         step: f64,
         /// The mean step \[s\].
         mean_step: f64,
-        /// The relative tolerance ([`SAMPLING_TOLERANCE`]).
+        /// The relative tolerance ([`RESAMPLE_TOLERANCE`]).
         tolerance: f64,
     },
-    /// Too few data rows.
-    #[error("probe file {path}: {rows} data rows; allowed at least {min}")]
+    /// Too few data rows (in the time range read).
+    #[error("probe file {path}: {rows} data rows{range}; allowed at least {min}")]
     TooFewRows {
         /// The file.
         path: PathBuf,
@@ -107,6 +119,20 @@ pub enum ProbeError {
         rows: usize,
         /// The minimum ([`MIN_ROWS`]).
         min: usize,
+        /// ` in the time range …`, or empty for the whole file.
+        range: String,
+    },
+    /// A bound of the time range is not usable.
+    #[error("probe file {path}: {bound} = {value} s is out of range: allowed {allowed}")]
+    Range {
+        /// The file.
+        path: PathBuf,
+        /// `--from` or `--to`.
+        bound: &'static str,
+        /// The bound \[s\].
+        value: f64,
+        /// The allowed range.
+        allowed: String,
     },
 }
 
@@ -117,7 +143,7 @@ fn at_line(line: Option<u64>) -> String {
 /// An evenly sampled probe record, SI units.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ProbeRecord {
-    /// Sample times \[s\], as in the file.
+    /// Sample times \[s\], as in the file (on the mean step, `t_first + k·dt`, when resampled).
     pub time: Vec<f64>,
     /// Lateral displacement x \[m\].
     pub x: Vec<f64>,
@@ -144,124 +170,47 @@ impl ProbeRecord {
 
     /// Reads and checks a probe CSV file.
     pub fn from_path(path: &Path) -> Result<Self, ProbeError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ProbeError::Read {
-            path: path.to_owned(),
-            line: None,
-            message: e.to_string(),
-        })?;
-        Self::from_csv(&text, path)
+        Self::read(Source::File(path), TimeRange::ALL).map(|(r, _)| r)
     }
 
     /// Reads and checks probe CSV `text`; `path` names it in errors.
     pub fn from_csv(text: &str, path: &Path) -> Result<Self, ProbeError> {
-        let read_err = |e: csv::Error| ProbeError::Read {
-            path: path.to_owned(),
-            line: e.position().map(|p| p.line()),
-            message: e.to_string(),
-        };
-        let mut reader = csv::ReaderBuilder::new()
-            .trim(csv::Trim::All)
-            .comment(Some(b'#'))
-            .from_reader(text.as_bytes());
-        let header = reader.headers().map_err(read_err)?.clone();
-        let find = |name: &str| header.iter().position(|h| h == name);
-        let need = |name: &'static str| {
-            find(name).ok_or(ProbeError::MissingColumn {
-                path: path.to_owned(),
-                column: name,
-            })
-        };
-        let (it, ix, iy) = (need("time")?, need("x")?, need("y")?);
-        let iz = find("z");
-        let speed = match (find("speed_rpm"), find("speed_rad_s")) {
-            (Some(_), Some(_)) => {
-                return Err(ProbeError::TwoSpeeds {
-                    path: path.to_owned(),
-                })
+        Self::read(Source::Text(text.as_bytes(), path), TimeRange::ALL).map(|(r, _)| r)
+    }
+
+    /// Reads and checks the rows of `source` within `range` (two passes, [`ProbeScan`]), with
+    /// the first pass's account of the record (its sampling, whether it was resampled).
+    pub fn read(source: Source<'_>, range: TimeRange) -> Result<(Self, ProbeScan), ProbeError> {
+        let scan = ProbeScan::scan(source, range)?;
+        let n = scan.rows;
+        let mut time = Vec::with_capacity(n);
+        let (mut x, mut y) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        let mut z = scan.columns.has_z.then(|| Vec::with_capacity(n));
+        let mut w = scan.columns.speed_column.map(|_| Vec::with_capacity(n));
+        scan.for_each_sample(source, |s| -> Result<(), ProbeError> {
+            time.push(s.time);
+            x.push(s.x);
+            y.push(s.y);
+            if let Some(z) = z.as_mut() {
+                z.push(s.z);
             }
-            (Some(i), None) => Some((i, "speed_rpm", 2.0 * std::f64::consts::PI / 60.0)),
-            (None, Some(i)) => Some((i, "speed_rad_s", 1.0)),
-            (None, None) => None,
-        };
-        let mut time = Vec::new();
-        let mut lines = Vec::new();
-        let (mut x, mut y) = (Vec::new(), Vec::new());
-        let mut z = iz.map(|_| Vec::new());
-        let mut w = speed.map(|_| Vec::new());
-        let mut record = csv::StringRecord::new();
-        while reader.read_record(&mut record).map_err(read_err)? {
-            let line = record.position().map(|p| p.line()).unwrap_or(0);
-            let cell = |i: usize, column: &str| -> Result<f64, ProbeError> {
-                let text = record.get(i).unwrap_or("");
-                let value: f64 = text.parse().map_err(|_| ProbeError::NotANumber {
-                    path: path.to_owned(),
-                    line,
-                    column: column.to_owned(),
-                    value: text.to_owned(),
-                })?;
-                if value.is_finite() {
-                    Ok(value)
-                } else {
-                    Err(ProbeError::NonFinite {
-                        path: path.to_owned(),
-                        line,
-                        column: column.to_owned(),
-                        value,
-                    })
-                }
-            };
-            let t = cell(it, "time")?;
-            if let Some(&previous) = time.last() {
-                if t <= previous {
-                    return Err(ProbeError::NonMonotonic {
-                        path: path.to_owned(),
-                        line,
-                        value: t,
-                        previous,
-                    });
-                }
+            if let Some(w) = w.as_mut() {
+                w.push(s.speed_rad_s);
             }
-            time.push(t);
-            lines.push(line);
-            x.push(cell(ix, "x")?);
-            y.push(cell(iy, "y")?);
-            if let (Some(i), Some(z)) = (iz, z.as_mut()) {
-                z.push(cell(i, "z")?);
-            }
-            if let (Some((i, name, factor)), Some(w)) = (speed, w.as_mut()) {
-                w.push(factor * cell(i, name)?);
-            }
-        }
-        let n = time.len();
-        if n < MIN_ROWS {
-            return Err(ProbeError::TooFewRows {
-                path: path.to_owned(),
-                rows: n,
-                min: MIN_ROWS,
-            });
-        }
-        let dt = (time[n - 1] - time[0]) / (n - 1) as f64;
-        for i in 1..n {
-            let step = time[i] - time[i - 1];
-            if (step - dt).abs() > SAMPLING_TOLERANCE * dt {
-                return Err(ProbeError::UnevenSampling {
-                    path: path.to_owned(),
-                    line: lines[i],
-                    value: time[i],
-                    step,
-                    mean_step: dt,
-                    tolerance: SAMPLING_TOLERANCE,
-                });
-            }
-        }
-        Ok(Self {
-            time,
-            x,
-            y,
-            z,
-            speed_rad_s: w,
-            dt,
-        })
+            Ok(())
+        })?;
+        let dt = scan.dt;
+        Ok((
+            Self {
+                time,
+                x,
+                y,
+                z,
+                speed_rad_s: w,
+                dt,
+            },
+            scan,
+        ))
     }
 }
 

@@ -23,8 +23,13 @@ use crate::indicators::{
 };
 use crate::orbit::Whirl;
 use crate::probes::ProbeRecord;
+
+pub mod stream;
+pub mod view;
 use crate::ridge::{JumpPenalty, RidgeConfig};
-use crate::spectrum::{dominant_frequencies_windowed, Detrend, Spectrum, SpectrumAnalyzer, Window};
+use crate::spectrum::{
+    dominant_frequencies_windowed, Detrend, FullSpectrum, Spectrum, SpectrumAnalyzer, Window,
+};
 use crate::ssq::{SsqOrder, WsstConfig};
 use serde::Serialize;
 
@@ -113,9 +118,9 @@ pub struct NwsstReport {
     pub voices_per_octave: usize,
     /// DWT level of the denoiser.
     pub denoise_level: usize,
-    /// Estimated noise σ \[m\].
+    /// Estimated noise σ \[m\] (the mean over the windows, when analysed in windows).
     pub noise_sigma_m: f64,
-    /// Universal threshold λ \[m\].
+    /// Universal threshold λ \[m\] (the mean over the windows, when analysed in windows).
     pub threshold_m: f64,
     /// Ridges, strongest first.
     pub ridges: Vec<RidgeReport>,
@@ -134,7 +139,7 @@ pub struct AnalysisReport {
     pub dt_s: f64,
     /// First sample's time in the file \[s\].
     pub start_s: f64,
-    /// Spectral resolution 1/(N·dt) \[Hz\].
+    /// Spectral resolution \[Hz\]: 1/(N·dt), or 1/(window·dt) when analysed in windows.
     pub resolution_hz: f64,
     /// Dominant lines of x (Hann, mean removed), strongest first.
     pub dominant_x: Vec<Line>,
@@ -148,8 +153,46 @@ pub struct AnalysisReport {
     pub trend: TrendReport,
     /// NWSST of y.
     pub nwsst: NwsstReport,
+    /// How the file was read, when the analysis read it ([`stream`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub input: Option<InputReport>,
+    /// The windows of the analysis, when the record was analysed in more than one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub windows: Option<WindowReport>,
     /// Choices and caveats.
     pub notes: Vec<String>,
+}
+
+/// How the probe file was read.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InputReport {
+    /// Field separator: `comma`, `semicolon` or `tab`.
+    pub separator: &'static str,
+    /// Lines of the first and of the last row read (1 = the file's first line).
+    pub lines: [u64; 2],
+    /// The time range asked for \[s\], in the record's time base (`null` = open).
+    pub time_range_s: [Option<f64>; 2],
+    /// Whether the samples were resampled onto the mean step (linear interpolation).
+    pub resampled: bool,
+    /// Largest |step − dt|/dt of the file's time steps.
+    pub max_step_deviation: f64,
+    /// Steps within this of dt (relative) are taken as they are.
+    pub even_tolerance: f64,
+    /// Steps within this of dt (relative) are resampled; beyond it the file is refused.
+    pub resample_tolerance: f64,
+}
+
+/// The windows of a record analysed in pieces.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WindowReport {
+    /// Samples per window.
+    pub samples: usize,
+    /// Window length \[s\].
+    pub length_s: f64,
+    /// Samples from one window's start to the next (the last window ends at the record's end).
+    pub hop: usize,
+    /// Windows.
+    pub count: usize,
 }
 
 /// The report and the arrays the recording draws.
@@ -195,7 +238,6 @@ fn lines(spec: &Spectrum, df: f64) -> Vec<Line> {
 pub fn analyze(record: &ProbeRecord, source: &str) -> Result<Analysis> {
     let n = record.len();
     let dt = record.dt;
-    let fs = 1.0 / dt;
     let duration = n as f64 * dt;
     let df = 1.0 / duration;
     let mut notes = Vec::new();
@@ -237,33 +279,7 @@ pub fn analyze(record: &ProbeRecord, source: &str) -> Result<Analysis> {
     // NWSST of y about its mean.
     let my = mean(&record.y);
     let y0: Vec<f64> = record.y.iter().map(|v| v - my).collect();
-    let band = [(4.0 / duration).max(1.0), 0.4 * fs];
-    let level = DENOISE_LEVEL.min(dwt_max_level(n, 16)).max(1);
-    let config = NwsstConfig {
-        wavelet: Wavelet::Sym(8),
-        mode: ExtensionMode::Symmetric,
-        level,
-        wsst: WsstConfig {
-            cwt: CwtConfig {
-                min_pad: n / 4,
-                ..CwtConfig::new(
-                    CwtWavelet::MORSE_3_60,
-                    fs,
-                    band[0],
-                    band[1],
-                    VOICES_PER_OCTAVE,
-                )
-            },
-            order: SsqOrder::First,
-            threshold: 1e-3 * std_dev(&y0),
-            refine_frequency: true,
-        },
-        ridges: RidgeConfig {
-            count: RIDGES,
-            penalty: JumpPenalty::L1(1.0),
-            band_half_width: 4,
-        },
-    };
+    let (config, band, level) = nwsst_config(n, dt, std_dev(&y0));
     let tf = nwsst(&y0, &config)?;
     let middle = n / 10..n - n / 10;
     let ridges = tf
@@ -306,6 +322,8 @@ pub fn analyze(record: &ProbeRecord, source: &str) -> Result<Analysis> {
             threshold_m: tf.denoised.threshold,
             ridges,
         },
+        input: None,
+        windows: None,
         notes,
     };
     Ok(Analysis {
@@ -318,6 +336,40 @@ pub fn analyze(record: &ProbeRecord, source: &str) -> Result<Analysis> {
         spectrum_y,
         nwsst: tf,
     })
+}
+
+/// The NWSST settings for `n` samples every `dt` s of a signal of standard deviation `std`
+/// (signal unit): the configuration, the band \[Hz\] and the denoiser's level.
+pub(crate) fn nwsst_config(n: usize, dt: f64, std: f64) -> (NwsstConfig, [f64; 2], usize) {
+    let fs = 1.0 / dt;
+    let band = [(4.0 / (n as f64 * dt)).max(1.0), 0.4 * fs];
+    let level = DENOISE_LEVEL.min(dwt_max_level(n, 16)).max(1);
+    let config = NwsstConfig {
+        wavelet: Wavelet::Sym(8),
+        mode: ExtensionMode::Symmetric,
+        level,
+        wsst: WsstConfig {
+            cwt: CwtConfig {
+                min_pad: n / 4,
+                ..CwtConfig::new(
+                    CwtWavelet::MORSE_3_60,
+                    fs,
+                    band[0],
+                    band[1],
+                    VOICES_PER_OCTAVE,
+                )
+            },
+            order: SsqOrder::First,
+            threshold: 1e-3 * std,
+            refine_frequency: true,
+        },
+        ridges: RidgeConfig {
+            count: RIDGES,
+            penalty: JumpPenalty::L1(1.0),
+            band_half_width: 4,
+        },
+    };
+    (config, band, level)
 }
 
 /// The report as text lines (the `rig analyze` screen; the recording's summary wraps them).
@@ -338,9 +390,41 @@ pub fn summary_lines(r: &AnalysisReport) -> Vec<String> {
             r.resolution_hz
         ),
         format!("  rms x, y        {:.4e} m, {:.4e} m", r.rms_m[0], r.rms_m[1]),
+    ];
+    if let Some(i) = &r.input {
+        let bound = |b: Option<f64>| b.map(|v| format!("{v} s")).unwrap_or_else(|| "…".into());
+        out.push(format!(
+            "  read            {}-separated, lines {}–{}{}",
+            i.separator,
+            i.lines[0],
+            i.lines[1],
+            if i.time_range_s == [None, None] {
+                String::new()
+            } else {
+                format!(
+                    ", time range {} to {}",
+                    bound(i.time_range_s[0]),
+                    bound(i.time_range_s[1])
+                )
+            }
+        ));
+        if i.resampled {
+            out.push(format!(
+                "  resampled       steps within {:.3e} of dt (allowed {}): linearly interpolated onto dt",
+                i.max_step_deviation, i.resample_tolerance
+            ));
+        }
+    }
+    if let Some(w) = &r.windows {
+        out.push(format!(
+            "  windows         {} of {} samples ({:.4} s), hop {}",
+            w.count, w.samples, w.length_s, w.hop
+        ));
+    }
+    out.extend([
         format!("  lines of x      {}", lines(&r.dominant_x)),
         format!("  lines of y      {}", lines(&r.dominant_y)),
-    ];
+    ]);
     match &r.orders {
         Some(o) => {
             let ratios = |q: &HarmonicRatios| {
@@ -402,6 +486,24 @@ fn order_report(
     let dt = record.dt;
     let rx = harmonic_ratios(&record.x, speed, dt)?;
     let ry = harmonic_ratios(&record.y, speed, dt)?;
+    // Full spectrum of x + i·y, means removed.
+    let (mx, my) = (mean(&record.x), mean(&record.y));
+    let x0: Vec<f64> = record.x.iter().map(|v| v - mx).collect();
+    let y0: Vec<f64> = record.y.iter().map(|v| v - my).collect();
+    let full = analyzer.full_spectrum(&x0, &y0, dt, Window::Hann)?;
+    let df = 1.0 / (record.len() as f64 * dt);
+    order_figures(rx, ry, mean_speed, &full, df)
+}
+
+/// The order report from the order fits of x and y, the mean speed [rad/s] and the full
+/// spectrum of x + i·y (resolution `df` \[Hz\]): the largest bin within ±1 bin of ±1X.
+fn order_figures(
+    rx: HarmonicRatios,
+    ry: HarmonicRatios,
+    mean_speed: f64,
+    full: &FullSpectrum,
+    df: f64,
+) -> Result<OrderReport> {
     let one_x = |r: &HarmonicRatios| {
         r.lines
             .iter()
@@ -413,12 +515,6 @@ fn order_report(
             .ok_or(AnalysisError::MissingOrder { order: 1.0 })
     };
     let f1 = mean_speed / (2.0 * std::f64::consts::PI);
-    // Full spectrum of x + i·y, means removed: the largest bin within ±1 bin of ±1X.
-    let (mx, my) = (mean(&record.x), mean(&record.y));
-    let x0: Vec<f64> = record.x.iter().map(|v| v - mx).collect();
-    let y0: Vec<f64> = record.y.iter().map(|v| v - my).collect();
-    let full = analyzer.full_spectrum(&x0, &y0, dt, Window::Hann)?;
-    let df = 1.0 / (record.len() as f64 * dt);
     let near = |f: f64| {
         full.freq_hz
             .iter()
