@@ -124,6 +124,12 @@ pub struct CalibrationReport {
     pub casing: Option<CasingEstimate>,
     /// Relative RMS of the calibrated twin's X, Y against the record \[-\].
     pub rerun_relative_rms: f64,
+    /// How the probe file was read (separator, lines, time range, resampling).
+    pub input: twin_signal::analyze::InputReport,
+    /// When the file's times were resampled: the file's first time \[s\]; the fits and the
+    /// recording then count time from 0 at it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_origin_s: Option<f64>,
     /// The files written.
     pub files: Vec<PathBuf>,
 }
@@ -135,6 +141,7 @@ pub fn run(
     scenario: &Scenario,
     targets: &[Target],
     runout: bool,
+    range: twin_signal::probes::TimeRange,
     out: &Path,
 ) -> Result<CalibrationReport> {
     let runout = if runout {
@@ -150,9 +157,27 @@ pub fn run(
         runout,
         ..frequency_fit::FrequencyFitOptions::default()
     };
-    let text = std::fs::read_to_string(probes_path)
-        .with_context(|| format!("cannot read {}", probes_path.display()))?;
-    let probes = twin_signal::probes::ProbeRecord::from_csv(&text, probes_path)?;
+    use twin_signal::probes::{Sampling, Source, RESAMPLE_TOLERANCE, SAMPLING_TOLERANCE};
+    let (mut probes, scan) =
+        twin_signal::probes::ProbeRecord::read(Source::File(probes_path), range)?;
+    let resampled = scan.sampling == Sampling::Resampled;
+    // Resampled times t₀ + k·dt are even only to the f64 resolution of t₀ (0.24 µs at a Unix
+    // epoch): the fits, which check the spacing to 1e-6, count from 0 at the first row.
+    let time_origin_s = resampled.then(|| {
+        for (k, t) in probes.time.iter_mut().enumerate() {
+            *t = k as f64 * scan.dt;
+        }
+        scan.first_time_s
+    });
+    let input = twin_signal::analyze::InputReport {
+        separator: scan.columns.separator_name(),
+        lines: scan.lines,
+        time_range_s: [range.from_s, range.to_s],
+        resampled,
+        max_step_deviation: scan.max_step_deviation,
+        even_tolerance: SAMPLING_TOLERANCE,
+        resample_tolerance: RESAMPLE_TOLERANCE,
+    };
     let speed = probes.speed_rad_s.as_deref().with_context(|| {
         format!(
             "{}: calibration needs the shaft speed: add a `speed_rpm` or `speed_rad_s` column",
@@ -342,6 +367,8 @@ pub fn run(
         frequency_fit: b,
         casing,
         rerun_relative_rms,
+        input,
+        time_origin_s,
         files: vec![out.to_path_buf(), json_path.clone(), rrd_path],
     };
     twin_recording::write_atomically(

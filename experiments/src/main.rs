@@ -172,8 +172,15 @@ enum Command {
     /// a speed column) by constrained least squares (clarabel); write the calibrated scenario, a
     /// JSON report and a recording that overlays the record and the calibrated twin.
     Calibrate {
-        /// Probe file (CSV: time, x, y, speed_rpm or speed_rad_s).
+        /// Probe file (CSV: time, x, y, speed_rpm or speed_rad_s; the `rig analyze` format). Read
+        /// into memory.
         probes: PathBuf,
+        /// First time to fit [s], in the file's time base [default: the first row].
+        #[arg(long, allow_hyphen_values = true)]
+        from: Option<f64>,
+        /// Last time to fit [s], in the file's time base [default: the last row].
+        #[arg(long, allow_hyphen_values = true)]
+        to: Option<f64>,
         /// The base scenario (the rig the record comes from).
         #[arg(long)]
         scenario: PathBuf,
@@ -307,11 +314,23 @@ fn main() -> ExitCode {
         Command::SweepMerge { files, out } => sweep_merge(&files, &out),
         Command::Calibrate {
             probes,
+            from,
+            to,
             scenario,
             fit,
             out,
             runout,
-        } => run_calibrate(&probes, &scenario, &fit, out, runout),
+        } => run_calibrate(
+            &probes,
+            &scenario,
+            &fit,
+            out,
+            runout,
+            twin_signal::probes::TimeRange {
+                from_s: from,
+                to_s: to,
+            },
+        ),
         Command::Preset { name } => preset(&name),
     };
     match result {
@@ -778,6 +797,7 @@ fn run_calibrate(
     fit: &str,
     out: Option<PathBuf>,
     runout: bool,
+    range: twin_signal::probes::TimeRange,
 ) -> Result<(), Failure> {
     let targets = calibrate_cmd::parse_targets(fit).map_err(input)?;
     let scenario = load(Some(scenario_path)).map_err(input)?;
@@ -791,8 +811,16 @@ fn run_calibrate(
         "the calibrated scenario",
     )?;
     probe_writable(&out).map_err(input)?;
-    let report = calibrate_cmd::run(probes, scenario_path, &scenario, &targets, runout, &out)
-        .map_err(input)?;
+    let report = calibrate_cmd::run(
+        probes,
+        scenario_path,
+        &scenario,
+        &targets,
+        runout,
+        range,
+        &out,
+    )
+    .map_err(input)?;
     let e = &report.equation_error;
     println!(
         "calibrated {} from {} ({:?})",
@@ -822,6 +850,14 @@ fn run_calibrate(
         println!(
             "  casing       δ = {:.4e} ± {:.1e} m, K_s = {:.4e} ± {:.1e} N/m ({} samples in contact)",
             c.clearance_m[0], c.clearance_m[1], c.stiffness_n_per_m[0], c.stiffness_n_per_m[1], c.contact_samples
+        );
+    }
+    if report.input.resampled {
+        println!(
+            "  resampled    steps within {:.3e} of dt (allowed {}): linearly interpolated onto dt; time from 0 at {} s",
+            report.input.max_step_deviation,
+            report.input.resample_tolerance,
+            report.time_origin_s.unwrap_or(0.0)
         );
     }
     println!(

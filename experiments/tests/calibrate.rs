@@ -261,3 +261,65 @@ fn calibrate_with_probe_runout() {
             .unwrap();
     assert_recovered(&report, &spec, 0.02, "30 dB with run-out");
 }
+
+/// The same record with Unix-epoch times printed to 1 µs, `;`-separated, cut by `--to`: the
+/// times are resampled (the report says so), and the fit recovers K0, the damping and the
+/// unbalance within 2 % as from the plain file; a reversed range is refused with exit code 2.
+#[test]
+fn calibrate_reads_epoch_times_and_a_time_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let truth = record(dir.path(), 30.0);
+    let plain = std::fs::read_to_string(dir.path().join("probes.csv")).unwrap();
+    let mut epoch = String::from("time;x;y;speed_rad_s\n");
+    for line in plain.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        let t: f64 = cells[0].parse().unwrap();
+        writeln!(epoch, "{:.6};{}", 1.7e9 + t, cells[1..].join(";")).unwrap();
+    }
+    std::fs::write(dir.path().join("epoch.csv"), epoch).unwrap();
+    let o = rig(
+        &[
+            "calibrate",
+            "epoch.csv",
+            "--scenario",
+            "base.toml",
+            "--to",
+            "1700000007.5",
+            "--out",
+            "cal.toml",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("resampled"));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("cal.json")).unwrap())
+            .unwrap();
+    assert_eq!(report["input"]["resampled"], true);
+    assert_eq!(report["input"]["separator"], "semicolon");
+    let origin = report["time_origin_s"].as_f64().unwrap();
+    assert!((origin - 1.7e9).abs() < 1e-6, "{origin}");
+    assert_recovered(&report, &truth, 0.02, "epoch");
+    let o = rig(
+        &[
+            "calibrate",
+            "epoch.csv",
+            "--scenario",
+            "base.toml",
+            "--from",
+            "1700000005",
+            "--to",
+            "1700000004",
+            "--out",
+            "bad.toml",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("epoch.csv") && e.contains("--to = 1700000004"),
+        "{e}"
+    );
+    assert!(!dir.path().join("bad.toml").exists() && !dir.path().join("bad.json").exists());
+}
