@@ -1,6 +1,10 @@
 //! The analysis of a measured [`ProbeRecord`] (`rig analyze`): spectra, dominant lines, whirl,
 //! 1X and its harmonic ratios, the vibration-level trend and the NWSST time–frequency pipeline.
 //!
+//! [`analyze`] takes a whole record in memory; [`stream`] analyses a file of any length in
+//! windows, in bounded memory, with the same choices per window, and [`view`] holds the bounded
+//! arrays that a recording draws.
+//!
 //! Choices (stated in the report too):
 //! - spectra: Hann window over the whole record, mean removed, amplitude-correct \[m\];
 //!   dominant lines refined with the window's response, at least 4 bins apart;
