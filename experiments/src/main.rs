@@ -76,8 +76,15 @@ enum Command {
     /// Analyse measured probe data (CSV: time, x, y [, z] [, speed_rpm | speed_rad_s]) and write a
     /// recording (.rrd) and a JSON report beside it.
     Analyze {
-        /// Probe file (CSV, SI units: s, m; speed in rpm or rad/s as its column name says).
+        /// Probe file (CSV separated by `,`, `;` or tabs; SI units: s, m; speed in rpm or rad/s as
+        /// its column name says). Read as a stream: any length.
         probes: PathBuf,
+        /// First time to analyse [s], in the file's time base [default: the first row].
+        #[arg(long, allow_hyphen_values = true)]
+        from: Option<f64>,
+        /// Last time to analyse [s], in the file's time base [default: the last row].
+        #[arg(long, allow_hyphen_values = true)]
+        to: Option<f64>,
         /// Recording to write [default: recordings/<file stem>.analysis.rrd].
         #[arg(long)]
         out: Option<PathBuf>,
@@ -173,8 +180,15 @@ enum Command {
     /// a speed column) by constrained least squares (clarabel); write the calibrated scenario, a
     /// JSON report and a recording that overlays the record and the calibrated twin.
     Calibrate {
-        /// Probe file (CSV: time, x, y, speed_rpm or speed_rad_s).
+        /// Probe file (CSV: time, x, y, speed_rpm or speed_rad_s; the `rig analyze` format). Read
+        /// into memory.
         probes: PathBuf,
+        /// First time to fit [s], in the file's time base [default: the first row].
+        #[arg(long, allow_hyphen_values = true)]
+        from: Option<f64>,
+        /// Last time to fit [s], in the file's time base [default: the last row].
+        #[arg(long, allow_hyphen_values = true)]
+        to: Option<f64>,
         /// The base scenario (the rig the record comes from).
         #[arg(long)]
         scenario: PathBuf,
@@ -269,7 +283,21 @@ fn main() -> ExitCode {
             spawn,
         }),
         Command::Check { scenario } => check(&scenario),
-        Command::Analyze { probes, out, quiet } => analyze(&probes, out, quiet),
+        Command::Analyze {
+            probes,
+            from,
+            to,
+            out,
+            quiet,
+        } => analyze(
+            &probes,
+            twin_signal::probes::TimeRange {
+                from_s: from,
+                to_s: to,
+            },
+            out,
+            quiet,
+        ),
         Command::FluidCurves { out, points, modes } => fluid_curves(&out, points, modes),
         Command::Suite { out, jobs, quick } => run_suite(&out, jobs, quick),
         Command::Modes {
@@ -302,11 +330,23 @@ fn main() -> ExitCode {
         Command::SweepMerge { files, out } => sweep_merge(&files, &out),
         Command::Calibrate {
             probes,
+            from,
+            to,
             scenario,
             fit,
             out,
             runout,
-        } => run_calibrate(&probes, &scenario, &fit, out, runout),
+        } => run_calibrate(
+            &probes,
+            &scenario,
+            &fit,
+            out,
+            runout,
+            twin_signal::probes::TimeRange {
+                from_s: from,
+                to_s: to,
+            },
+        ),
         Command::Preset { name } => preset(&name),
     };
     match result {
@@ -451,8 +491,12 @@ fn output_path_with(
     Ok(out)
 }
 
-fn analyze(probes: &Path, out: Option<PathBuf>, quiet: bool) -> Result<(), Failure> {
-    let record = twin_signal::probes::ProbeRecord::from_path(probes).map_err(input)?;
+fn analyze(
+    probes: &Path,
+    range: twin_signal::probes::TimeRange,
+    out: Option<PathBuf>,
+    quiet: bool,
+) -> Result<(), Failure> {
     let stem = probes
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -462,10 +506,15 @@ fn analyze(probes: &Path, out: Option<PathBuf>, quiet: bool) -> Result<(), Failu
     probe_writable(&out).map_err(input)?;
     probe_writable(&json).map_err(input)?;
     // The file is the only input: a record the analysis refuses (e.g. sampled too slowly for
-    // the band) is bad input too.
-    let analysis =
-        twin_signal::analyze::analyze(&record, &probes.display().to_string()).map_err(input)?;
-    twin_recording::analysis::write_analysis_recording(&out, &analysis)
+    // the band) is bad input too. The file is read as a stream, in windows.
+    let analysis = twin_signal::analyze::stream::analyze_file(
+        twin_signal::probes::Source::File(probes),
+        range,
+        &probes.display().to_string(),
+        twin_signal::analyze::stream::WINDOW,
+    )
+    .map_err(input)?;
+    twin_recording::analysis::write_analysis_view(&out, &analysis)
         .map_err(|e| Failure::Run(e.into()))?;
     write_json(&json, &analysis.report).map_err(Failure::Run)?;
     if !quiet {
@@ -729,6 +778,7 @@ fn run_calibrate(
     fit: &str,
     out: Option<PathBuf>,
     runout: bool,
+    range: twin_signal::probes::TimeRange,
 ) -> Result<(), Failure> {
     let targets = calibrate_cmd::parse_targets(fit).map_err(input)?;
     let scenario = load(Some(scenario_path)).map_err(input)?;
@@ -742,8 +792,16 @@ fn run_calibrate(
         "the calibrated scenario",
     )?;
     probe_writable(&out).map_err(input)?;
-    let report = calibrate_cmd::run(probes, scenario_path, &scenario, &targets, runout, &out)
-        .map_err(input)?;
+    let report = calibrate_cmd::run(
+        probes,
+        scenario_path,
+        &scenario,
+        &targets,
+        runout,
+        range,
+        &out,
+    )
+    .map_err(input)?;
     let e = &report.equation_error;
     println!(
         "calibrated {} from {} ({:?})",
@@ -773,6 +831,14 @@ fn run_calibrate(
         println!(
             "  casing       δ = {:.4e} ± {:.1e} m, K_s = {:.4e} ± {:.1e} N/m ({} samples in contact)",
             c.clearance_m[0], c.clearance_m[1], c.stiffness_n_per_m[0], c.stiffness_n_per_m[1], c.contact_samples
+        );
+    }
+    if report.input.resampled {
+        println!(
+            "  resampled    steps within {:.3e} of dt (allowed {}): linearly interpolated onto dt; time from 0 at {} s",
+            report.input.max_step_deviation,
+            report.input.resample_tolerance,
+            report.time_origin_s.unwrap_or(0.0)
         );
     }
     println!(
