@@ -91,6 +91,12 @@ enum Command {
         /// No summary screen.
         #[arg(long)]
         quiet: bool,
+        /// Also send the analysis's recording to a running Rerun viewer at this gRPC address.
+        #[arg(long, num_args = 0..=1, default_missing_value = run_cmd::DEFAULT_VIEWER)]
+        connect: Option<String>,
+        /// Start a Rerun viewer (`rerun` on the PATH) and send the analysis to it.
+        #[arg(long)]
+        spawn: bool,
     },
     /// Regenerate the paper's Figure 6: the hydrodynamic force F_X/(ρ g X0 W²) of the tank's
     /// liquid (eq 36–37 with the sum over the modes) against ξ11 h/W and against hΩ²/g, as CSV
@@ -289,6 +295,8 @@ fn main() -> ExitCode {
             to,
             out,
             quiet,
+            connect,
+            spawn,
         } => analyze(
             &probes,
             twin_signal::probes::TimeRange {
@@ -297,6 +305,7 @@ fn main() -> ExitCode {
             },
             out,
             quiet,
+            (connect.as_deref(), spawn),
         ),
         Command::FluidCurves { out, points, modes } => fluid_curves(&out, points, modes),
         Command::Suite { out, jobs, quick } => run_suite(&out, jobs, quick),
@@ -496,6 +505,7 @@ fn analyze(
     range: twin_signal::probes::TimeRange,
     out: Option<PathBuf>,
     quiet: bool,
+    (connect, spawn): (Option<&str>, bool),
 ) -> Result<(), Failure> {
     let stem = probes
         .file_stem()
@@ -505,6 +515,7 @@ fn analyze(
     let json = out.with_extension("json");
     probe_writable(&out).map_err(input)?;
     probe_writable(&json).map_err(input)?;
+    let live = run_cmd::viewer(connect, spawn)?;
     // The file is the only input: a record the analysis refuses (e.g. sampled too slowly for
     // the band) is bad input too. The file is read as a stream, in windows.
     let analysis = twin_signal::analyze::stream::analyze_file(
@@ -514,7 +525,7 @@ fn analyze(
         twin_signal::analyze::stream::WINDOW,
     )
     .map_err(input)?;
-    twin_recording::analysis::write_analysis_view(&out, &analysis)
+    twin_recording::analysis::write_analysis_view(&out, &analysis, &live)
         .map_err(|e| Failure::Run(e.into()))?;
     write_json(&json, &analysis.report).map_err(Failure::Run)?;
     if !quiet {

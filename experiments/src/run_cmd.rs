@@ -228,11 +228,11 @@ pub fn check_output(flag: &str, path: &Path) -> Result<()> {
 }
 
 /// The viewer to stream to: `--connect [URL]`, or `--spawn` (a viewer started first).
-fn live(args: &RunArgs) -> Result<Live, Failure> {
-    if args.spawn {
+pub fn viewer(connect: Option<&str>, spawn: bool) -> Result<Live, Failure> {
+    if spawn {
         spawn_viewer().map_err(input)?;
     }
-    let url = match (&args.connect, args.spawn) {
+    let url = match (connect, spawn) {
         (Some(url), _) => {
             if !url.starts_with("rerun+http://") && !url.starts_with("rerun+https://") {
                 return Err(input(anyhow::anyhow!(
@@ -240,15 +240,15 @@ fn live(args: &RunArgs) -> Result<Live, Failure> {
                      default {DEFAULT_VIEWER})"
                 )));
             }
-            url.clone()
+            url.to_owned()
         }
         (None, true) => DEFAULT_VIEWER.to_owned(),
         (None, false) => return Ok(Live::None),
     };
     // A viewer that is not there is said before the run; one started by --spawn is given the
     // time to open its port.
-    let within = std::time::Duration::from_secs(if args.spawn { 15 } else { 1 });
-    let flag = if args.connect.is_some() {
+    let within = std::time::Duration::from_secs(if spawn { 15 } else { 1 });
+    let flag = if connect.is_some() {
         "--connect"
     } else {
         "--spawn"
@@ -295,7 +295,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         }
         check_output("--csv", csv).map_err(input)?;
     }
-    let live = live(&args)?;
+    let live = viewer(args.connect.as_deref(), args.spawn)?;
     let interrupts = Interrupts::install().map_err(Failure::Run)?;
 
     let bar = if args.quiet {

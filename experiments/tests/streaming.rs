@@ -71,6 +71,50 @@ fn free_port() -> u16 {
     l.local_addr().unwrap().port()
 }
 
+/// A Rerun gRPC server (the viewer's own, from `re_grpc_server`) on a loopback port, listening:
+/// what it receives, its port, and the runtime and handle that keep it serving.
+fn viewer_on_loopback() -> (
+    re_log_channel::LogReceiver,
+    u16,
+    (tokio::runtime::Runtime, re_grpc_server::MessageProxyHandle),
+) {
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    let port = free_port();
+    let addr: std::net::SocketAddr = format!("127.0.0.1:{port}").parse().unwrap();
+    let (rx, handle) = {
+        let _guard = rt.enter();
+        re_grpc_server::spawn_with_recv(
+            addr,
+            re_grpc_server::ServerOptions::default(),
+            re_grpc_server::shutdown::never(),
+        )
+    };
+    // The server listens once its task has run (a run waits 1 s for a viewer).
+    let up = Instant::now();
+    while std::net::TcpStream::connect(addr).is_err() {
+        assert!(
+            up.elapsed() < Duration::from_secs(30),
+            "the server does not listen"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    (rx, port, (rt, handle))
+}
+
+/// The messages `rx` receives until none came for `quiet`.
+fn drain(rx: &re_log_channel::LogReceiver, quiet: Duration) -> Vec<LogMsg> {
+    let mut out = Vec::new();
+    while let Ok(msg) = rx.recv_timeout(quiet) {
+        if let re_log_channel::SmartMessagePayload::Msg(
+            re_log_channel::DataSourceMessage::LogMsg(m),
+        ) = msg.payload
+        {
+            out.push(m);
+        }
+    }
+    out
+}
+
 /// A child process killed if the test fails before it ends, so that no run outlives its test.
 struct Running(std::process::Child);
 
@@ -420,24 +464,7 @@ fn the_csv_of_a_run_is_a_probe_record_of_the_same_run() {
 /// arrives first, samples arrive before the run ends, and every sample of the file arrives.
 #[test]
 fn a_live_viewer_receives_the_run_as_it_goes() {
-    let rt = tokio::runtime::Runtime::new().unwrap();
-    let _guard = rt.enter();
-    let port = free_port();
-    let addr: std::net::SocketAddr = format!("127.0.0.1:{port}").parse().unwrap();
-    let (rx, _server) = re_grpc_server::spawn_with_recv(
-        addr,
-        re_grpc_server::ServerOptions::default(),
-        re_grpc_server::shutdown::never(),
-    );
-    // The server listens once its task has run (the run itself waits 1 s for a viewer).
-    let up = Instant::now();
-    while std::net::TcpStream::connect(addr).is_err() {
-        assert!(
-            up.elapsed() < Duration::from_secs(30),
-            "the server does not listen"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let (rx, port, _server) = viewer_on_loopback();
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(
         dir.path().join("live.toml"),
@@ -575,4 +602,43 @@ fn a_silent_viewer_is_let_go_and_the_files_are_whole() {
     let file = rows_in(decode(&dir.path().join("s.rrd")), "/signals/disc/x");
     assert_eq!(file.rows as u64, summary["samples"].as_u64().unwrap());
     assert_eq!(files_in(dir.path()), ["s.json", "s.rrd", "s.toml"]);
+}
+
+/// `rig analyze --connect` sends the analysis's recording to a running viewer as well as to its
+/// file: the same probe rows arrive in both.
+#[test]
+fn an_analysis_goes_to_a_live_viewer_too() {
+    let (rx, port, _server) = viewer_on_loopback();
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("p.toml"),
+        "preset = \"bench\"\n[drive]\nprofile = \"constant\"\nspeed_rpm = 900.0\n\
+         [simulation]\nduration = 2.0\n",
+    )
+    .unwrap();
+    let o = rig(
+        &[
+            "run", "p.toml", "--out", "p.rrd", "--csv", "p.csv", "--quiet",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let o = rig(
+        &[
+            "analyze",
+            "p.csv",
+            "--out",
+            "a.rrd",
+            "--connect",
+            &url,
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let live = rows_in(drain(&rx, Duration::from_secs(2)), "/signals/probe/x");
+    let file = rows_in(decode(&dir.path().join("a.rrd")), "/signals/probe/x");
+    assert!(file.rows > 100, "{file:?}");
+    assert_eq!(live, file);
 }

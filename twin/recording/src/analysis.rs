@@ -16,7 +16,7 @@
 //! - `/summary` — the report, markdown.
 
 use crate::common::{colormap, log_orbit_origin, log_series, rgb, RecResult};
-use crate::rrd_file::{write_rrd_atomically, RecordingName};
+use crate::rrd_file::{write_rrd_atomically, Live, RecordingName};
 use crate::writer::{fnv1a, RecordingError};
 use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
@@ -170,12 +170,16 @@ fn blueprint(tf_title: String) -> Blueprint {
 /// Writes the recording of an in-memory analysis to `path` atomically (to its temporary, renamed
 /// once flushed).
 pub fn write_analysis_recording(path: &Path, analysis: &Analysis) -> Result<(), RecordingError> {
-    write_analysis_view(path, &analysis.view())
+    write_analysis_view(path, &analysis.view(), &Live::None)
 }
 
 /// Writes the recording of an analysis's bounded arrays (in-memory or streamed) to `path`
-/// atomically.
-pub fn write_analysis_view(path: &Path, analysis: &AnalysisView) -> Result<(), RecordingError> {
+/// atomically, and to a live viewer too when `live` names one.
+pub fn write_analysis_view(
+    path: &Path,
+    analysis: &AnalysisView,
+    live: &Live,
+) -> Result<(), RecordingError> {
     let summary_md = twin_signal::analyze::summary_markdown(&analysis.report);
     let r = &analysis.report;
     let (t0, t1) = (r.start_s, r.start_s + r.duration_s);
@@ -193,7 +197,7 @@ pub fn write_analysis_view(path: &Path, analysis: &AnalysisView) -> Result<(), R
         name: format!("{} (analysis)", r.source),
         id: Some(id),
     };
-    write_rrd_atomically(path, name, blueprint(title), |rec| {
+    write_rrd_atomically(path, name, blueprint(title), live, |rec| {
         log_all(rec, analysis, &summary_md, [t0, t1, f0, f1])
     })
 }

@@ -7,7 +7,7 @@
 //! vector's path in µm, `/spectra/{measured_x,twin_x}` the spectra of X.
 
 use crate::common::{log_series, rgb, TIMELINE};
-use crate::rrd_file::{write_rrd_atomically, RecordingName};
+use crate::rrd_file::{write_rrd_atomically, Live, RecordingName};
 use crate::writer::{RecordingError, GIT_COMMIT, VERSION};
 use rerun::blueprint::{
     BarChartView, Blueprint, Horizontal, Spatial2DView, Spatial3DView, Tabs, TextDocumentView,
@@ -68,6 +68,7 @@ pub fn write_overlay_recording(
             ])
             .into(),
         ])),
+        &Live::None,
         |rec| {
             let t0 = time.first().copied().unwrap_or(0.0);
             let t: Vec<f64> = time.iter().map(|v| v - t0).collect();

@@ -5,7 +5,7 @@
 //! diagram as a table and the critical speeds (the crossings with 1X … 3X).
 
 use crate::common::rgb;
-use crate::rrd_file::{write_rrd_atomically, RecordingName};
+use crate::rrd_file::{write_rrd_atomically, Live, RecordingName};
 use crate::writer::{RecordingError, GIT_COMMIT, VERSION};
 use rerun::blueprint::{Blueprint, Horizontal, TextDocumentView, TimeSeriesView};
 use rerun::{RecordingStream, TimeColumn};
@@ -33,6 +33,7 @@ pub fn write_campbell_recording(
                 .with_origin("/campbell/table")
                 .into(),
         ])),
+        &Live::None,
         |rec| log_all(rec, table, text_md),
     )
 }

@@ -428,15 +428,17 @@ impl RrdStream {
     }
 }
 
-/// Writes a recording with the layout `blueprint` to `path` atomically: the layout first (a
-/// viewer that sees data before a layout may build its own), then what `log` logs, flushed.
+/// Writes a recording with the layout `blueprint` to `path` atomically (and to a live viewer
+/// when `live` names one): the layout first (a viewer that sees data before a layout may build
+/// its own), then what `log` logs, flushed.
 pub(crate) fn write_rrd_atomically(
     path: &Path,
     name: RecordingName,
     blueprint: Blueprint,
+    live: &Live,
     log: impl FnOnce(&RecordingStream) -> Result<(), WriteError>,
 ) -> Result<(), RecordingError> {
-    let stream = RrdStream::create(path, name, blueprint, &Live::None, Footer::Write)?;
+    let stream = RrdStream::create(path, name, blueprint, live, Footer::Write)?;
     log(stream.rec()).map_err(|source| RecordingError::from_write(path, source))?;
     stream.finish()?.commit()
 }

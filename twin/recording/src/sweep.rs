@@ -8,7 +8,7 @@
 
 use crate::common::colormap;
 use crate::common::rgb;
-use crate::rrd_file::{write_rrd_atomically, RecordingName};
+use crate::rrd_file::{write_rrd_atomically, Live, RecordingName};
 use crate::writer::{RecordingError, GIT_COMMIT, VERSION};
 use rerun::blueprint::{Blueprint, Horizontal, Spatial2DView, TextDocumentView, TimeSeriesView};
 use rerun::TimeColumn;
@@ -48,6 +48,7 @@ pub fn write_sweep_recording(
                 .with_origin("/sweep/notes")
                 .into(),
         ])),
+        &Live::None,
         |rec| {
             let rpm: Vec<i64> = columns.iter().map(|c| c.rpm.round() as i64).collect();
             rec.log_static(
