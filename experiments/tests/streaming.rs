@@ -115,6 +115,32 @@ fn drain(rx: &re_log_channel::LogReceiver, quiet: Duration) -> Vec<LogMsg> {
     out
 }
 
+/// Whether the layout is whole before the first data: every message of the blueprint store, and
+/// the command that makes it the default, come before the first chunk of the recording other
+/// than its properties.
+fn layout_before_data(messages: &[LogMsg]) -> bool {
+    let first_data = messages.iter().position(|m| match m {
+        LogMsg::ArrowMsg(store, arrow) if store.is_recording() => {
+            Chunk::from_arrow_msg(arrow)
+                .unwrap()
+                .entity_path()
+                .to_string()
+                != "/__properties"
+        }
+        _ => false,
+    });
+    let activation = messages
+        .iter()
+        .position(|m| matches!(m, LogMsg::BlueprintActivationCommand(c) if c.make_default));
+    let last_layout = messages
+        .iter()
+        .rposition(|m| matches!(m, LogMsg::ArrowMsg(s, _) if !s.is_recording()));
+    match (first_data, activation, last_layout) {
+        (Some(data), Some(activation), Some(layout)) => layout < activation && activation < data,
+        _ => false,
+    }
+}
+
 /// A child process killed if the test fails before it ends, so that no run outlives its test.
 struct Running(std::process::Child);
 
@@ -527,15 +553,7 @@ fn a_live_viewer_receives_the_run_as_it_goes() {
         "{while_running} chunks before the run ended"
     );
     // The layout first: the blueprint's messages before the first data chunk.
-    let first_data = received
-        .iter()
-        .position(|m| matches!(m, LogMsg::ArrowMsg(s, _) if s.is_recording()))
-        .unwrap();
-    let first_blueprint = received
-        .iter()
-        .position(|m| matches!(m, LogMsg::ArrowMsg(s, _) if !s.is_recording()))
-        .unwrap();
-    assert!(first_blueprint < first_data);
+    assert!(layout_before_data(&received));
     let summary = json(&dir.path().join("live.json"));
     let live = rows_in(received, "/signals/disc/x");
     let file = rows_in(decode(&dir.path().join("live.rrd")), "/signals/disc/x");
@@ -641,4 +659,44 @@ fn an_analysis_goes_to_a_live_viewer_too() {
     let file = rows_in(decode(&dir.path().join("a.rrd")), "/signals/probe/x");
     assert!(file.rows > 100, "{file:?}");
     assert_eq!(live, file);
+}
+
+/// A recording opens in the viewer under its name and in its own layout: its store is announced
+/// once, first, with its properties (the name); the layout's messages all come before the command
+/// that makes it the application's default. (A stream made buffered and given its sinks later
+/// announced the store twice and lost the properties, and the viewer fell back to its own
+/// layout.)
+#[test]
+fn a_recording_opens_with_its_name_and_layout() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("n.toml"),
+        "preset = \"bench\"\n[simulation]\nduration = 1.0\n",
+    )
+    .unwrap();
+    let o = rig(&["run", "n.toml", "--out", "n.rrd", "--quiet"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let messages = decode(&dir.path().join("n.rrd"));
+    assert!(
+        matches!(&messages[0], LogMsg::SetStoreInfo(s) if s.info.store_id.is_recording()),
+        "the first message announces the recording"
+    );
+    let announced = messages
+        .iter()
+        .filter(|m| matches!(m, LogMsg::SetStoreInfo(s) if s.info.store_id.is_recording()))
+        .count();
+    assert_eq!(announced, 1);
+    let named = messages.iter().any(|m| match m {
+        LogMsg::ArrowMsg(store, arrow) if store.is_recording() => {
+            let chunk = Chunk::from_arrow_msg(arrow).unwrap();
+            chunk.entity_path().to_string() == "/__properties"
+                && chunk
+                    .components()
+                    .keys()
+                    .any(|c| c.to_string().contains("RecordingInfo:name"))
+        }
+        _ => false,
+    });
+    assert!(named, "the recording's name is in its properties");
+    assert!(layout_before_data(&messages));
 }

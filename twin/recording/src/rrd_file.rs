@@ -266,24 +266,26 @@ impl RrdStream {
             encoder: Some(encoder),
             error: None,
         }));
-        let mut builder = rerun::RecordingStreamBuilder::new(APP_ID)
-            .recording_name(name.name)
-            .with_default_blueprint(blueprint);
+        let builder = rerun::RecordingStreamBuilder::new(APP_ID).recording_name(name.name);
+        // A file opens in its layout unless the viewer holds one the user made for the twin (the
+        // layout is the application's default). A running viewer has already made a layout of
+        // its own for the recording by the time the layout arrives (it draws between messages):
+        // streamed live, the layout is made the active one.
+        let mut builder = match live {
+            Live::None => builder.with_default_blueprint(blueprint),
+            Live::Connect(_) => builder.with_blueprint(blueprint),
+        };
         if let Some(id) = name.id {
-            builder = builder.recording_id(id);
+            // A recording id of one's own turns the recording's properties (its name) off.
+            builder = builder.recording_id(id).send_properties(true);
         }
-        let rec = builder
-            .buffered()
-            .map_err(|e| write_error(WriteError::Stream(e)))?;
-        let file_sink = Box::new(RrdFileSink {
+        let file_sink: Box<dyn LogSink> = Box::new(RrdFileSink {
             state: state.clone(),
         });
         let live_dropped = Arc::new(AtomicBool::new(false));
+        let mut sinks = vec![file_sink];
         let live_url = match live {
-            Live::None => {
-                rec.set_sink(file_sink);
-                None
-            }
+            Live::None => None,
             Live::Connect(url) => {
                 let uri: rerun::external::re_uri::ProxyUri =
                     url.parse().map_err(|e: rerun::external::re_uri::Error| {
@@ -292,13 +294,20 @@ impl RrdStream {
                 let viewer = LiveSink::new(uri, live_dropped.clone()).map_err(|e| {
                     write_error(WriteError::Other(format!("the viewer thread: {e}")))
                 })?;
-                let viewer: Box<dyn LogSink> = Box::new(viewer);
-                rec.set_sink(Box::new(rerun::sink::MultiSink::new(vec![
-                    file_sink, viewer,
-                ])));
+                sinks.push(Box::new(viewer));
                 Some(url.clone())
             }
         };
+        // The stream is made with its sinks, so that the layout, sent as it is made, reaches
+        // them first (a stream made buffered and given its sinks later loses the viewer's
+        // default layout).
+        let rec = builder
+            .set_sinks(sinks)
+            .map_err(|e| write_error(WriteError::Stream(e)))?;
+        // The layout goes to the sinks on the stream's message channel and the data on its
+        // batcher's: flushed here, the layout is whole in the file (and the viewer) before the
+        // first data, and the viewer never builds a layout of its own.
+        let _ = rec.flush_with_timeout(LIVE_FLUSH_TIMEOUT);
         let stream = RrdStream {
             rec,
             state,
