@@ -79,10 +79,10 @@ enum Command {
         /// Probe file (CSV separated by `,`, `;` or tabs; SI units: s, m; speed in rpm or rad/s as
         /// its column name says). Read as a stream: any length.
         probes: PathBuf,
-        /// First time to analyse [s], in the file's time base [default: the first row].
+        /// First time to analyse (s), in the file's time base [default: the first row].
         #[arg(long, allow_hyphen_values = true)]
         from: Option<f64>,
-        /// Last time to analyse [s], in the file's time base [default: the last row].
+        /// Last time to analyse (s), in the file's time base [default: the last row].
         #[arg(long, allow_hyphen_values = true)]
         to: Option<f64>,
         /// Recording to write [default: recordings/<file stem>.analysis.rrd].
@@ -189,10 +189,10 @@ enum Command {
         /// Probe file (CSV: time, x, y, speed_rpm or speed_rad_s; the `rig analyze` format). Read
         /// into memory.
         probes: PathBuf,
-        /// First time to fit [s], in the file's time base [default: the first row].
+        /// First time to fit (s), in the file's time base [default: the first row].
         #[arg(long, allow_hyphen_values = true)]
         from: Option<f64>,
-        /// Last time to fit [s], in the file's time base [default: the last row].
+        /// Last time to fit (s), in the file's time base [default: the last row].
         #[arg(long, allow_hyphen_values = true)]
         to: Option<f64>,
         /// The base scenario (the rig the record comes from).
