@@ -186,7 +186,7 @@ struct Recording {
     bare: Vec<String>,
     /// The application ids of the recording store's messages (one is expected).
     application_ids: BTreeSet<String>,
-    /// Whether a blueprint chunk came before the first data chunk.
+    /// Whether a blueprint chunk came before the first data chunk (Rerun's `/__properties` aside).
     blueprint_first: bool,
 }
 
@@ -210,16 +210,17 @@ fn read_rrd(path: &Path) -> Recording {
             blueprint_seen = true;
             continue;
         }
-        if !data_seen {
-            data_seen = true;
-            rec.blueprint_first = blueprint_seen;
-        }
         rec.application_ids
             .insert(store.application_id().as_str().to_owned());
         let chunk = Chunk::from_arrow_msg(arrow).expect("an arrow message is a chunk");
         let entity = chunk.entity_path().to_string();
+        // Rerun's own `/__properties` (the recording's name) announce the recording: not data.
         if entity.starts_with("/__") {
             continue;
+        }
+        if !data_seen {
+            data_seen = true;
+            rec.blueprint_first = blueprint_seen;
         }
         for descriptor in chunk.component_descriptors() {
             let Some(archetype) = descriptor.archetype else {
