@@ -89,16 +89,6 @@ pub(crate) fn log_series(
     times: &[f64],
     values: &[f64],
 ) -> RecResult {
-    rec.log_static(
-        path,
-        &rerun::SeriesLines::new()
-            .with_names([name])
-            .with_colors([color]),
-    )?;
-    rec.send_columns(
-        path,
-        [time_column(times.iter().copied())],
-        rerun::Scalars::new(values.iter().copied()).columns_of_unit_batches()?,
-    )?;
-    Ok(())
+    style_series(rec, path, name, color)?;
+    send_scalars(rec, path, times, values)
 }

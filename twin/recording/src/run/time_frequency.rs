@@ -161,13 +161,14 @@ impl MapBuilder {
         rec.log_static(
             "/tf/axes",
             &rerun::TextDocument::from_markdown(format!(
-                "# Time–frequency map of X
-
-             - horizontal: time {t0:.3} s (left) to {t1:.3} s (right), segment centres, {cols} columns
-             - vertical: frequency 0 (bottom) to {f1:.1} Hz (top), linear, {df:.3} Hz bins (Hann segments              of {seg} samples, {segs:.3} s)
-             - colour: amplitude in dB re the map's maximum, −{db} dB (black) to 0 dB (pale yellow)
-             - lines: the orders ½X, 1X … 5X of the disc speed
-",
+                "# Time–frequency map of X\n\n\
+             - horizontal: time {t0:.3} s (left) to {t1:.3} s (right), segment centres, {cols} \
+             columns\n\
+             - vertical: frequency 0 (bottom) to {f1:.1} Hz (top), linear, {df:.3} Hz bins (Hann \
+             segments of {seg} samples, {segs:.3} s)\n\
+             - colour: amplitude in dB re the map's maximum, −{db} dB (black) to 0 dB (pale \
+             yellow)\n\
+             - lines: the orders ½X, 1X … 5X of the disc speed\n",
                 t0 = w.time_s[0],
                 t1 = w.time_s[cols - 1],
                 f1 = w.freq_hz[bins - 1],
