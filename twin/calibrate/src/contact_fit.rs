@@ -36,9 +36,10 @@
 //! [`LowPass::edge_samples`] lags, as in (a); `δ = P/K_s` by the delta
 //! method.
 
-use super::qp::{solve_lsq, LsqProblem};
 use super::{spectral_derivatives, CalibrationError, JeffcottParams, LowPass, ProbeErrors, Result};
+use crate::passes::{for_each_block, InMemory, RecordPasses, DEFAULT_BLOCK_SAMPLES};
 use crate::record::Samples;
+use crate::{solve_normal, NeweyWest, NormalEquations};
 use nalgebra::{DMatrix, DVector};
 use rustfft::num_complex::Complex64;
 use std::time::Instant;
@@ -74,6 +75,9 @@ pub struct ContactFitOptions {
     pub selection: ContactSelection,
     /// Iteration limit of [`ContactSelection::Auto`] (default 30).
     pub max_iterations: usize,
+    /// Samples per block of the differentiator; `None` =
+    /// [`DEFAULT_BLOCK_SAMPLES`] or ten edges, whichever is more.
+    pub block_samples: Option<usize>,
 }
 
 impl Default for ContactFitOptions {
@@ -83,6 +87,7 @@ impl Default for ContactFitOptions {
             edge_samples: None,
             selection: ContactSelection::Auto,
             max_iterations: 30,
+            block_samples: None,
         }
     }
 }
@@ -120,102 +125,167 @@ pub struct ContactFit {
     pub elapsed_s: f64,
 }
 
-/// Radius and radial/tangential residual force per sample.
-struct Residual {
-    idx: Vec<usize>,
-    r: Vec<f64>,
-    fr: Vec<f64>,
-    ft: Vec<f64>,
-    sgn: Vec<f64>,
+/// Bins of the radius histogram: the contact selection and the hinge profile are resolved to
+/// `r_max / 65 536` (about 17 nm for a 1.1 mm orbit).
+const RADIUS_BINS: usize = 1 << 16;
+
+/// Sums over a set of samples of the radius `r` \[m\], the radial residual force `F_r` \[N\] and
+/// the tangential one signed by the spin, `F_t sgn Ω` \[N\]: what the radial fit, the hinge
+/// profile and the friction estimate need of them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Moments {
+    n: usize,
+    r_min: f64,
+    r_max: f64,
+    s1: f64,
+    s2: f64,
+    f1: f64,
+    rf: f64,
+    f2: f64,
+    t1: f64,
+    tr: f64,
 }
 
-fn residual_force(
-    rec: &Samples<'_>,
-    rotor: &JeffcottParams,
-    probe: &ProbeErrors,
-    lp: &LowPass,
-    edge: usize,
-) -> Result<Residual> {
-    let n = rec.len();
-    let phi = rec.phase();
-    let e: Vec<Complex64> = phi.iter().map(|&p| Complex64::from_polar(1.0, p)).collect();
-    let [z0, z1, z2] = spectral_derivatives(&rec.z(), rec.dt(), lp)?;
-    let [e0, e1, e2] = spectral_derivatives(&e, rec.dt(), lp)?;
-    let o = Complex64::new(probe.offset_x, probe.offset_y);
-    let ro = Complex64::new(probe.runout_c, probe.runout_s);
-    let u = rotor.unbalance_vector();
-    let mut out = Residual {
-        idx: Vec::new(),
-        r: Vec::new(),
-        fr: Vec::new(),
-        ft: Vec::new(),
-        sgn: Vec::new(),
-    };
-    for i in edge..n.saturating_sub(edge) {
-        let z = z0[i] - o - ro * e0[i];
-        let zd = z1[i] - ro * e1[i];
-        let zdd = z2[i] - ro * e2[i];
-        let f = zdd * rotor.mass + zd * rotor.damping + z * rotor.stiffness + u * e2[i];
-        let r = z.norm();
-        if r == 0.0 {
-            continue;
+impl Default for Moments {
+    fn default() -> Self {
+        Self {
+            n: 0,
+            r_min: f64::INFINITY,
+            r_max: 0.0,
+            s1: 0.0,
+            s2: 0.0,
+            f1: 0.0,
+            rf: 0.0,
+            f2: 0.0,
+            t1: 0.0,
+            tr: 0.0,
         }
-        let proj = f * (z / r).conj();
-        out.idx.push(i);
-        out.r.push(r);
-        out.fr.push(proj.re);
-        out.ft.push(proj.im);
-        out.sgn.push(rec.speed()[i].signum());
     }
-    Ok(out)
+}
+
+impl Moments {
+    fn push(&mut self, r: f64, fr: f64, ft_sgn: f64) {
+        self.n += 1;
+        self.r_min = self.r_min.min(r);
+        self.r_max = self.r_max.max(r);
+        self.s1 += r;
+        self.s2 += r * r;
+        self.f1 += fr;
+        self.rf += r * fr;
+        self.f2 += fr * fr;
+        self.t1 += ft_sgn;
+        self.tr += r * ft_sgn;
+    }
+    fn add(&mut self, o: &Moments) {
+        self.n += o.n;
+        self.r_min = self.r_min.min(o.r_min);
+        self.r_max = self.r_max.max(o.r_max);
+        self.s1 += o.s1;
+        self.s2 += o.s2;
+        self.f1 += o.f1;
+        self.rf += o.rf;
+        self.f2 += o.f2;
+        self.t1 += o.t1;
+        self.tr += o.tr;
+    }
+}
+
+/// The samples' moments by radius: bin `j` holds `j·w ≤ r < (j+1)·w`; the width doubles (pairs
+/// of bins merge, exactly) whenever a radius beyond the last bin arrives.
+struct RadiusHistogram {
+    width: f64,
+    bins: Vec<Moments>,
+}
+
+impl RadiusHistogram {
+    fn new() -> Self {
+        Self {
+            width: 0.0,
+            bins: vec![Moments::default(); RADIUS_BINS],
+        }
+    }
+    fn push(&mut self, r: f64, fr: f64, ft_sgn: f64) {
+        if self.width == 0.0 {
+            self.width = 2.0 * r / RADIUS_BINS as f64;
+        }
+        while r >= self.width * RADIUS_BINS as f64 {
+            for j in 0..RADIUS_BINS / 2 {
+                let mut m = self.bins[2 * j];
+                m.add(&self.bins[2 * j + 1]);
+                self.bins[j] = m;
+            }
+            for b in &mut self.bins[RADIUS_BINS / 2..] {
+                *b = Moments::default();
+            }
+            self.width *= 2.0;
+        }
+        let j = ((r / self.width) as usize).min(RADIUS_BINS - 1);
+        self.bins[j].push(r, fr, ft_sgn);
+    }
+    /// The first bin whose lower edge is at or above `d` \[m\] (nearest edge).
+    fn bin_of(&self, d: f64) -> usize {
+        if self.width > 0.0 {
+            ((d / self.width).round().max(0.0) as usize).min(RADIUS_BINS)
+        } else {
+            0
+        }
+    }
+    fn above(&self, j: usize) -> Moments {
+        let mut m = Moments::default();
+        for b in &self.bins[j.min(RADIUS_BINS)..] {
+            m.add(b);
+        }
+        m
+    }
+    fn total(&self) -> Moments {
+        self.above(0)
+    }
+    /// Lower edge \[m\] of the bin holding the sample of rank `k` (0 = smallest radius).
+    fn rank_edge(&self, k: usize) -> usize {
+        let mut seen = 0;
+        for (j, b) in self.bins.iter().enumerate() {
+            seen += b.n;
+            if seen > k {
+                return j;
+            }
+        }
+        RADIUS_BINS - 1
+    }
 }
 
 struct Lin {
     k: f64,
     p: f64,
-    cov: [[f64; 2]; 2],
+    sol: crate::LsqSolution,
     r_min: f64,
     r_max: f64,
-    cond: f64,
-    scond: f64,
-    status: String,
     active: Vec<&'static str>,
 }
 
-fn fit_selected(res: &Residual, sel: &[usize], lag: usize) -> Result<Lin> {
-    let n = sel.len();
-    if n < 8 {
+/// The radial fit `F_r = −K_s r + P` over the samples summed in `m`, with `K_s ≥ 0`, `P ≥ 0` and
+/// `P ≤ r_min K_s`; classical covariance (the robust one needs the samples again).
+fn fit_selected(m: &Moments) -> Result<Lin> {
+    if m.n < 8 {
         return Err(CalibrationError::TooFewSamples {
             field: "contact samples",
-            value: n,
+            value: m.n,
             required: 8,
         });
     }
-    let mut a = DMatrix::zeros(n, 2);
-    let mut b = DVector::zeros(n);
-    let (mut r_min, mut r_max) = (f64::INFINITY, 0.0f64);
-    for (row, &j) in sel.iter().enumerate() {
-        a[(row, 0)] = -res.r[j];
-        a[(row, 1)] = 1.0;
-        b[row] = res.fr[j];
-        r_min = r_min.min(res.r[j]);
-        r_max = r_max.max(res.r[j]);
-    }
+    let mut ne = NormalEquations::new(2);
+    ne.gram[(0, 0)] = m.s2;
+    ne.gram[(0, 1)] = -m.s1;
+    ne.gram[(1, 0)] = -m.s1;
+    ne.gram[(1, 1)] = m.n as f64;
+    ne.atb[0] = -m.rf;
+    ne.atb[1] = m.f1;
+    ne.btb = m.f2;
+    ne.rows = m.n;
     let lower = [0.0, 0.0];
-    let g = DMatrix::from_row_slice(1, 2, &[-r_min, 1.0]);
+    let g = DMatrix::from_row_slice(1, 2, &[-m.r_min, 1.0]);
     let h = DVector::from_vec(vec![0.0]);
     let names = ["contact stiffness K_s", "K_s * clearance"];
-    let pb = LsqProblem {
-        a: &a,
-        b: &b,
-        weights: None,
-        lower: Some(&lower),
-        upper: None,
-        inequalities: Some((&g, &h)),
-        names: Some(&names),
-    };
-    let sol = solve_lsq(&pb)?;
-    let cov = sol.robust_covariance(&pb, 1, lag)?;
+    let sol = solve_normal(&ne, Some(&lower), None, Some((&g, &h)), Some(&names))?;
     let active = sol
         .active_constraints
         .iter()
@@ -229,19 +299,18 @@ fn fit_selected(res: &Residual, sel: &[usize], lag: usize) -> Result<Lin> {
     Ok(Lin {
         k: sol.x[0],
         p: sol.x[1],
-        cov: [[cov[(0, 0)], cov[(0, 1)]], [cov[(1, 0)], cov[(1, 1)]]],
-        r_min,
-        r_max,
-        cond: sol.condition_number,
-        scond: sol.scaled_condition_number,
-        status: format!("{:?}", sol.status),
+        sol,
+        r_min: m.r_min,
+        r_max: m.r_max,
         active,
     })
 }
 
-/// Clearance minimising the residual of the hinge model over all samples.
-fn hinge_profile(res: &Residual) -> Result<f64> {
-    let n = res.r.len();
+/// The bin edge (index) minimising the residual of the hinge model `F_r = −K_s max(r − δ, 0)`
+/// over all samples, for `δ` between the median radius and the 8th largest.
+fn hinge_profile(h: &RadiusHistogram) -> Result<usize> {
+    let total = h.total();
+    let n = total.n;
     if n < 16 {
         return Err(CalibrationError::TooFewSamples {
             field: "samples for the contact selection",
@@ -249,62 +318,32 @@ fn hinge_profile(res: &Residual) -> Result<f64> {
             required: 16,
         });
     }
-    let mut rs = res.r.clone();
-    rs.sort_by(f64::total_cmp);
-    let lo = rs[n / 2];
-    let hi = rs[n - 8];
-    if !(hi > lo) {
+    let (lo, hi) = (h.rank_edge(n / 2), h.rank_edge(n - 8));
+    if hi <= lo {
         return Err(CalibrationError::NotIdentifiable {
             parameters: "contact clearance".into(),
             reason: "the radii do not spread above their median: no contact episode".into(),
         });
     }
-    let rss = |d: f64| -> f64 {
-        let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
-        for (r, f) in res.r.iter().zip(&res.fr) {
-            let x = -(r - d).max(0.0);
-            sxx += x * x;
-            sxy += x * f;
-            syy += f * f;
-        }
-        if sxx > 0.0 {
-            let k = (sxy / sxx).max(0.0);
-            syy - 2.0 * k * sxy + k * k * sxx
-        } else {
-            syy
-        }
-    };
-    let grid = 200;
+    // suffix sums from the top bin down
     let mut best = (f64::INFINITY, lo);
-    for g in 0..=grid {
-        let d = lo + (hi - lo) * g as f64 / grid as f64;
-        let v = rss(d);
-        if v < best.0 {
-            best = (v, d);
-        }
-    }
-    let step = (hi - lo) / grid as f64;
-    let (mut a, mut b) = ((best.1 - step).max(lo), (best.1 + step).min(hi));
-    let gr = 0.5 * (5f64.sqrt() - 1.0);
-    let mut c = b - gr * (b - a);
-    let mut d = a + gr * (b - a);
-    let (mut fc, mut fd) = (rss(c), rss(d));
-    for _ in 0..60 {
-        if fc < fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - gr * (b - a);
-            fc = rss(c);
+    let mut m = h.above(hi + 1);
+    for j in (lo..=hi).rev() {
+        m.add(&h.bins[j]);
+        let d = j as f64 * h.width;
+        let sxx = m.s2 - 2.0 * d * m.s1 + d * d * m.n as f64;
+        let sxy = -(m.rf - d * m.f1);
+        let rss = if sxx > 0.0 {
+            let k = (sxy / sxx).max(0.0);
+            total.f2 - 2.0 * k * sxy + k * k * sxx
         } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + gr * (b - a);
-            fd = rss(d);
+            total.f2
+        };
+        if rss < best.0 {
+            best = (rss, j);
         }
     }
-    Ok(0.5 * (a + b))
+    Ok(best.1)
 }
 
 /// Fit the casing stiffness and clearance (formulation c) given the rotor
@@ -316,15 +355,27 @@ pub fn fit_contact(
     probe: &ProbeErrors,
     opts: &ContactFitOptions,
 ) -> Result<ContactFit> {
+    fit_contact_passes(&InMemory::new(rec)?, rotor, probe, opts)
+}
+
+/// [`fit_contact`] over a record read in passes (a [`crate::ProbeFile`] streams its CSV): the
+/// first pass sums the residual force's moments by radius (a histogram of 65 536 bins, so the
+/// selection and the hinge profile are resolved to the largest radius / 65 536), the second the
+/// Newey–West scores of the selected samples; memory bounded by the block and the histogram.
+pub fn fit_contact_passes(
+    rec: &dyn RecordPasses,
+    rotor: &JeffcottParams,
+    probe: &ProbeErrors,
+    opts: &ContactFitOptions,
+) -> Result<ContactFit> {
     let start = Instant::now();
     rotor.validate()?;
-    let rec = Samples::of(rec)?;
-    let fs = rec.sample_rate();
+    let info = *rec.info();
+    let (n, dt) = (info.samples, info.dt);
     let lp = match opts.lowpass {
         Some(lp) => lp,
         None => {
-            let fmax = rec.speed().iter().fold(0.0f64, |a, &b| a.max(b.abs()))
-                / (2.0 * std::f64::consts::PI);
+            let fmax = info.max_abs_speed() / (2.0 * std::f64::consts::PI);
             if !(fmax > 0.0) {
                 return Err(super::out_of_range(
                     "record max |speed|",
@@ -332,7 +383,7 @@ pub fn fit_contact(
                     "(0, inf) rad/s (the rotor must turn)",
                 ));
             }
-            let nyq = 0.5 * fs;
+            let nyq = 0.5 / dt;
             let stop = (6.0 * fmax).min(nyq);
             LowPass {
                 pass_hz: (3.0 * fmax).min(0.5 * stop),
@@ -340,100 +391,149 @@ pub fn fit_contact(
             }
         }
     };
-    let edge = opts
-        .edge_samples
-        .unwrap_or_else(|| lp.edge_samples(rec.dt()));
-    let res = residual_force(&rec, rotor, probe, &lp, edge)?;
-    let lag = lp.edge_samples(rec.dt());
-    let (sel, iterations) = match &opts.selection {
-        ContactSelection::RadiusAbove(r0) => {
-            if !(r0.is_finite() && *r0 >= 0.0) {
-                return Err(super::out_of_range(
-                    "ContactSelection::RadiusAbove",
-                    *r0,
-                    "[0, inf) m",
-                ));
-            }
-            (
-                (0..res.r.len())
-                    .filter(|&j| res.r[j] > *r0)
-                    .collect::<Vec<_>>(),
-                1,
-            )
+    let edge = opts.edge_samples.unwrap_or_else(|| lp.edge_samples(dt));
+    let lag = lp.edge_samples(dt);
+    match &opts.selection {
+        ContactSelection::RadiusAbove(r0) if !(r0.is_finite() && *r0 >= 0.0) => {
+            return Err(super::out_of_range(
+                "ContactSelection::RadiusAbove",
+                *r0,
+                "[0, inf) m",
+            ));
         }
-        ContactSelection::Mask(m) => {
-            if m.len() != rec.len() {
-                return Err(CalibrationError::Length {
-                    field: "ContactSelection::Mask",
-                    value: m.len(),
-                    allowed: format!("{} (the record length)", rec.len()),
-                });
-            }
-            (
-                (0..res.r.len())
-                    .filter(|&j| m[res.idx[j]])
-                    .collect::<Vec<_>>(),
-                1,
-            )
+        ContactSelection::Mask(m) if m.len() != n => {
+            return Err(CalibrationError::Length {
+                field: "ContactSelection::Mask",
+                value: m.len(),
+                allowed: format!("{n} (the record length)"),
+            });
         }
+        ContactSelection::Auto if opts.max_iterations == 0 => {
+            return Err(super::out_of_range(
+                "ContactFitOptions::max_iterations",
+                0.0,
+                "[1, inf)",
+            ));
+        }
+        _ => {}
+    }
+    let o = Complex64::new(probe.offset_x, probe.offset_y);
+    let ro = Complex64::new(probe.runout_c, probe.runout_s);
+    let u = rotor.unbalance_vector();
+    let block = opts
+        .block_samples
+        .unwrap_or(DEFAULT_BLOCK_SAMPLES.max(10 * edge));
+    // The residual force of every row: (global index, r, F_r, F_t sgn Ω).
+    let residuals = |f: &mut dyn FnMut(usize, f64, f64, f64)| -> Result<()> {
+        for_each_block(rec, block, edge, edge, &mut |b| {
+            if b.rows.is_empty() {
+                return Ok(());
+            }
+            let [z0, z1, z2] = spectral_derivatives(b.z, dt, &lp)?;
+            let [e0, e1, e2] = spectral_derivatives(b.e, dt, &lp)?;
+            for i in b.rows.clone() {
+                let z = z0[i] - o - ro * e0[i];
+                let zd = z1[i] - ro * e1[i];
+                let zdd = z2[i] - ro * e2[i];
+                let force = zdd * rotor.mass + zd * rotor.damping + z * rotor.stiffness + u * e2[i];
+                let r = z.norm();
+                if r == 0.0 {
+                    continue;
+                }
+                let proj = force * (z / r).conj();
+                f(b.start + i, r, proj.re, proj.im * b.speed[i].signum());
+            }
+            Ok(())
+        })
+    };
+    // Pass 1: the moments by radius (and of the masked samples).
+    let mut hist = RadiusHistogram::new();
+    let mut masked = Moments::default();
+    let mask = match &opts.selection {
+        ContactSelection::Mask(m) => Some(m),
+        _ => None,
+    };
+    residuals(&mut |i, r, fr, ft| {
+        hist.push(r, fr, ft);
+        if mask.is_some_and(|m| m[i]) {
+            masked.push(r, fr, ft);
+        }
+    })?;
+    let (sel_bin, iterations) = match &opts.selection {
+        ContactSelection::RadiusAbove(r0) => (Some(hist.bin_of(*r0)), 1),
+        ContactSelection::Mask(_) => (None, 1),
         ContactSelection::Auto => {
-            if opts.max_iterations == 0 {
-                return Err(super::out_of_range(
-                    "ContactFitOptions::max_iterations",
-                    0.0,
-                    "[1, inf)",
-                ));
-            }
-            let delta = hinge_profile(&res)?;
-            let mut sel: Vec<usize> = (0..res.r.len()).filter(|&j| res.r[j] > delta).collect();
+            let mut j = hinge_profile(&hist)?;
             let mut it = 1;
             // refine: reselect with the QP's clearance until stable
             while it < opts.max_iterations {
-                let lin = fit_selected(&res, &sel, lag)?;
+                let lin = fit_selected(&hist.above(j))?;
                 if lin.k <= 0.0 {
                     break;
                 }
-                let d = lin.p / lin.k;
-                let new: Vec<usize> = (0..res.r.len()).filter(|&j| res.r[j] > d).collect();
+                let new = hist.bin_of(lin.p / lin.k);
                 it += 1;
-                if new == sel || new.len() < 8 {
+                if new == j || hist.above(new).n < 8 {
                     break;
                 }
-                sel = new;
+                j = new;
             }
-            (sel, it)
+            (Some(j), it)
         }
     };
-    let lin = fit_selected(&res, &sel, lag)?;
+    let sel = match sel_bin {
+        Some(j) => hist.above(j),
+        None => masked,
+    };
+    let mut lin = fit_selected(&sel)?;
     let (k, p) = (lin.k, lin.p);
+    // Pass 2: the selected samples' scores (concatenated in time order), for Newey–West.
+    let selected = |i: usize, r: f64| match sel_bin {
+        Some(j) => ((r / hist.width) as usize).min(RADIUS_BINS - 1) >= j,
+        None => mask.is_some_and(|m| m[i]),
+    };
+    let mut nw = NeweyWest::new(2, lag.min(sel.n.saturating_sub(1)));
+    let mut rss = 0.0;
+    residuals(&mut |i, r, fr, _| {
+        if selected(i, r) {
+            let e = -k * r + p - fr;
+            rss += e * e;
+            nw.push(&[-r * e, e]);
+        }
+    })?;
+    if nw.groups() != sel.n {
+        return Err(CalibrationError::Changed(format!(
+            "{} contact samples in the first pass, {} in the second",
+            sel.n,
+            nw.groups()
+        )));
+    }
+    lin.sol.set_rss(rss);
+    let cov = lin.sol.sandwich(nw.omega(), nw.groups())?;
     let (clearance, clearance_se) = if k > 0.0 {
         let d = p / k;
         let jk = -p / (k * k);
         let jp = 1.0 / k;
-        let var = jk * jk * lin.cov[0][0] + 2.0 * jk * jp * lin.cov[0][1] + jp * jp * lin.cov[1][1];
+        let var = jk * jk * cov[(0, 0)] + 2.0 * jk * jp * cov[(0, 1)] + jp * jp * cov[(1, 1)];
         (d, var.max(0.0).sqrt())
     } else {
         (f64::NAN, f64::INFINITY)
     };
-    // friction from the tangential residual
-    let (mut num, mut den) = (0.0, 0.0);
-    for &j in &sel {
-        let fnorm = k * (res.r[j] - clearance);
-        num += -res.ft[j] * res.sgn[j] * fnorm;
-        den += fnorm * fnorm;
-    }
+    // friction from the tangential residual: μ = −Σ F_t sgn Ω F_N / Σ F_N², F_N = K_s (r − δ)
+    let num = -k * (sel.tr - clearance * sel.t1);
+    let den = k * k * (sel.s2 - 2.0 * clearance * sel.s1 + clearance * clearance * sel.n as f64);
     let friction = if den > 0.0 { num / den } else { f64::NAN };
     Ok(ContactFit {
         stiffness: k,
         clearance,
-        stiffness_se: lin.cov[0][0].max(0.0).sqrt(),
+        stiffness_se: cov[(0, 0)].max(0.0).sqrt(),
         clearance_se,
         friction,
-        contact_samples: sel.len(),
+        contact_samples: sel.n,
         radius_range: (lin.r_min, lin.r_max),
-        condition_number: lin.cond,
-        scaled_condition_number: lin.scond,
-        solver_status: lin.status,
+        condition_number: lin.sol.condition_number,
+        scaled_condition_number: lin.sol.scaled_condition_number,
+        solver_status: format!("{:?}", lin.sol.status),
         active_constraints: lin.active,
         iterations,
         covariance: format!(
@@ -517,6 +617,54 @@ mod tests {
             f.active_constraints,
             f.elapsed_s * 1e3
         );
+    }
+
+    #[test]
+    fn blocks_and_the_streamed_exclusion_agree_with_the_whole_record() {
+        let p = contact_params();
+        let rec = add_noise(&runup(&p, 1600.0, 8.0, Some(casing()), probe()), 30.0, 77);
+        let whole = fit_contact(&rec, &p, &probe(), &ContactFitOptions::default()).unwrap();
+        let cut = fit_contact(
+            &rec,
+            &p,
+            &probe(),
+            &ContactFitOptions {
+                block_samples: Some(1),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let dk = (cut.stiffness - whole.stiffness) / whole.stiffness_se;
+        let dd = (cut.clearance - whole.clearance) / whole.clearance_se;
+        println!(
+            "[c] blocks vs whole: K_s {dk:+.3e} SE, delta {dd:+.3e} SE, {} vs {} samples",
+            cut.contact_samples, whole.contact_samples
+        );
+        // measured 2.7e-3 and 2.4e-3 standard errors
+        assert!(dk.abs() < 0.03 && dd.abs() < 0.03, "{dk} {dd}");
+        // The contact-free rows found block by block are the mask's.
+        let spec = FitSpec::mass_known(p.mass);
+        let masked = EquationErrorOptions {
+            mask: Some(contact_free_mask(&rec, 0.9e-3, 0.3).unwrap()),
+            ..Default::default()
+        };
+        let streamed = EquationErrorOptions {
+            exclude_contact: Some(crate::equation_error::ContactExclusion {
+                radius: 0.9e-3,
+                guard_s: 0.3,
+            }),
+            block_samples: Some(1),
+            ..Default::default()
+        };
+        let a = fit_equation_error(&rec, &spec, &masked).unwrap();
+        let b = fit_equation_error(&rec, &spec, &streamed).unwrap();
+        println!(
+            "[c] exclusion in blocks vs mask: {} vs {} rows, k {:+.2e} SE",
+            b.diagnostics.rows,
+            a.diagnostics.rows,
+            (b.params.stiffness - a.params.stiffness) / a.std_errors.stiffness
+        );
+        assert_eq!(a.diagnostics.rows, b.diagnostics.rows);
     }
 
     #[test]

@@ -50,10 +50,25 @@ use super::{
     check_speed_span, diagnostics, solve_layout, spectral_derivatives, to_lateral_fit,
     CalibrationError, FitSpec, LateralFit, Layout, LowPass, Result, RunoutModel,
 };
-use crate::record::Samples;
+use crate::layout::LayoutGram;
+use crate::passes::{
+    for_each_block, Block, InMemory, RecordPasses, SpeedSpan, DEFAULT_BLOCK_SAMPLES,
+};
+use crate::NeweyWest;
 use rustfft::num_complex::Complex64;
 use std::time::Instant;
 use twin_signal::probes::ProbeRecord;
+
+/// Samples left out around contact: those within `guard_s` of any sample whose distance from the
+/// record's mean position exceeds `radius` (as [`crate::contact_fit::contact_free_mask`] marks
+/// them, found block by block).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactExclusion {
+    /// Radius about the record's mean `x + iy` above which a sample counts as in contact \[m\].
+    pub radius: f64,
+    /// Guard band on each side of a sample in contact \[s\].
+    pub guard_s: f64,
+}
 
 /// Options of [`fit_equation_error`].
 #[derive(Debug, Clone, PartialEq)]
@@ -69,6 +84,13 @@ pub struct EquationErrorOptions {
     /// samples are *not* excluded automatically: mark a guard band
     /// (e.g. [`crate::contact_fit::contact_free_mask`]).
     pub mask: Option<Vec<bool>>,
+    /// Samples to leave out around contact episodes, found as the record is read (the bounded
+    /// alternative to a `mask`; both may be given).
+    pub exclude_contact: Option<ContactExclusion>,
+    /// Samples per block of the spectral differentiator; `None` =
+    /// [`DEFAULT_BLOCK_SAMPLES`] or ten margins (the edge and the contact guard), whichever is
+    /// more. A record no longer than a block is differentiated whole.
+    pub block_samples: Option<usize>,
     /// Relative speed span `(max − min)/mean` below which the record counts
     /// as one-speed (default 0.05).
     pub single_speed_span: f64,
@@ -83,6 +105,8 @@ impl Default for EquationErrorOptions {
             edge_samples: None,
             runout: RunoutModel::None,
             mask: None,
+            exclude_contact: None,
+            block_samples: None,
             single_speed_span: 0.05,
             max_condition: 1e8,
         }
@@ -103,6 +127,18 @@ pub fn fit_equation_error(
     spec: &FitSpec,
     opts: &EquationErrorOptions,
 ) -> Result<LateralFit> {
+    fit_equation_error_passes(&InMemory::new(rec)?, spec, opts)
+}
+
+/// [`fit_equation_error`] over a record read in passes ([`RecordPasses`]: a
+/// [`crate::ProbeFile`] streams its CSV): two passes, the first accumulating the normal
+/// equations block by block, the second the residual's Newey–West scores; memory bounded by the
+/// block, whatever the record's length.
+pub fn fit_equation_error_passes(
+    rec: &dyn RecordPasses,
+    spec: &FitSpec,
+    opts: &EquationErrorOptions,
+) -> Result<LateralFit> {
     let start = Instant::now();
     let known = spec.resolve()?;
     if !(opts.single_speed_span.is_finite() && opts.single_speed_span >= 0.0) {
@@ -119,8 +155,8 @@ pub fn fit_equation_error(
             "(1, inf]",
         ));
     }
-    let rec = Samples::of(rec)?;
-    let n = rec.len();
+    let info = *rec.info();
+    let (n, dt) = (info.samples, info.dt);
     if let Some(m) = &opts.mask {
         if m.len() != n {
             return Err(CalibrationError::Length {
@@ -130,7 +166,27 @@ pub fn fit_equation_error(
             });
         }
     }
-    let max_speed = rec.speed().iter().fold(0.0f64, |a, &b| a.max(b.abs()));
+    let guard = match opts.exclude_contact {
+        Some(c) => {
+            if !(c.radius.is_finite() && c.radius > 0.0) {
+                return Err(super::out_of_range(
+                    "ContactExclusion::radius",
+                    c.radius,
+                    "(0, inf) m",
+                ));
+            }
+            if !(c.guard_s.is_finite() && c.guard_s >= 0.0) {
+                return Err(super::out_of_range(
+                    "ContactExclusion::guard_s",
+                    c.guard_s,
+                    "[0, inf) s",
+                ));
+            }
+            (c.guard_s / dt).ceil() as usize
+        }
+        None => 0,
+    };
+    let max_speed = info.max_abs_speed();
     if max_speed <= 0.0 {
         return Err(super::out_of_range(
             "record max |speed|",
@@ -141,56 +197,87 @@ pub fn fit_equation_error(
     let lp = opts
         .lowpass
         .unwrap_or_else(|| LowPass::for_max_speed(max_speed));
-    let edge = opts
-        .edge_samples
-        .unwrap_or_else(|| lp.edge_samples(rec.dt()));
-    let rows: Vec<usize> = (edge..n.saturating_sub(edge))
-        .filter(|&i| opts.mask.as_ref().is_none_or(|m| m[i]))
-        .collect();
+    let edge = opts.edge_samples.unwrap_or_else(|| lp.edge_samples(dt));
     let layout = Layout::new(&known, true, opts.runout)?;
-    if rows.len() < 4 * layout.len() {
+    let p = layout.len();
+    let margin = edge.max(guard);
+    let block = opts
+        .block_samples
+        .unwrap_or(DEFAULT_BLOCK_SAMPLES.max(10 * margin));
+    let rows_of = |b: &Block<'_>| -> Vec<usize> {
+        let over: Option<Vec<usize>> = opts.exclude_contact.map(|c| {
+            // running count of the block's samples in contact
+            let mut count = Vec::with_capacity(b.z.len() + 1);
+            count.push(0usize);
+            for z in b.z {
+                let last = count[count.len() - 1];
+                count.push(last + usize::from((z - info.mean_z).norm() > c.radius));
+            }
+            count
+        });
+        b.rows
+            .clone()
+            .filter(|&i| opts.mask.as_ref().is_none_or(|m| m[b.start + i]))
+            .filter(|&i| {
+                over.as_ref().is_none_or(|c| {
+                    let (lo, hi) = (i.saturating_sub(guard), (i + guard + 1).min(b.z.len()));
+                    c[hi] == c[lo]
+                })
+            })
+            .collect()
+    };
+    // Pass 1: the normal equations.
+    let mut total = LayoutGram::new(p);
+    let mut span = SpeedSpan::default();
+    let (mut re, mut im) = (vec![0.0; p], vec![0.0; p]);
+    for_each_block(rec, block, margin, edge, &mut |b| {
+        let rows = rows_of(b);
+        if rows.is_empty() {
+            return Ok(());
+        }
+        let d = BlockDerivatives::of(b, dt, &lp)?;
+        let mut g = LayoutGram::new(p);
+        for i in rows {
+            span.push(b.speed[i]);
+            d.rows(&layout, i, &mut re, &mut im);
+            g.add_row(&re);
+            g.add_row(&im);
+        }
+        total.add(&g);
+        Ok(())
+    })?;
+    let used = total.rows / 2;
+    if used < 4 * p {
         return Err(CalibrationError::TooFewSamples {
             field: "usable samples (after edge trimming and mask)",
-            value: rows.len(),
-            required: 4 * layout.len(),
+            value: used,
+            required: 4 * p,
         });
     }
-    let speeds: Vec<f64> = rows.iter().map(|&i| rec.speed()[i]).collect();
-    check_speed_span(&known, &speeds, opts.single_speed_span)?;
-
-    let phi = rec.phase();
-    let e: Vec<Complex64> = phi.iter().map(|&p| Complex64::from_polar(1.0, p)).collect();
-    let [z0, z1, z2] = spectral_derivatives(&rec.z(), rec.dt(), &lp)?;
-    let [e0, e1, e2] = spectral_derivatives(&e, rec.dt(), &lp)?;
-
-    let nr = 2 * rows.len();
-    let mut cols: Vec<Vec<f64>> = vec![Vec::with_capacity(nr); layout.len()];
-    // helper: push (re, im) of the complex coefficient column `v` for a
-    // complex parameter p = a + ib: p v → re: a v_r − b v_i, im: a v_i + b v_r
-    for &i in &rows {
-        let mut push = |j: usize, re: f64, im: f64| {
-            cols[j].push(re);
-            cols[j].push(im);
-        };
-        push(0, z2[i].re, z2[i].im);
-        push(1, z1[i].re, z1[i].im);
-        push(2, z0[i].re, z0[i].im);
-        // + U' Ë
-        push(3, e2[i].re, e2[i].im);
-        push(4, -e2[i].im, e2[i].re);
-        // − (k o)
-        push(5, -1.0, 0.0);
-        push(6, 0.0, -1.0);
-        if layout.has_runout {
-            // − A0 E − A1 Ė
-            push(7, -e0[i].re, -e0[i].im);
-            push(8, e0[i].im, -e0[i].re);
-            push(9, -e1[i].re, -e1[i].im);
-            push(10, e1[i].im, -e1[i].re);
+    check_speed_span(&known, &span, opts.single_speed_span)?;
+    let mut asm = solve_layout(&layout, &total, opts.max_condition)?;
+    // Pass 2: the residual's scores, for the Newey–West covariance.
+    let lag = lp.edge_samples(dt);
+    let mut nw = NeweyWest::new(asm.free.len(), lag.min(used - 1));
+    let mut rss = 0.0;
+    let mut score = vec![0.0; asm.free.len()];
+    for_each_block(rec, block, margin, edge, &mut |b| {
+        let rows = rows_of(b);
+        if rows.is_empty() {
+            return Ok(());
         }
-    }
-    let lag = lp.edge_samples(rec.dt());
-    let asm = solve_layout(&layout, &cols, None, opts.max_condition, Some((2, lag)))?;
+        let d = BlockDerivatives::of(b, dt, &lp)?;
+        for i in rows {
+            d.rows(&layout, i, &mut re, &mut im);
+            score.iter_mut().for_each(|v| *v = 0.0);
+            let r_re = asm.add_score(&re, &mut score);
+            let r_im = asm.add_score(&im, &mut score);
+            rss += r_re * r_re + r_im * r_im;
+            nw.push(&score);
+        }
+        Ok(())
+    })?;
+    asm.set_robust(&nw, rss)?;
     let diag = diagnostics(
         &layout,
         &asm,
@@ -200,6 +287,49 @@ pub fn fit_equation_error(
     let mut fit = to_lateral_fit(&layout, &asm, diag);
     fit.diagnostics.elapsed_s = start.elapsed().as_secs_f64();
     Ok(fit)
+}
+
+/// The filtered signal, the filtered `e^{iφ}` and their first two derivatives over one block.
+struct BlockDerivatives {
+    z: [Vec<Complex64>; 3],
+    e: [Vec<Complex64>; 3],
+}
+
+impl BlockDerivatives {
+    fn of(b: &Block<'_>, dt: f64, lp: &LowPass) -> Result<Self> {
+        Ok(Self {
+            z: spectral_derivatives(b.z, dt, lp)?,
+            e: spectral_derivatives(b.e, dt, lp)?,
+        })
+    }
+
+    /// The real and the imaginary row of sample `i` over the layout's columns: a complex
+    /// parameter `p = a + ib` times a coefficient `v` gives `a v_r − b v_i` (real row) and
+    /// `a v_i + b v_r` (imaginary row).
+    fn rows(&self, layout: &Layout, i: usize, re: &mut [f64], im: &mut [f64]) {
+        let [z0, z1, z2] = [self.z[0][i], self.z[1][i], self.z[2][i]];
+        let [e0, e1, e2] = [self.e[0][i], self.e[1][i], self.e[2][i]];
+        let mut put = |j: usize, r: f64, m: f64| {
+            re[j] = r;
+            im[j] = m;
+        };
+        put(0, z2.re, z2.im);
+        put(1, z1.re, z1.im);
+        put(2, z0.re, z0.im);
+        // + U' Ë
+        put(3, e2.re, e2.im);
+        put(4, -e2.im, e2.re);
+        // − (k o)
+        put(5, -1.0, 0.0);
+        put(6, 0.0, -1.0);
+        if layout.has_runout {
+            // − A0 E − A1 Ė
+            put(7, -e0.re, -e0.im);
+            put(8, e0.im, -e0.re);
+            put(9, -e1.re, -e1.im);
+            put(10, e1.im, -e1.re);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -270,6 +400,71 @@ mod tests {
             );
             assert!(rr_clean < 0.05);
         }
+    }
+
+    #[test]
+    fn blocks_and_the_file_agree_with_the_whole_record() {
+        let p = bench_params();
+        let rec = add_noise(&runup(&p, 1600.0, 8.0, None, probe()), 30.0, 11);
+        let spec = FitSpec::mass_known(p.mass);
+        let whole = fit_equation_error(&rec, &spec, &EquationErrorOptions::default()).unwrap();
+        // Blocks of 2680 samples (4 edges + 16) over 16 000: 8 blocks.
+        let blocks = EquationErrorOptions {
+            block_samples: Some(1),
+            ..Default::default()
+        };
+        let cut = fit_equation_error(&rec, &spec, &blocks).unwrap();
+        let (a, b) = (&whole.params, &cut.params);
+        let (sa, sb) = (&whole.std_errors, &cut.std_errors);
+        let dev = [
+            (a.stiffness - b.stiffness) / sa.stiffness,
+            (a.damping - b.damping) / sa.damping,
+            (a.unbalance - b.unbalance) / sa.unbalance,
+        ];
+        let se = [
+            sb.stiffness / sa.stiffness - 1.0,
+            sb.damping / sa.damping - 1.0,
+            sb.unbalance / sa.unbalance - 1.0,
+        ];
+        println!("[a] 8 blocks vs whole: estimates differ by {dev:?} standard errors, standard errors by {se:?} relative; {} vs {} rows", cut.diagnostics.rows, whole.diagnostics.rows);
+        assert_eq!(cut.diagnostics.rows, whole.diagnostics.rows);
+        // measured 0.022, 0.013, 0.012 standard errors; standard errors within 0.0075 relative
+        assert!(dev.iter().all(|d| d.abs() < 0.1), "{dev:?}");
+        assert!(se.iter().all(|d| d.abs() < 0.05), "{se:?}");
+        // Noise-free, each block's filtered equation holds as the whole record's does.
+        let clean = runup(&p, 1600.0, 8.0, None, probe());
+        let exact = fit_equation_error(&clean, &spec, &blocks).unwrap().params;
+        let err = [
+            pct(exact.stiffness, p.stiffness),
+            pct(exact.damping, p.damping),
+            pct(exact.unbalance, p.unbalance),
+        ];
+        println!("[a] noise-free in 8 blocks: k, c, U off by {err:?} %");
+        // measured 1.4e-3 % at most
+        assert!(err.iter().all(|e| e.abs() < 0.015), "{err:?}");
+
+        // The same record as a CSV file, read in two passes: the in-memory fit to rounding.
+        let path = std::env::temp_dir().join(format!("calibrate-ee-{}.csv", std::process::id()));
+        let mut text = String::from("time,x,y,speed_rad_s\n");
+        let speed = rec.speed_rad_s.as_deref().unwrap();
+        for i in 0..rec.len() {
+            text.push_str(&format!(
+                "{},{},{},{}\n",
+                rec.time[i], rec.x[i], rec.y[i], speed[i]
+            ));
+        }
+        std::fs::write(&path, text).unwrap();
+        let file = crate::ProbeFile::open(&path, Default::default()).unwrap();
+        let from_file = fit_equation_error_passes(&file, &spec, &EquationErrorOptions::default());
+        std::fs::remove_file(&path).unwrap();
+        let from_file = from_file.unwrap();
+        let rel = (from_file.params.stiffness / a.stiffness - 1.0)
+            .abs()
+            .max((from_file.params.damping / a.damping - 1.0).abs())
+            .max((from_file.std_errors.damping / sa.damping - 1.0).abs());
+        println!("[a] from the CSV file vs in memory: {rel:.1e} relative");
+        // measured 0 (the file's times are the record's to the last digit)
+        assert!(rel < 1e-12, "{rel:e}");
     }
 
     #[test]

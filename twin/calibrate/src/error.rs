@@ -104,6 +104,18 @@ pub enum CalibrationError {
     /// The least-squares solver failed.
     #[error(transparent)]
     Qp(#[from] QpError),
+    /// A record read twice gave different samples.
+    #[error("the record changed between two passes: {0}")]
+    Changed(String),
+    /// The probe file could not be read (or changed between two passes).
+    #[error(transparent)]
+    Probe(std::sync::Arc<twin_signal::probes::ProbeError>),
+}
+
+impl From<twin_signal::probes::ProbeError> for CalibrationError {
+    fn from(e: twin_signal::probes::ProbeError) -> Self {
+        Self::Probe(std::sync::Arc::new(e))
+    }
 }
 
 /// Result of the calibration routines.

@@ -61,10 +61,10 @@
 //! weighted mean of the window offsets (SE from their scatter).
 
 use super::{
-    check_speed_span, diagnostics, solve_layout, to_lateral_fit, CalibrationError, FitSpec,
+    check_speed_span, diagnostics, solve_columns, to_lateral_fit, CalibrationError, FitSpec,
     LateralFit, Layout, Result, RunoutModel,
 };
-use crate::record::Samples;
+use crate::passes::{InMemory, RecordPasses};
 use nalgebra::DVector;
 use rustfft::num_complex::Complex64;
 use std::f64::consts::PI;
@@ -249,13 +249,20 @@ fn validate(opts: &FrequencyFitOptions) -> Result<()> {
 /// Extract the 1X complex response per speed bin (see module docs).
 /// Positive (counter-clockwise) speed is assumed.
 pub fn extract_1x(rec: &ProbeRecord, opts: &FrequencyFitOptions) -> Result<Vec<OneXBin>> {
+    extract_1x_passes(&InMemory::new(rec)?, opts)
+}
+
+/// [`extract_1x`] in one pass over a record read in passes (a [`crate::ProbeFile`] streams its
+/// CSV), holding one window (`revolutions_per_bin` revolutions at the lowest speed used) and the
+/// bins (one per window, about 150 bytes each: 1.1 MB for an hour at 1600 rpm).
+pub fn extract_1x_passes(
+    rec: &dyn RecordPasses,
+    opts: &FrequencyFitOptions,
+) -> Result<Vec<OneXBin>> {
     validate(opts)?;
-    let rec = Samples::of(rec)?;
-    let phi = rec.phase();
-    let z = rec.z();
-    let sp = rec.speed();
-    let n = rec.len();
-    let max_speed = sp.iter().fold(0.0f64, |a, &b| a.max(b));
+    let info = *rec.info();
+    let dt = info.dt;
+    let max_speed = info.speed_range[1];
     if max_speed <= 0.0 {
         return Err(super::out_of_range(
             "record max speed",
@@ -264,125 +271,144 @@ pub fn extract_1x(rec: &ProbeRecord, opts: &FrequencyFitOptions) -> Result<Vec<O
         ));
     }
     let min_speed = opts.min_speed.unwrap_or(0.1 * max_speed);
+    if min_speed > max_speed {
+        return Err(super::out_of_range(
+            "FrequencyFitOptions::min_speed",
+            min_speed,
+            &format!("(0, {max_speed}] rad/s (the record's top speed)"),
+        ));
+    }
     let nb = opts.envelope_order + 2; // envelope coefficients + offset
     let span = 2.0 * PI * opts.revolutions_per_bin;
     let mut bins = Vec::new();
-    let mut i0 = match sp.iter().position(|&s| s >= min_speed) {
-        Some(i) => i,
-        None => {
-            return Err(super::out_of_range(
-                "FrequencyFitOptions::min_speed",
-                min_speed,
-                &format!("(0, {max_speed}] rad/s (the record's top speed)"),
-            ))
+    // The current window from its first sample i0: (index, φ, z, speed).
+    let mut window: Vec<(usize, f64, Complex64, f64)> = Vec::new();
+    let (mut phase, mut prev) = (0.0f64, 0.0f64);
+    rec.pass(&mut |i, x, y, s| {
+        if i > 0 {
+            phase += 0.5 * (prev + s) * dt;
         }
-    };
-    while i0 < n {
-        let mut i1 = i0;
-        while i1 < n && phi[i1] - phi[i0] < span {
-            i1 += 1;
-        }
-        if i1 >= n {
-            break;
-        }
-        let w = i1 - i0;
-        if w < 4 * nb {
-            return Err(CalibrationError::TooFewSamples {
-                field: "samples per 1X window (raise revolutions_per_bin)",
-                value: w,
-                required: 4 * nb,
-            });
-        }
-        if sp[i0..i1].iter().any(|&s| s < min_speed) {
-            // a dip below min_speed (run-down / stop): skip the window
-            i0 = i1;
-            continue;
-        }
-        let tc = 0.5 * (rec.time(i0) + rec.time(i1 - 1));
-        let h = 0.5 * (rec.time(i1 - 1) - rec.time(i0));
-        let mut g = vec![vec![Complex64::new(0.0, 0.0); nb]; nb];
-        let mut rhs = vec![Complex64::new(0.0, 0.0); nb];
-        let mut basis = vec![Complex64::new(0.0, 0.0); nb];
-        let (mut s0, mut s1, mut s2, mut sw, mut swt) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        for i in i0..i1 {
-            let tau = (rec.time(i) - tc) / h;
-            let e = Complex64::from_polar(1.0, phi[i]);
-            let mut tp = 1.0;
-            for bj in basis.iter_mut().take(nb - 1) {
-                *bj = e * tp;
-                tp *= tau;
-            }
-            basis[nb - 1] = Complex64::new(1.0, 0.0);
-            for r in 0..nb {
-                let cr = basis[r].conj();
-                for c in 0..nb {
-                    g[r][c] += cr * basis[c];
+        prev = s;
+        let sample = (i, phase, Complex64::new(x, y), s);
+        match window.first() {
+            None if s >= min_speed => window.push(sample),
+            None => {}
+            Some(&(_, phi0, _, _)) if phase - phi0 < span => window.push(sample),
+            Some(_) => {
+                if let Some(bin) = window_bin(&window, nb, min_speed, dt, info.t0, opts)? {
+                    bins.push(bin);
                 }
-                rhs[r] += cr * z[i];
+                window.clear();
+                window.push(sample);
             }
-            s0 += 1.0;
-            s1 += tau;
-            s2 += tau * tau;
-            sw += sp[i];
-            swt += sp[i] * tau;
         }
-        let coef =
-            complex_solve(g.clone(), rhs).ok_or_else(|| CalibrationError::NotIdentifiable {
-                parameters: "1X amplitude and offset".into(),
-                reason: format!("singular window fit at t = {tc:.4} s"),
-            })?;
-        let mut e0 = vec![Complex64::new(0.0, 0.0); nb];
-        e0[0] = Complex64::new(1.0, 0.0);
-        let ginv0 = complex_solve(g, e0).ok_or_else(|| CalibrationError::NotIdentifiable {
-            parameters: "1X amplitude and offset".into(),
-            reason: format!("singular window fit at t = {tc:.4} s"),
-        })?;
-        let unit_se = ginv0[0].re.max(0.0).sqrt();
-        // residual
-        let mut rss = 0.0;
-        for i in i0..i1 {
-            let tau = (rec.time(i) - tc) / h;
-            let e = Complex64::from_polar(1.0, phi[i]);
-            let mut env = Complex64::new(0.0, 0.0);
-            let mut tp = 1.0;
-            for cj in coef.iter().take(nb - 1) {
-                env += cj * tp;
-                tp *= tau;
-            }
-            rss += (z[i] - env * e - coef[nb - 1]).norm_sqr();
-        }
-        // speed: linear fit in tau
-        let det = s0 * s2 - s1 * s1;
-        let (w_c, w_dot) = if det.abs() > 0.0 {
-            ((sw * s2 - swt * s1) / det, (s0 * swt - s1 * sw) / det / h)
-        } else {
-            (sw / s0, 0.0)
-        };
-        let dz = if opts.envelope_order >= 1 {
-            coef[1] / h
-        } else {
-            Complex64::new(0.0, 0.0)
-        };
-        let ddz = if opts.envelope_order >= 2 {
-            coef[2] * (2.0 / (h * h))
-        } else {
-            Complex64::new(0.0, 0.0)
-        };
-        bins.push(OneXBin {
-            t_center: tc,
-            speed: w_c,
-            accel: w_dot,
-            z: coef[0],
-            dz,
-            ddz,
-            offset: coef[nb - 1],
-            samples: w,
-            unit_se,
-            residual_rms: (rss / w as f64).sqrt(),
-        });
-        i0 = i1;
-    }
+        Ok(())
+    })?;
     Ok(bins)
+}
+
+/// The 1X bin of one window (`None` when the speed dips below `min_speed` in it).
+fn window_bin(
+    window: &[(usize, f64, Complex64, f64)],
+    nb: usize,
+    min_speed: f64,
+    dt: f64,
+    t0: f64,
+    opts: &FrequencyFitOptions,
+) -> Result<Option<OneXBin>> {
+    let w = window.len();
+    if w < 4 * nb {
+        return Err(CalibrationError::TooFewSamples {
+            field: "samples per 1X window (raise revolutions_per_bin)",
+            value: w,
+            required: 4 * nb,
+        });
+    }
+    if window.iter().any(|s| s.3 < min_speed) {
+        // a dip below min_speed (run-down / stop): skip the window
+        return Ok(None);
+    }
+    let time = |i: usize| i as f64 * dt;
+    let (first, last) = (window[0].0, window[w - 1].0);
+    let tc = 0.5 * (time(first) + time(last));
+    let h = 0.5 * (time(last) - time(first));
+    let mut g = vec![vec![Complex64::new(0.0, 0.0); nb]; nb];
+    let mut rhs = vec![Complex64::new(0.0, 0.0); nb];
+    let mut basis = vec![Complex64::new(0.0, 0.0); nb];
+    let (mut s0, mut s1, mut s2, mut sw, mut swt) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for &(i, phi, z, sp) in window {
+        let tau = (time(i) - tc) / h;
+        let e = Complex64::from_polar(1.0, phi);
+        let mut tp = 1.0;
+        for bj in basis.iter_mut().take(nb - 1) {
+            *bj = e * tp;
+            tp *= tau;
+        }
+        basis[nb - 1] = Complex64::new(1.0, 0.0);
+        for r in 0..nb {
+            let cr = basis[r].conj();
+            for c in 0..nb {
+                g[r][c] += cr * basis[c];
+            }
+            rhs[r] += cr * z;
+        }
+        s0 += 1.0;
+        s1 += tau;
+        s2 += tau * tau;
+        sw += sp;
+        swt += sp * tau;
+    }
+    let singular = || CalibrationError::NotIdentifiable {
+        parameters: "1X amplitude and offset".into(),
+        reason: format!("singular window fit at t = {:.4} s", t0 + tc),
+    };
+    let coef = complex_solve(g.clone(), rhs).ok_or_else(singular)?;
+    let mut e0 = vec![Complex64::new(0.0, 0.0); nb];
+    e0[0] = Complex64::new(1.0, 0.0);
+    let ginv0 = complex_solve(g, e0).ok_or_else(singular)?;
+    let unit_se = ginv0[0].re.max(0.0).sqrt();
+    // residual
+    let mut rss = 0.0;
+    for &(i, phi, z, _) in window {
+        let tau = (time(i) - tc) / h;
+        let e = Complex64::from_polar(1.0, phi);
+        let mut env = Complex64::new(0.0, 0.0);
+        let mut tp = 1.0;
+        for cj in coef.iter().take(nb - 1) {
+            env += cj * tp;
+            tp *= tau;
+        }
+        rss += (z - env * e - coef[nb - 1]).norm_sqr();
+    }
+    // speed: linear fit in tau
+    let det = s0 * s2 - s1 * s1;
+    let (w_c, w_dot) = if det.abs() > 0.0 {
+        ((sw * s2 - swt * s1) / det, (s0 * swt - s1 * sw) / det / h)
+    } else {
+        (sw / s0, 0.0)
+    };
+    let dz = if opts.envelope_order >= 1 {
+        coef[1] / h
+    } else {
+        Complex64::new(0.0, 0.0)
+    };
+    let ddz = if opts.envelope_order >= 2 {
+        coef[2] * (2.0 / (h * h))
+    } else {
+        Complex64::new(0.0, 0.0)
+    };
+    Ok(Some(OneXBin {
+        t_center: t0 + tc,
+        speed: w_c,
+        accel: w_dot,
+        z: coef[0],
+        dz,
+        ddz,
+        offset: coef[nb - 1],
+        samples: w,
+        unit_se,
+        residual_rms: (rss / w as f64).sqrt(),
+    }))
 }
 
 /// Fit `(m, c, k, U, β)` (one or more known) to the 1X response of a run-up
@@ -421,7 +447,8 @@ pub fn fit_frequency_bins(
             required: layout.len() + 1,
         });
     }
-    let speeds: Vec<f64> = bins.iter().map(|b| b.speed).collect();
+    let mut speeds = crate::passes::SpeedSpan::default();
+    bins.iter().for_each(|b| speeds.push(b.speed));
     check_speed_span(&known, &speeds, opts.single_speed_span)?;
 
     // complex columns per bin (equation error e_j = Σ θ_p col_p)
@@ -525,7 +552,7 @@ pub fn fit_frequency_bins(
             }
             _ => &layout,
         };
-        let asm = solve_layout(lay, &cols, Some(&weights), opts.max_condition, Some((2, 0)))?;
+        let asm = solve_columns(lay, &cols, Some(&weights), opts.max_condition, 2)?;
         let th = asm.theta.clone();
         if let Some(p) = &prev {
             let rel = |a: f64, b: f64| {

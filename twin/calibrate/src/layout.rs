@@ -3,9 +3,10 @@
 //! fit results.
 
 use crate::error::join_names;
+use crate::passes::SpeedSpan;
 use crate::{
-    solve_lsq, CalibrationError, JeffcottParams, JeffcottStdErrors, LsqProblem, LsqSolution,
-    ProbeErrors, Result, RunoutModel,
+    solve_normal, CalibrationError, JeffcottParams, JeffcottStdErrors, LsqSolution, NeweyWest,
+    NormalEquations, ProbeErrors, Result, RunoutModel,
 };
 use nalgebra::{DMatrix, DVector};
 use rustfft::num_complex::Complex64;
@@ -110,49 +111,120 @@ impl Layout {
     }
 }
 
-/// Assemble `A x = b` from full columns (one `Vec` of row values per
-/// parameter of the layout, rows already weighted) moving known columns to
-/// the right-hand side, solve, and check conditioning.
+/// The Gram matrix `Σ a aᵀ` of the layout's rows over every column (the known ones too), from
+/// which the normal equations of any choice of known parameters follow: rows are accumulated
+/// once, block by block, whatever the record's length.
+#[derive(Debug, Clone)]
+pub(crate) struct LayoutGram {
+    pub(crate) gram: DMatrix<f64>,
+    /// Rows with non-zero weight.
+    pub(crate) rows: usize,
+}
+
+impl LayoutGram {
+    pub(crate) fn new(p: usize) -> Self {
+        Self {
+            gram: DMatrix::zeros(p, p),
+            rows: 0,
+        }
+    }
+
+    /// Adds the row `a` (already weighted).
+    pub(crate) fn add_row(&mut self, a: &[f64]) {
+        let p = a.len();
+        for i in 0..p {
+            if a[i] == 0.0 {
+                continue;
+            }
+            for j in i..p {
+                self.gram[(i, j)] += a[i] * a[j];
+            }
+        }
+        self.rows += 1;
+    }
+
+    /// Adds `other`'s rows.
+    pub(crate) fn add(&mut self, other: &LayoutGram) {
+        self.gram += &other.gram;
+        self.rows += other.rows;
+    }
+
+    /// The full symmetric matrix (rows add to the upper triangle).
+    fn symmetric(&self) -> DMatrix<f64> {
+        let mut g = self.gram.clone();
+        for i in 0..g.nrows() {
+            for j in 0..i {
+                g[(i, j)] = g[(j, i)];
+            }
+        }
+        g
+    }
+}
+
+/// The bounded solve of a layout's rows (known columns moved to the right-hand side), with the
+/// conditioning check; the covariance is the classical one until [`Assembled::set_robust`].
 pub(crate) struct Assembled {
     pub(crate) theta: Vec<f64>,
     cov: DMatrix<f64>, // full layout size, zeros for known
     sol: LsqSolution,
-    free: Vec<usize>,
+    pub(crate) free: Vec<usize>,
+    rows: usize,
+}
+
+impl Assembled {
+    /// The score of one group of rows for the robust covariance: `Σ a_F (a·θ)` over the rows
+    /// (full layout rows `a`), added to `score` (length = free parameters).
+    pub(crate) fn add_score(&self, a: &[f64], score: &mut [f64]) -> f64 {
+        let r: f64 = a.iter().zip(&self.theta).map(|(x, t)| x * t).sum();
+        for (s, &f) in score.iter_mut().zip(&self.free) {
+            *s += a[f] * r;
+        }
+        r
+    }
+
+    /// Replaces the covariance by the Newey–West sandwich of `nw` and the residual sum of squares
+    /// by `rss`, both summed over the rows in a second pass.
+    pub(crate) fn set_robust(&mut self, nw: &NeweyWest, rss: f64) -> Result<()> {
+        self.sol.set_rss(rss);
+        let cov_free = self.sol.sandwich(nw.omega(), nw.groups())?;
+        for (j, &f) in self.free.iter().enumerate() {
+            for (l, &g) in self.free.iter().enumerate() {
+                self.cov[(f, g)] = cov_free[(j, l)];
+            }
+        }
+        Ok(())
+    }
 }
 
 pub(crate) fn solve_layout(
     layout: &Layout,
-    columns: &[Vec<f64>],
-    weights: Option<&DVector<f64>>,
+    rows: &LayoutGram,
     max_condition: f64,
-    robust: Option<(usize, usize)>,
 ) -> Result<Assembled> {
     let free = layout.free();
-    let rows = columns.first().map(|c| c.len()).unwrap_or(0);
-    let mut a = DMatrix::zeros(rows, free.len());
+    let known: Vec<(usize, f64)> = layout
+        .known
+        .iter()
+        .enumerate()
+        .filter_map(|(i, k)| k.map(|v| (i, v)))
+        .collect();
+    let g = rows.symmetric();
+    let nf = free.len();
+    let mut ne = NormalEquations::new(nf);
+    ne.rows = rows.rows;
     for (j, &f) in free.iter().enumerate() {
-        a.set_column(j, &DVector::from_column_slice(&columns[f]));
-    }
-    let mut b = DVector::zeros(rows);
-    for (i, kv) in layout.known.iter().enumerate() {
-        if let Some(v) = kv {
-            for (r, bv) in b.iter_mut().enumerate() {
-                *bv -= columns[i][r] * v;
-            }
+        for (l, &h) in free.iter().enumerate() {
+            ne.gram[(j, l)] = g[(f, h)];
         }
+        ne.atb[j] = -known.iter().map(|&(k, v)| g[(f, k)] * v).sum::<f64>();
     }
+    ne.btb = known
+        .iter()
+        .map(|&(k, v)| known.iter().map(|&(m, w)| v * g[(k, m)] * w).sum::<f64>())
+        .sum();
     let lower: Vec<f64> = free.iter().map(|&i| layout.lower[i]).collect();
     let names: Vec<&str> = free.iter().map(|&i| layout.names[i]).collect();
-    let pb = LsqProblem {
-        a: &a,
-        b: &b,
-        weights,
-        lower: Some(&lower),
-        upper: None,
-        inequalities: None,
-        names: Some(&names),
-    };
-    let sol = solve_lsq(&pb)?;
+    let sol = solve_normal(&ne, Some(&lower), None, None, Some(&names))?;
     if !(sol.scaled_condition_number <= max_condition) {
         let mut involved: Vec<(f64, &str)> = sol
             .weakest_direction
@@ -169,16 +241,12 @@ pub(crate) fn solve_layout(
             parameters: join_names(&inv),
         });
     }
-    let cov_free = match robust {
-        Some((group, lag)) => sol.robust_covariance(&pb, group, lag)?,
-        None => sol.covariance.clone(),
-    };
     let mut theta: Vec<f64> = layout.known.iter().map(|k| k.unwrap_or(0.0)).collect();
     let mut cov = DMatrix::zeros(layout.len(), layout.len());
     for (j, &f) in free.iter().enumerate() {
         theta[f] = sol.x[j];
         for (l, &g) in free.iter().enumerate() {
-            cov[(f, g)] = cov_free[(j, l)];
+            cov[(f, g)] = sol.covariance[(j, l)];
         }
     }
     if (layout.has_offset || layout.has_runout) && !(theta[2] > 0.0) {
@@ -195,7 +263,51 @@ pub(crate) fn solve_layout(
         cov,
         sol,
         free,
+        rows: rows.rows,
     })
+}
+
+/// [`solve_layout`] of rows held in memory, one `Vec` of row values per layout column, with
+/// `weights` per row (`None` = 1), and the White covariance (Newey–West without lags) over
+/// groups of `group` consecutive rows.
+pub(crate) fn solve_columns(
+    layout: &Layout,
+    columns: &[Vec<f64>],
+    weights: Option<&DVector<f64>>,
+    max_condition: f64,
+    group: usize,
+) -> Result<Assembled> {
+    let p = layout.len();
+    let n = columns.first().map_or(0, Vec::len);
+    let w = |r: usize| weights.map_or(1.0, |w| w[r]);
+    let mut rows = LayoutGram::new(p);
+    let mut a = vec![0.0; p];
+    let row = |r: usize, a: &mut [f64]| {
+        for (j, v) in a.iter_mut().enumerate() {
+            *v = columns[j][r] * w(r);
+        }
+    };
+    for r in 0..n {
+        if w(r) != 0.0 {
+            row(r, &mut a);
+            rows.add_row(&a);
+        }
+    }
+    let mut asm = solve_layout(layout, &rows, max_condition)?;
+    let mut nw = NeweyWest::new(asm.free.len(), 0);
+    let mut score = vec![0.0; asm.free.len()];
+    let mut rss = 0.0;
+    for g in 0..n / group.max(1) {
+        score.iter_mut().for_each(|v| *v = 0.0);
+        for r in g * group..(g + 1) * group {
+            row(r, &mut a);
+            let e = asm.add_score(&a, &mut score);
+            rss += e * e;
+        }
+        nw.push(&score);
+    }
+    asm.set_robust(&nw, rss)?;
+    Ok(asm)
 }
 
 /// Physical quantities from the layout vector:
@@ -285,7 +397,7 @@ pub(crate) fn diagnostics(
     elapsed_s: f64,
 ) -> FitDiagnostics {
     let sol = &asm.sol;
-    let rows = sol.residual.len();
+    let rows = asm.rows;
     let active_bounds = sol
         .active_constraints
         .iter()
@@ -309,19 +421,14 @@ pub(crate) fn diagnostics(
 /// Reject a one-speed record when the spec needs speed variation.
 pub(crate) fn check_speed_span(
     spec: &[Option<f64>; 5],
-    speeds: &[f64],
+    speeds: &SpeedSpan,
     threshold: f64,
 ) -> Result<()> {
-    if speeds.is_empty() {
+    if speeds.n == 0 {
         return Ok(());
     }
-    let (mut lo, mut hi, mut sum) = (f64::INFINITY, f64::NEG_INFINITY, 0.0);
-    for &s in speeds {
-        lo = lo.min(s);
-        hi = hi.max(s);
-        sum += s.abs();
-    }
-    let mean = sum / speeds.len() as f64;
+    let (lo, hi) = (speeds.lo, speeds.hi);
+    let mean = speeds.sum_abs / speeds.n as f64;
     let span = if mean > 0.0 { (hi - lo) / mean } else { 0.0 };
     if span >= threshold {
         return Ok(());

@@ -69,7 +69,13 @@
 //! The fits read a [`ProbeRecord`] (`twin-signal`'s probe record) that has a
 //! speed column, at least 16 samples, finite values and time steps equal to
 //! its `dt` to 1e-6 relative ([`CalibrationError::MissingSpeed`] without the
-//! speed); [`simulate`] returns one.
+//! speed); [`simulate`] returns one. Each fit also reads a record in passes
+//! (`fit_equation_error_passes`, `fit_contact_passes`, `extract_1x_passes` over a
+//! [`RecordPasses`]: a [`ProbeFile`] parses its CSV once per pass), in memory
+//! bounded by a block of the differentiator and a radius histogram, whatever
+//! the record's length ([`passes`]); the in-memory fits are these over an
+//! [`InMemory`] record. [`qp::NormalEquations`] and [`qp::NeweyWest`] are the
+//! sums that make it possible.
 //!
 //! # Accuracy on synthetic bench records (see the tests)
 //!
@@ -96,6 +102,7 @@
 pub mod contact_fit;
 pub mod equation_error;
 pub mod frequency_fit;
+pub mod passes;
 pub mod qp;
 
 mod error;
@@ -111,7 +118,10 @@ mod testkit;
 pub use error::{CalibrationError, Result};
 pub use layout::{FitDiagnostics, LateralFit};
 pub use params::{JeffcottParams, JeffcottStdErrors, ProbeErrors};
-pub use qp::{solve_lsq, LsqProblem, LsqSolution, QpError};
+pub use passes::{InMemory, ProbeFile, RecordInfo, RecordPasses};
+pub use qp::{
+    solve_lsq, solve_normal, LsqProblem, LsqSolution, NeweyWest, NormalEquations, QpError,
+};
 pub use simulation::{relative_rms, simulate, Casing, SimulationOptions, SpeedProfile};
 pub use spec::{FitSpec, Known, RunoutModel};
 pub use spectral::{spectral_derivatives, LowPass};
@@ -120,4 +130,6 @@ pub use spectral::{spectral_derivatives, LowPass};
 pub use twin_signal::probes::ProbeRecord;
 
 pub(crate) use error::out_of_range;
-pub(crate) use layout::{check_speed_span, diagnostics, solve_layout, to_lateral_fit, Layout};
+pub(crate) use layout::{
+    check_speed_span, diagnostics, solve_columns, solve_layout, to_lateral_fit, Layout,
+};

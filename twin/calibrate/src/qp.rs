@@ -296,7 +296,131 @@ pub fn solve_lsq(pb: &LsqProblem<'_>) -> Result<LsqSolution, QpError> {
             params: p,
         });
     }
-    let lower: Vec<f64> = match pb.lower {
+    let (lower, upper) = check_bounds(p, pb.lower, pb.upper, pb.inequalities, pb.names)?;
+
+    // --- weighted design: its normal equations ----------------------------------
+    let mut aw = a.clone();
+    for (i, mut row) in aw.row_iter_mut().enumerate() {
+        row *= w[i];
+    }
+    let bw = pb.b.component_mul(&w);
+    let ne = NormalEquations {
+        gram: aw.transpose() * &aw,
+        atb: aw.transpose() * &bw,
+        btb: bw.norm_squared(),
+        rows: n_eff,
+    };
+    let mut sol = solve_core(&ne, &lower, &upper, pb.inequalities, pb.names)?;
+    // The residual and its sum of squares from the rows themselves (no cancellation).
+    let residual = (a * &sol.x - pb.b).component_mul(&w);
+    sol.set_rss(residual.norm_squared());
+    sol.residual = residual;
+    Ok(sol)
+}
+
+/// The normal equations of a weighted least-squares problem, `AᵀWᵀWA`, `AᵀWᵀWb` and `bᵀWᵀWb`,
+/// which are all [`solve_normal`] needs: a problem with far more rows than fit in memory is
+/// accumulated row by row ([`NormalEquations::add_row`]) or block by block
+/// ([`NormalEquations::add`]) and solved the same way as [`solve_lsq`] solves its rows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NormalEquations {
+    /// `AᵀWᵀWA`, `p × p` (row units squared over parameter units squared).
+    pub gram: DMatrix<f64>,
+    /// `AᵀWᵀWb`, length `p`.
+    pub atb: DVector<f64>,
+    /// `bᵀWᵀWb` (row units squared).
+    pub btb: f64,
+    /// Rows with non-zero weight.
+    pub rows: usize,
+}
+
+impl NormalEquations {
+    /// No rows yet, `p` parameters.
+    pub fn new(p: usize) -> Self {
+        Self {
+            gram: DMatrix::zeros(p, p),
+            atb: DVector::zeros(p),
+            btb: 0.0,
+            rows: 0,
+        }
+    }
+
+    /// Adds the row `a·x = b` (weight 1).
+    pub fn add_row(&mut self, a: &[f64], b: f64) {
+        let p = self.atb.len();
+        for i in 0..p {
+            if a[i] == 0.0 {
+                continue;
+            }
+            for j in 0..p {
+                self.gram[(i, j)] += a[i] * a[j];
+            }
+            self.atb[i] += a[i] * b;
+        }
+        self.btb += b * b;
+        self.rows += 1;
+    }
+
+    /// Adds the rows of `other` (same `p`); summing blocks of rows keeps the rounding of a long
+    /// record's sums small (pairwise rather than one running sum).
+    pub fn add(&mut self, other: &NormalEquations) {
+        self.gram += &other.gram;
+        self.atb += &other.atb;
+        self.btb += other.btb;
+        self.rows += other.rows;
+    }
+}
+
+/// Solves the bounded least-squares problem given by its normal equations (`lower`, `upper`,
+/// `inequalities` and `names` as in [`LsqProblem`]). The solution is [`solve_lsq`]'s for the same
+/// rows, except that [`LsqSolution::residual`] is empty and `rss` comes from the normal equations
+/// (`bᵀb − 2xᵀAᵀb + xᵀAᵀAx`, which loses digits when the fit is close; [`LsqSolution::set_rss`]
+/// replaces it by a sum over the rows).
+pub fn solve_normal(
+    ne: &NormalEquations,
+    lower: Option<&[f64]>,
+    upper: Option<&[f64]>,
+    inequalities: Option<(&DMatrix<f64>, &DVector<f64>)>,
+    names: Option<&[&str]>,
+) -> Result<LsqSolution, QpError> {
+    let p = ne.atb.len();
+    if p == 0 {
+        return Err(QpError::Dimension {
+            field: "atb (parameters)",
+            value: 0,
+            expected: 1,
+        });
+    }
+    if ne.gram.shape() != (p, p) {
+        return Err(QpError::Dimension {
+            field: "gram (rows)",
+            value: ne.gram.nrows(),
+            expected: p,
+        });
+    }
+    check_finite("gram", ne.gram.as_slice())?;
+    check_finite("atb", ne.atb.as_slice())?;
+    check_finite("btb", &[ne.btb])?;
+    if ne.rows <= p {
+        return Err(QpError::TooFewRows {
+            value: ne.rows,
+            params: p,
+        });
+    }
+    let (lower, upper) = check_bounds(p, lower, upper, inequalities, names)?;
+    solve_core(ne, &lower, &upper, inequalities, names)
+}
+
+/// The bounds (infinite where not given), checked against `p` and each other, and the general
+/// inequalities' sizes.
+fn check_bounds(
+    p: usize,
+    lower: Option<&[f64]>,
+    upper: Option<&[f64]>,
+    inequalities: Option<(&DMatrix<f64>, &DVector<f64>)>,
+    names: Option<&[&str]>,
+) -> Result<(Vec<f64>, Vec<f64>), QpError> {
+    let lower_v: Vec<f64> = match lower {
         Some(l) if l.len() != p => {
             return Err(QpError::Dimension {
                 field: "lower",
@@ -307,7 +431,7 @@ pub fn solve_lsq(pb: &LsqProblem<'_>) -> Result<LsqSolution, QpError> {
         Some(l) => l.to_vec(),
         None => vec![f64::NEG_INFINITY; p],
     };
-    let upper: Vec<f64> = match pb.upper {
+    let upper_v: Vec<f64> = match upper {
         Some(u) if u.len() != p => {
             return Err(QpError::Dimension {
                 field: "upper",
@@ -319,15 +443,15 @@ pub fn solve_lsq(pb: &LsqProblem<'_>) -> Result<LsqSolution, QpError> {
         None => vec![f64::INFINITY; p],
     };
     for j in 0..p {
-        if lower[j].is_nan() || upper[j].is_nan() || lower[j] > upper[j] {
+        if lower_v[j].is_nan() || upper_v[j].is_nan() || lower_v[j] > upper_v[j] {
             return Err(QpError::InvalidBounds {
-                name: name_of(pb.names, j),
-                lower: lower[j],
-                upper: upper[j],
+                name: name_of(names, j),
+                lower: lower_v[j],
+                upper: upper_v[j],
             });
         }
     }
-    if let Some((g, h)) = pb.inequalities {
+    if let Some((g, h)) = inequalities {
         if g.ncols() != p {
             return Err(QpError::Dimension {
                 field: "inequalities G (columns)",
@@ -346,37 +470,37 @@ pub fn solve_lsq(pb: &LsqProblem<'_>) -> Result<LsqSolution, QpError> {
         check_finite("inequalities h", h.as_slice())?;
     }
 
-    // --- weighted design, equilibration -----------------------------------
-    let mut aw = a.clone();
-    for (i, mut row) in aw.row_iter_mut().enumerate() {
-        row *= w[i];
-    }
-    let bw = pb.b.component_mul(&w);
+    Ok((lower_v, upper_v))
+}
+
+/// The equilibrated QP on the normal equations, its polish and its statistics.
+fn solve_core(
+    ne: &NormalEquations,
+    lower: &[f64],
+    upper: &[f64],
+    inequalities: Option<(&DMatrix<f64>, &DVector<f64>)>,
+    names: Option<&[&str]>,
+) -> Result<LsqSolution, QpError> {
+    let p = ne.atb.len();
+    // --- equilibration ---------------------------------------------------------------
     let mut d = vec![0.0; p];
     for j in 0..p {
-        let nj = aw.column(j).norm();
+        let nj = ne.gram[(j, j)].max(0.0).sqrt();
         if nj == 0.0 || !nj.is_finite() {
             return Err(QpError::ZeroColumn {
-                name: name_of(pb.names, j),
+                name: name_of(names, j),
             });
         }
         d[j] = 1.0 / nj;
     }
-    let bnorm = bw.norm();
+    let bnorm = ne.btb.max(0.0).sqrt();
     let s = if bnorm > 0.0 && bnorm.is_finite() {
         bnorm
     } else {
         1.0
     };
-    let mut at = aw.clone();
-    for j in 0..p {
-        let mut c = at.column_mut(j);
-        c *= d[j];
-    }
-    let bt = &bw / s;
-    let m_scaled = at.transpose() * &at; // unit diagonal
-    let g_vec = at.transpose() * &bt;
-
+    let m_scaled = DMatrix::from_fn(p, p, |i, j| d[i] * ne.gram[(i, j)] * d[j]); // unit diagonal
+    let g_vec = DVector::from_fn(p, |j, _| d[j] * ne.atb[j] / s);
     // --- constraints in scaled variables: C z <= e --------------------------
     // keep track of the original constraint index for reporting
     let mut c_rows: Vec<Vec<f64>> = Vec::new();
@@ -399,7 +523,7 @@ pub fn solve_lsq(pb: &LsqProblem<'_>) -> Result<LsqSolution, QpError> {
             c_ids.push(2 * j + 1);
         }
     }
-    if let Some((g, h)) = pb.inequalities {
+    if let Some((g, h)) = inequalities {
         for i in 0..g.nrows() {
             let mut r: Vec<f64> = (0..p).map(|j| g[(i, j)] * s * d[j]).collect();
             let nr = r.iter().map(|v| v * v).sum::<f64>().sqrt();
@@ -490,9 +614,9 @@ pub fn solve_lsq(pb: &LsqProblem<'_>) -> Result<LsqSolution, QpError> {
     let x = DVector::from_iterator(p, (0..p).map(|j| z[j] * s * d[j]));
 
     // --- statistics -------------------------------------------------------------------
-    let residual = (a * &x - pb.b).component_mul(&w);
-    let rss = residual.norm_squared();
-    let dof = n_eff - p;
+    let rss = (ne.btb - 2.0 * x.dot(&ne.atb) + x.dot(&(&ne.gram * &x))).max(0.0);
+    let residual = DVector::zeros(0);
+    let dof = ne.rows - p;
     let sigma2 = rss / dof as f64;
     let (svals, svecs) = sorted_eigen(&m_scaled);
     let scaled_condition_number = cond_from(&svals);
@@ -526,8 +650,7 @@ pub fn solve_lsq(pb: &LsqProblem<'_>) -> Result<LsqSolution, QpError> {
     }
     let covariance = &normal_inverse * sigma2;
     let std_errors = DVector::from_iterator(p, (0..p).map(|i| covariance[(i, i)].max(0.0).sqrt()));
-    let raw_normal = aw.transpose() * &aw;
-    let (rvals, _) = sorted_eigen(&raw_normal);
+    let (rvals, _) = sorted_eigen(&ne.gram);
     let condition_number = cond_from(&rvals);
 
     // active constraints at the final point (in scaled units, rows unit-norm)
@@ -558,8 +681,44 @@ pub fn solve_lsq(pb: &LsqProblem<'_>) -> Result<LsqSolution, QpError> {
         active_constraints,
     })
 }
-
 impl LsqSolution {
+    /// Replaces the residual sum of squares (for example by one summed over the rows in a
+    /// second pass) and with it `sigma2`, `covariance` and `std_errors`.
+    pub fn set_rss(&mut self, rss: f64) {
+        self.rss = rss;
+        self.sigma2 = rss / self.dof as f64;
+        self.covariance = &self.normal_inverse * self.sigma2;
+        self.std_errors = DVector::from_iterator(
+            self.x.len(),
+            (0..self.x.len()).map(|i| self.covariance[(i, i)].max(0.0).sqrt()),
+        );
+    }
+
+    /// The sandwich `B Ω B · G/(G − p)` with `B = (AᵀWᵀWA)⁻¹` for a score covariance `omega`
+    /// (Ω, `p × p`) over `groups` groups of rows (see [`LsqSolution::robust_covariance`], whose
+    /// Ω is computed from the residual in memory; [`NeweyWest`] accumulates it sample by sample).
+    pub fn sandwich(&self, omega: &DMatrix<f64>, groups: usize) -> Result<DMatrix<f64>, QpError> {
+        let p = self.x.len();
+        if omega.shape() != (p, p) {
+            return Err(QpError::Dimension {
+                field: "omega (rows)",
+                value: omega.nrows(),
+                expected: p,
+            });
+        }
+        if groups <= p {
+            return Err(QpError::TooFewRows {
+                value: groups,
+                params: p,
+            });
+        }
+        let b = &self.normal_inverse;
+        if b.iter().any(|v| !v.is_finite()) {
+            return Ok(DMatrix::from_element(p, p, f64::INFINITY));
+        }
+        Ok(b * omega * b * (groups as f64 / (groups - p) as f64))
+    }
+
     /// Heteroscedasticity- and autocorrelation-consistent (Newey–West)
     /// sandwich covariance `B Ω B · G/(G − p)`, `B = (AᵀWᵀWA)⁻¹`, for rows
     /// that are not independent (e.g. filtered time series).
@@ -652,11 +811,102 @@ impl LsqSolution {
             }
             om
         };
-        let b = &self.normal_inverse;
-        if b.iter().any(|v| !v.is_finite()) {
-            return Ok(DMatrix::from_element(p, p, f64::INFINITY));
+        self.sandwich(&omega, g)
+    }
+}
+
+/// The Newey–West score covariance `Ω = Σ_{|l|≤L} (1 − |l|/(L+1)) Σ_g s_g s_{g+l}ᵀ` accumulated
+/// one score at a time, in memory bounded by the lag (`L` scores): the streaming twin of
+/// [`LsqSolution::robust_covariance`], which it matches to rounding (test
+/// `newey_west_stream_matches_the_fft_form`). Scores outside the pushed series count as zero,
+/// as there.
+///
+/// With `h_g = Σ_{l=1}^{L} w_l s_{g−l}` (the weighted past) `Ω = Σ_g (s_g s_gᵀ + s_g h_gᵀ +
+/// h_g s_gᵀ)`, and `h` follows from a box sum `B_g = Σ_{l=1}^{L} s_{g−l}` as
+/// `h_{g+1} = h_g + w_1 s_g − B_g/(L+1)`, O(p²) per score; both sums are recomputed from the
+/// stored scores every `L` scores so that their rounding does not grow with the record.
+#[derive(Debug, Clone)]
+pub struct NeweyWest {
+    p: usize,
+    lag: usize,
+    /// The last `lag` scores, oldest first once full (ring, `lag × p`).
+    ring: Vec<f64>,
+    /// Next slot of the ring.
+    head: usize,
+    /// Scores pushed.
+    groups: usize,
+    h: Vec<f64>,
+    boxsum: Vec<f64>,
+    omega: DMatrix<f64>,
+}
+
+impl NeweyWest {
+    /// An empty sum for `p` parameters and `lag` lags (Bartlett window; 0 = White's estimator).
+    pub fn new(p: usize, lag: usize) -> Self {
+        Self {
+            p,
+            lag,
+            ring: vec![0.0; lag * p],
+            head: 0,
+            groups: 0,
+            h: vec![0.0; p],
+            boxsum: vec![0.0; p],
+            omega: DMatrix::zeros(p, p),
         }
-        Ok(b * omega * b * (g as f64 / (g - p) as f64))
+    }
+
+    /// Adds the next score `s_g` (length `p`).
+    pub fn push(&mut self, s: &[f64]) {
+        let (p, lag) = (self.p, self.lag);
+        for i in 0..p {
+            for j in 0..p {
+                self.omega[(i, j)] += s[i] * (s[j] + self.h[j]) + self.h[i] * s[j];
+            }
+        }
+        if lag == 0 {
+            self.groups += 1;
+            return;
+        }
+        let l1 = (lag + 1) as f64;
+        let w1 = lag as f64 / l1;
+        // h_{g+1} = h_g + w_1 s_g − B_g/(L+1); B_{g+1} = B_g + s_g − s_{g−L}
+        let slot = self.head * p;
+        for j in 0..p {
+            self.h[j] += w1 * s[j] - self.boxsum[j] / l1;
+            let old = if self.groups >= lag {
+                self.ring[slot + j]
+            } else {
+                0.0
+            };
+            self.boxsum[j] += s[j] - old;
+        }
+        self.ring[slot..slot + p].copy_from_slice(&s[..p]);
+        self.head = (self.head + 1) % lag;
+        self.groups += 1;
+        if self.head == 0 {
+            // Exact h and B from the stored scores: slot (head + k) % lag holds s_{g+1−lag+k}.
+            self.h.iter_mut().for_each(|v| *v = 0.0);
+            self.boxsum.iter_mut().for_each(|v| *v = 0.0);
+            let stored = self.groups.min(lag);
+            for back in 1..=stored {
+                let slot = ((self.head + lag - back) % lag) * p;
+                let w = 1.0 - back as f64 / l1;
+                for j in 0..p {
+                    self.h[j] += w * self.ring[slot + j];
+                    self.boxsum[j] += self.ring[slot + j];
+                }
+            }
+        }
+    }
+
+    /// Scores pushed so far (the `G` of the sandwich's `G/(G − p)`).
+    pub fn groups(&self) -> usize {
+        self.groups
+    }
+
+    /// Ω so far, `p × p`.
+    pub fn omega(&self) -> &DMatrix<f64> {
+        &self.omega
     }
 }
 
@@ -775,6 +1025,75 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn newey_west_stream_matches_the_fft_form() {
+        // A trend with correlated (moving-average) noise, two rows per group.
+        let n = 3000;
+        let mut a = DMatrix::zeros(n, 3);
+        let mut b = DVector::zeros(n);
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut prev = 0.0;
+        for i in 0..n {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let u = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            let t = i as f64 / n as f64;
+            a[(i, 0)] = 1.0;
+            a[(i, 1)] = t;
+            a[(i, 2)] = (7.0 * t).sin();
+            b[i] = 1.0 + 2.0 * t + u + 0.8 * prev;
+            prev = u;
+        }
+        let pb = LsqProblem::new(&a, &b);
+        let sol = solve_lsq(&pb).unwrap();
+        for (group, lag) in [(1usize, 0usize), (1, 7), (2, 40), (1, 1499)] {
+            let fft = sol.robust_covariance(&pb, group, lag).unwrap();
+            let mut nw = NeweyWest::new(3, lag.min(n / group - 1));
+            for g in 0..n / group {
+                let mut s = [0.0; 3];
+                for r in g * group..(g + 1) * group {
+                    for (j, v) in s.iter_mut().enumerate() {
+                        *v += a[(r, j)] * sol.residual[r];
+                    }
+                }
+                nw.push(&s);
+            }
+            let streamed = sol.sandwich(nw.omega(), nw.groups()).unwrap();
+            let err = (&streamed - &fft).norm() / fft.norm();
+            println!("group {group} lag {lag}: streamed vs FFT Newey-West {err:.1e}");
+            // measured 0 (lag 0) to 2.4e-14
+            assert!(
+                err < 2e-13,
+                "group {group} lag {lag}: relative difference {err:e}"
+            );
+        }
+    }
+
+    #[test]
+    fn normal_equations_solve_as_the_rows_do() {
+        let (a, b) = design();
+        let lower = [f64::NEG_INFINITY, f64::NEG_INFINITY, 0.0];
+        let mut pb = LsqProblem::new(&a, &b);
+        pb.lower = Some(&lower);
+        let rows = solve_lsq(&pb).unwrap();
+        let mut ne = NormalEquations::new(3);
+        for i in 0..a.nrows() {
+            ne.add_row(&[a[(i, 0)], a[(i, 1)], a[(i, 2)]], b[i]);
+        }
+        let gram = solve_normal(&ne, Some(&lower), None, None, None).unwrap();
+        println!(
+            "x {:.1e}, rss {:.1e}",
+            (&gram.x - &rows.x).norm() / rows.x.norm(),
+            (gram.rss - rows.rss).abs() / rows.rss
+        );
+        // measured 0 (x), 2.8e-12 (rss from the normal equations)
+        assert!((&gram.x - &rows.x).norm() < 1e-14 * rows.x.norm());
+        assert!((gram.rss - rows.rss).abs() < 2e-11 * rows.rss);
+        assert_eq!(gram.active_constraints, rows.active_constraints);
+        assert_eq!(gram.dof, rows.dof);
     }
 
     #[test]

@@ -84,10 +84,6 @@ impl<'a> Samples<'a> {
     pub(crate) fn dt(&self) -> f64 {
         self.dt
     }
-    /// Sample rate \[Hz\].
-    pub(crate) fn sample_rate(&self) -> f64 {
-        1.0 / self.dt
-    }
     /// Speed \[rad/s\].
     pub(crate) fn speed(&self) -> &'a [f64] {
         self.speed
@@ -95,18 +91,6 @@ impl<'a> Samples<'a> {
     /// Time of sample `i` \[s\].
     pub(crate) fn time(&self, i: usize) -> f64 {
         self.t0 + i as f64 * self.dt
-    }
-    /// Disc angle `φ` \[rad\]: trapezoidal integral of the speed, `φ = 0` at the first sample
-    /// (exact for piecewise-linear speed).
-    pub(crate) fn phase(&self) -> Vec<f64> {
-        let mut phi = Vec::with_capacity(self.len());
-        let mut acc = 0.0;
-        phi.push(0.0);
-        for w in self.speed.windows(2) {
-            acc += 0.5 * (w[0] + w[1]) * self.dt;
-            phi.push(acc);
-        }
-        phi
     }
     /// Probe signal as complex `X + iY` \[m\].
     pub(crate) fn z(&self) -> Vec<Complex64> {

@@ -317,7 +317,7 @@ mod tests {
         let zs = p.unbalance_vector() * w * w
             / Complex64::new(p.stiffness - p.mass * w * w, p.damping * w);
         let rec = Samples::of(&rec).unwrap();
-        let phi = rec.phase();
+        let phi: Vec<f64> = (0..rec.len()).map(|i| w * i as f64 * rec.dt()).collect();
         let z = rec.z();
         // after 8 s the transient (time constant ~0.25 s) is gone
         for i in 16000..20000 {

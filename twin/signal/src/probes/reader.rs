@@ -453,6 +453,8 @@ pub struct ProbeScan {
     pub std_m: [f64; 2],
     /// Mean shaft speed [rad/s] (sum / n, in file order), when given.
     pub mean_speed_rad_s: Option<f64>,
+    /// Lowest and highest shaft speed [rad/s] over the rows read, when given.
+    pub speed_range_rad_s: Option<[f64; 2]>,
 }
 
 /// A sample on the even grid, SI units.
@@ -501,6 +503,7 @@ impl ProbeScan {
         let (mut t0, mut prev_rel, mut prev_abs) = (0.0, 0.0, f64::NEG_INFINITY);
         let (mut min_step, mut max_step) = (f64::INFINITY, 0.0f64);
         let (mut sx, mut sy, mut sw) = (0.0, 0.0, 0.0);
+        let (mut w_lo, mut w_hi) = (f64::INFINITY, f64::NEG_INFINITY);
         let (mut rx, mut ry) = (Running::default(), Running::default());
         // With a range, a row's time is parsed first and its other cells only within the range.
         let ranged = !range.is_all();
@@ -531,6 +534,8 @@ impl ProbeScan {
             sx += row.x;
             sy += row.y;
             sw += row.speed_rad_s;
+            w_lo = w_lo.min(row.speed_rad_s);
+            w_hi = w_hi.max(row.speed_rad_s);
             rx.push(row.x);
             ry.push(row.y);
         }
@@ -570,6 +575,7 @@ impl ProbeScan {
             mean_m: [sx / n, sy / n],
             std_m: [rx.std(), ry.std()],
             mean_speed_rad_s: columns.speed_column.map(|_| sw / n),
+            speed_range_rad_s: columns.speed_column.map(|_| [w_lo, w_hi]),
         })
     }
 
