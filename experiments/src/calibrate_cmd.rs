@@ -14,6 +14,7 @@ use twin::scenario::DriveSpec;
 use twin::{RunSpec, Scenario};
 use twin_calibrate::{
     contact_fit, equation_error, frequency_fit, FitSpec, JeffcottParams, Known, LateralFit,
+    ProbeFile, RecordPasses,
 };
 
 /// What can be fitted.
@@ -157,18 +158,21 @@ pub fn run(
         runout,
         ..frequency_fit::FrequencyFitOptions::default()
     };
-    use twin_signal::probes::{Sampling, Source, RESAMPLE_TOLERANCE, SAMPLING_TOLERANCE};
-    let (mut probes, scan) =
-        twin_signal::probes::ProbeRecord::read(Source::File(probes_path), range)?;
+    use twin_signal::probes::{Sampling, RESAMPLE_TOLERANCE, SAMPLING_TOLERANCE};
+    // The record is read as a stream, once per pass (the scan, the fits' passes, the rerun).
+    let probes = match ProbeFile::open(probes_path, range) {
+        Err(twin_calibrate::CalibrationError::MissingSpeed) => anyhow::bail!(
+            "{}: calibration needs the shaft speed: add a `speed_rpm` or `speed_rad_s` column",
+            probes_path.display()
+        ),
+        other => other?,
+    };
+    let scan = probes.scan().clone();
+    let info = *probes.info();
     let resampled = scan.sampling == Sampling::Resampled;
-    // Resampled times t₀ + k·dt are even only to the f64 resolution of t₀ (0.24 µs at a Unix
-    // epoch): the fits, which check the spacing to 1e-6, count from 0 at the first row.
-    let time_origin_s = resampled.then(|| {
-        for (k, t) in probes.time.iter_mut().enumerate() {
-            *t = k as f64 * scan.dt;
-        }
-        scan.first_time_s
-    });
+    // The fits and the recording count time from 0 at the first row; a resampled record's
+    // times are its grid's, t_first + k·dt.
+    let time_origin_s = resampled.then_some(scan.first_time_s);
     let input = twin_signal::analyze::InputReport {
         separator: scan.columns.separator_name(),
         lines: scan.lines,
@@ -178,12 +182,6 @@ pub fn run(
         even_tolerance: SAMPLING_TOLERANCE,
         resample_tolerance: RESAMPLE_TOLERANCE,
     };
-    let speed = probes.speed_rad_s.as_deref().with_context(|| {
-        format!(
-            "{}: calibration needs the shaft speed: add a `speed_rpm` or `speed_rad_s` column",
-            probes_path.display()
-        )
-    })?;
     let spec = RunSpec::new(scenario, None)?;
     let rig = &spec.rig();
     let p = rig.params();
@@ -211,26 +209,31 @@ pub fn run(
             phase: base.unbalance_phase,
         });
     }
-    let mut a = equation_error::fit_equation_error(&probes, &fit_spec, &ee_options)?;
-    let b = frequency_fit::fit_frequency(&probes, &fit_spec, &ff_options)
-        .map(|f| estimates(&f.fit))
-        .map_err(|e| e.to_string());
+    let mut a = equation_error::fit_equation_error_passes(&probes, &fit_spec, &ee_options)?;
+    let bins = frequency_fit::extract_1x_passes(&probes, &ff_options);
+    let b = bins.as_ref().map_err(|e| e.to_string()).and_then(|bins| {
+        frequency_fit::fit_frequency_bins(bins, &fit_spec, &ff_options)
+            .map(|f| estimates(&f.fit))
+            .map_err(|e| e.to_string())
+    });
     let casing = if wants(Target::Clearance) {
         // The contact forces bias a rotor fitted over the whole record: fit the contact, refit the
         // rotor on the samples safely out of contact (radius below 0.9 δ, 50 ms guard bands), and
         // fit the contact again with that rotor.
         let options = contact_fit::ContactFitOptions::default();
-        let first = contact_fit::fit_contact(&probes, &a.params, &a.probe, &options)?;
-        let mask = contact_fit::contact_free_mask(&probes, 0.9 * first.clearance, 0.05)?;
-        a = equation_error::fit_equation_error(
+        let first = contact_fit::fit_contact_passes(&probes, &a.params, &a.probe, &options)?;
+        a = equation_error::fit_equation_error_passes(
             &probes,
             &fit_spec,
             &equation_error::EquationErrorOptions {
-                mask: Some(mask),
+                exclude_contact: Some(equation_error::ContactExclusion {
+                    radius: 0.9 * first.clearance,
+                    guard_s: 0.05,
+                }),
                 ..ee_options.clone()
             },
         )?;
-        let c = contact_fit::fit_contact(&probes, &a.params, &a.probe, &options)?;
+        let c = contact_fit::fit_contact_passes(&probes, &a.params, &a.probe, &options)?;
         Some(CasingEstimate {
             clearance_m: [c.clearance, c.clearance_se],
             stiffness_n_per_m: [c.stiffness, c.stiffness_se],
@@ -273,41 +276,26 @@ pub fn run(
     calibrated.rig = params;
     calibrated.name = format!("{}_calibrated", scenario.name);
 
-    // Rerun the calibrated twin on the record's speed profile.
+    // Rerun the calibrated twin on the record's speed profile (400 points of it).
     let mut rerun_scenario = calibrated.clone();
-    let n = probes.len();
+    let (n, dt) = (info.samples, info.dt);
     let step = (n / 400).max(1);
-    let mut points: Vec<[f64; 2]> = (0..n)
-        .step_by(step)
-        .map(|k| [probes.time[k] - probes.time[0], speed[k] / twin::model::RPM])
-        .collect();
-    if let (Some(last), Some(&s)) = (probes.time.last(), speed.last()) {
-        let t = last - probes.time[0];
-        if points.last().is_some_and(|p| p[0] < t) {
-            points.push([t, s / twin::model::RPM]);
+    let mut points: Vec<[f64; 2]> = Vec::with_capacity(n / step + 2);
+    probes.pass(&mut |k, _, _, speed| {
+        if k % step == 0 || k + 1 == n {
+            points.push([k as f64 * dt, speed / twin::model::RPM]);
         }
-    }
+        Ok(())
+    })?;
     rerun_scenario.drive = DriveSpec::Points { points };
-    let dt = probes.dt;
     let sub = (dt / 1e-4).ceil().max(1.0);
     rerun_scenario.simulation.dt = dt / sub;
     rerun_scenario.simulation.sample_dt = Some(dt);
     rerun_scenario.simulation.duration = (n - 1) as f64 * dt;
     rerun_scenario.simulation.model = twin::ModelKind::Multibody;
     let rerun_spec = RunSpec::new(&rerun_scenario, None)?;
-    let twin_out = twin::sim::run(&rerun_spec, &mut |_| {})?;
-    let s = &twin_out.signals;
-    let m = s.len().min(n);
-    let (mut num, mut den) = (0.0, 0.0);
-    for k in 0..m {
-        let (dx, dy) = (
-            s.x[k] - (probes.x[k] - a.probe.offset_x),
-            s.y[k] - (probes.y[k] - a.probe.offset_y),
-        );
-        num += dx * dx + dy * dy;
-        den += (probes.x[k] - a.probe.offset_x).powi(2) + (probes.y[k] - a.probe.offset_y).powi(2);
-    }
-    let rerun_relative_rms = (num / den.max(f64::MIN_POSITIVE)).sqrt();
+    let overlay = rerun_alongside(&probes, rerun_spec, (a.probe.offset_x, a.probe.offset_y))?;
+    let rerun_relative_rms = overlay.relative_rms();
 
     // Files: the scenario, the report, the overlay recording.
     let toml_body = toml::to_string_pretty(&calibrated.rig).context("serialising the rig")?;
@@ -350,14 +338,21 @@ pub fn run(
     let json_path = out.with_extension("json");
     let rrd_path = out.with_extension("rrd");
     twin_recording::write_atomically(out, toml_text.as_bytes())?;
+    let spectra = overlay.spectra();
     twin_recording::calibration::write_overlay_recording(
         &rrd_path,
         &calibrated.name,
-        &probes.time,
-        (&probes.x, &probes.y),
-        (a.probe.offset_x, a.probe.offset_y),
-        (&s.x[..m], &s.y[..m]),
-        &frequency_fit::extract_1x(&probes, &frequency_fit::FrequencyFitOptions::default()).ok(),
+        &twin_recording::calibration::Overlay {
+            time: &overlay.time,
+            stride: overlay.stride,
+            measured: (&overlay.measured[0], &overlay.measured[1]),
+            twin: (&overlay.twin[0], &overlay.twin[1]),
+            spectra: spectra
+                .as_ref()
+                .map(|(f, m, t)| (f.as_slice(), m.as_slice(), t.as_slice())),
+            spectrum_segment: overlay.segment,
+            bode: bins.as_ref().ok().map(|b| (b.as_slice(), info.t0)),
+        },
     )?;
     let report = CalibrationReport {
         probes: probes_path.display().to_string(),
@@ -376,4 +371,148 @@ pub fn run(
         serde_json::to_string_pretty(&report)?.as_bytes(),
     )?;
     Ok(report)
+}
+
+/// Samples per segment of the overlay's mean spectra.
+const SPECTRUM_SEGMENT: usize = 1 << 16;
+
+/// What the rerun beside the record leaves: the bounded arrays the recording draws and the
+/// running sums of the comparison.
+struct OverlayData {
+    /// Every `stride`-th sample's time from the record's start \[s\].
+    time: Vec<f64>,
+    stride: usize,
+    /// The record less its probe offsets, x and y \[m\], at `time`.
+    measured: [Vec<f64>; 2],
+    /// The twin's x and y \[m\] at `time`, as far as it ran.
+    twin: [Vec<f64>; 2],
+    /// Σ |twin − record|² and Σ |record|² \[m²\] over the samples both have.
+    sums: [f64; 2],
+    /// Samples per spectrum segment, the sampling interval \[s\], and the sums of the segments'
+    /// amplitude spectra of x (measured, twin) with their count.
+    segment: usize,
+    dt: f64,
+    spectra: Option<(Vec<f64>, Vec<f64>, Vec<f64>)>,
+    segments: usize,
+    /// Record samples not yet paired with the twin's: (index, x, y) \[m\], offsets removed.
+    pending: std::collections::VecDeque<(usize, f64, f64)>,
+    /// The current spectrum segment of x, measured and twin \[m\].
+    seg: [Vec<f64>; 2],
+}
+
+impl OverlayData {
+    fn relative_rms(&self) -> f64 {
+        (self.sums[0] / self.sums[1].max(f64::MIN_POSITIVE)).sqrt()
+    }
+    /// The mean amplitude spectra (frequencies \[Hz\], measured x, twin x \[m\]).
+    fn spectra(&self) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+        let (f, m, t) = self.spectra.as_ref()?;
+        let k = self.segments as f64;
+        Some((
+            f.clone(),
+            m.iter().map(|v| v / k).collect(),
+            t.iter().map(|v| v / k).collect(),
+        ))
+    }
+    /// Pairs the twin's samples with the pending record samples, in order.
+    fn pair(&mut self, signals: &twin::signals::Signals) {
+        for j in 0..signals.len() {
+            let Some((k, mx, my)) = self.pending.pop_front() else {
+                return;
+            };
+            let (tx, ty) = (signals.x[j], signals.y[j]);
+            self.sums[0] += (tx - mx).powi(2) + (ty - my).powi(2);
+            self.sums[1] += mx * mx + my * my;
+            if k % self.stride == 0 {
+                self.twin[0].push(tx);
+                self.twin[1].push(ty);
+            }
+            self.seg[0].push(mx);
+            self.seg[1].push(tx);
+            if self.seg[0].len() == self.segment {
+                let [m, t] = std::mem::take(&mut self.seg);
+                self.add_segment(&m, &t);
+                self.seg = [m, t];
+                self.seg[0].clear();
+                self.seg[1].clear();
+            }
+        }
+    }
+
+    /// Adds one full segment of x (measured, twin).
+    fn add_segment(&mut self, measured: &[f64], twin: &[f64]) {
+        let centred = |x: &[f64]| -> Vec<f64> {
+            let mean = x.iter().sum::<f64>() / x.len() as f64;
+            x.iter().map(|v| v - mean).collect()
+        };
+        let hann = twin_signal::spectrum::Window::Hann;
+        let (Ok(a), Ok(b)) = (
+            twin_signal::spectrum::amplitude_spectrum(&centred(measured), self.dt, hann),
+            twin_signal::spectrum::amplitude_spectrum(&centred(twin), self.dt, hann),
+        ) else {
+            return;
+        };
+        match &mut self.spectra {
+            None => self.spectra = Some((a.freq_hz, a.amplitude, b.amplitude)),
+            Some((_, m, t)) => {
+                m.iter_mut().zip(&a.amplitude).for_each(|(s, v)| *s += v);
+                t.iter_mut().zip(&b.amplitude).for_each(|(s, v)| *s += v);
+            }
+        }
+        self.segments += 1;
+    }
+}
+
+/// Runs the calibrated twin in lockstep with one more pass over the record: the twin advances
+/// to each chunk's last time and its samples are paired with the record's, so that neither is
+/// held whole.
+fn rerun_alongside(probes: &ProbeFile, spec: RunSpec, offset: (f64, f64)) -> Result<OverlayData> {
+    use std::collections::VecDeque;
+    let info = *probes.info();
+    let n = info.samples;
+    let stride =
+        twin_signal::analyze::view::stride(n, twin_signal::analyze::view::MAX_TRACE_POINTS);
+    let segment = n.min(SPECTRUM_SEGMENT);
+    let mut out = OverlayData {
+        time: Vec::with_capacity(n / stride + 1),
+        stride,
+        measured: [Vec::new(), Vec::new()],
+        twin: [Vec::new(), Vec::new()],
+        sums: [0.0; 2],
+        segment,
+        dt: info.dt,
+        spectra: None,
+        segments: 0,
+        pending: VecDeque::with_capacity(2048),
+        seg: [Vec::with_capacity(segment), Vec::with_capacity(segment)],
+    };
+    let mut sim = twin::Simulator::from_spec(spec)?;
+    let mut failed: Option<twin::TwinError> = None;
+    probes.pass(&mut |k, x, y, _| {
+        let (mx, my) = (x - offset.0, y - offset.1);
+        out.pending.push_back((k, mx, my));
+        if k % stride == 0 {
+            out.time.push(k as f64 * info.dt);
+            out.measured[0].push(mx);
+            out.measured[1].push(my);
+        }
+        if out.pending.len() >= 1024 && failed.is_none() {
+            match sim.advance_to(k as f64 * info.dt) {
+                Ok(_) => out.pair(&sim.take_signals()),
+                Err(e) => failed = Some(e),
+            }
+        }
+        Ok(())
+    })?;
+    if let Some(e) = failed {
+        return Err(e).context("rerunning the calibrated twin");
+    }
+    // A twin that diverges stops sampling: the rest of the record stays unpaired.
+    let end = sim.end_time();
+    sim.advance_to(end)
+        .context("rerunning the calibrated twin")?;
+    out.pair(&sim.take_signals());
+    let rest = sim.finish().context("rerunning the calibrated twin")?;
+    out.pair(&rest.signals);
+    Ok(out)
 }

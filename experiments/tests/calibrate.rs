@@ -323,3 +323,55 @@ fn calibrate_reads_epoch_times_and_a_time_range() {
     );
     assert!(!dir.path().join("bad.toml").exists() && !dir.path().join("bad.json").exists());
 }
+
+/// `rig calibrate` reads its CSV as a stream (a scan and a pass per sum); the library's fit of the
+/// same file read whole into memory gives the same estimates and standard errors.
+#[test]
+fn calibrate_streams_the_file_and_fits_as_the_record_in_memory() {
+    let dir = tempfile::tempdir().unwrap();
+    record(dir.path(), 30.0);
+    let report = run_fit(dir.path(), "k0,damping,unbalance");
+    let (rec, _) = twin_signal::probes::ProbeRecord::read(
+        twin_signal::probes::Source::File(&dir.path().join("probes.csv")),
+        twin_signal::probes::TimeRange::default(),
+    )
+    .unwrap();
+    let base = std::fs::read_to_string(dir.path().join("base.toml")).unwrap();
+    let base = twin::Scenario::from_toml(&base, "base.toml", "base").unwrap();
+    let mass = twin::RunSpec::new(&base, None)
+        .unwrap()
+        .rig()
+        .lateral_mass();
+    let fit = twin_calibrate::equation_error::fit_equation_error(
+        &rec,
+        &twin_calibrate::FitSpec::mass_known(mass),
+        &Default::default(),
+    )
+    .unwrap();
+    let e = &report["equation_error"];
+    let mut worst: f64 = 0.0;
+    for (key, value, se) in [
+        (
+            "stiffness_n_per_m",
+            fit.params.stiffness,
+            fit.std_errors.stiffness,
+        ),
+        (
+            "damping_n_s_per_m",
+            fit.params.damping,
+            fit.std_errors.damping,
+        ),
+        (
+            "unbalance_kg_m",
+            fit.params.unbalance,
+            fit.std_errors.unbalance,
+        ),
+    ] {
+        worst = worst
+            .max((e[key][0].as_f64().unwrap() / value - 1.0).abs())
+            .max((e[key][1].as_f64().unwrap() / se - 1.0).abs());
+    }
+    println!("streamed file vs the record in memory: {worst:.1e} relative at most");
+    // measured 0
+    assert!(worst < 1e-12, "{worst:e}");
+}

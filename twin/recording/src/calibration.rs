@@ -16,16 +16,41 @@ use rerun::blueprint::{
 use std::path::Path;
 use twin_calibrate::frequency_fit::OneXBin;
 
+/// What the calibration recording draws, bounded whatever the record's length.
+#[derive(Debug, Clone, Copy)]
+pub struct Overlay<'a> {
+    /// Every `stride`-th sample's time from the record's start \[s\].
+    pub time: &'a [f64],
+    /// Samples of the record per drawn point.
+    pub stride: usize,
+    /// The record less its fitted probe offsets, x and y \[m\], at `time`.
+    pub measured: (&'a [f64], &'a [f64]),
+    /// The calibrated twin's x and y \[m\] at `time` (shorter when the twin stopped early).
+    pub twin: (&'a [f64], &'a [f64]),
+    /// Mean amplitude spectra of x over segments of `spectrum_segment` samples (Hann, each
+    /// segment's mean removed): frequencies \[Hz\], the record's and the twin's amplitudes \[m\].
+    pub spectra: Option<(&'a [f64], &'a [f64], &'a [f64])>,
+    /// Samples per spectrum segment.
+    pub spectrum_segment: usize,
+    /// The record's 1X bins and the time \[s\] their `t_center` counts from.
+    pub bode: Option<(&'a [OneXBin], f64)>,
+}
+
 /// Writes the overlay recording to `path` atomically.
 pub fn write_overlay_recording(
     path: &Path,
     name: &str,
-    time: &[f64],
-    measured: (&[f64], &[f64]),
-    offset: (f64, f64),
-    twin: (&[f64], &[f64]),
-    bode: &Option<Vec<OneXBin>>,
+    overlay: &Overlay<'_>,
 ) -> Result<(), RecordingError> {
+    let Overlay {
+        time: t,
+        stride,
+        measured: (mx, my),
+        twin,
+        spectra,
+        spectrum_segment,
+        bode,
+    } = *overlay;
     write_rrd_atomically(
         path,
         RecordingName::unnamed(format!("{name} (calibration)")),
@@ -70,26 +95,22 @@ pub fn write_overlay_recording(
         ])),
         &Live::None,
         |rec| {
-            let t0 = time.first().copied().unwrap_or(0.0);
-            let t: Vec<f64> = time.iter().map(|v| v - t0).collect();
             let n = twin.0.len().min(t.len());
-            let mx: Vec<f64> = measured.0.iter().map(|v| v - offset.0).collect();
-            let my: Vec<f64> = measured.1.iter().map(|v| v - offset.1).collect();
             log_series(
                 rec,
                 "/measured/x",
                 "measured X [m]",
                 rgb(200, 200, 200),
-                &t,
-                &mx,
+                t,
+                mx,
             )?;
             log_series(
                 rec,
                 "/measured/y",
                 "measured Y [m]",
                 rgb(200, 200, 200),
-                &t,
-                &my,
+                t,
+                my,
             )?;
             log_series(
                 rec,
@@ -118,44 +139,33 @@ pub fn write_overlay_recording(
             rec.log_static("/orbit", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
             rec.log_static(
                 "/orbit/measured",
-                &rerun::LineStrips3D::new([strip(&mx, &my)]).with_colors([rgb(200, 200, 200)]),
+                &rerun::LineStrips3D::new([strip(mx, my)]).with_colors([rgb(200, 200, 200)]),
             )?;
             rec.log_static(
                 "/orbit/twin",
                 &rerun::LineStrips3D::new([strip(&twin.0[..n], &twin.1[..n])])
                     .with_colors([rgb(214, 39, 40)]),
             )?;
-            // Spectra of X (Hann, mean removed), up to 6 × the top 1X frequency.
-            let dt = if t.len() > 1 { t[1] - t[0] } else { 0.0 };
+            // Spectra of X, up to 6 × the top 1X frequency.
             let top = bode
-                .as_ref()
-                .and_then(|b| b.iter().map(|x| x.speed).reduce(f64::max))
+                .and_then(|(b, _)| b.iter().map(|x| x.speed).reduce(f64::max))
                 .unwrap_or(0.0);
             let f_max = (6.0 * top / std::f64::consts::TAU).max(50.0);
-            for (path, x, color) in [
-                ("/spectra/measured_x", &mx[..n], rgb(200, 200, 200)),
-                ("/spectra/twin_x", &twin.0[..n], rgb(214, 39, 40)),
-            ] {
-                if dt <= 0.0 || x.len() < 16 {
-                    continue;
-                }
-                let mean = x.iter().sum::<f64>() / x.len() as f64;
-                let centred: Vec<f64> = x.iter().map(|v| v - mean).collect();
-                if let Ok(spec) = twin_signal::spectrum::amplitude_spectrum(
-                    &centred,
-                    dt,
-                    twin_signal::spectrum::Window::Hann,
-                ) {
-                    let k = spec.freq_hz.partition_point(|&f| f <= f_max);
+            if let Some((freq, measured, twin)) = spectra {
+                let k = freq.partition_point(|&f| f <= f_max);
+                for (path, amplitude, color) in [
+                    ("/spectra/measured_x", measured, rgb(200, 200, 200)),
+                    ("/spectra/twin_x", twin, rgb(214, 39, 40)),
+                ] {
                     rec.log_static(
                         path,
-                        &rerun::BarChart::new(&spec.amplitude[..k])
-                            .with_abscissa(&spec.freq_hz[..k])
+                        &rerun::BarChart::new(&amplitude[..k])
+                            .with_abscissa(&freq[..k])
                             .with_color(color),
                     )?;
                 }
             }
-            if let Some(bins) = bode {
+            if let Some((bins, t0)) = bode {
                 rec.log_static(
                     "/bode/polar",
                     &rerun::LineStrips2D::new([bins
@@ -202,7 +212,8 @@ pub fn write_overlay_recording(
             &rerun::TextDocument::from_markdown(format!(
                 "# {name}\n\ntwin {VERSION}, commit `{GIT_COMMIT}`\n\nThe probe record (less its fitted \
                  offsets) and the calibrated twin rerun on the record's speed profile; timeline `{TIMELINE}` \
-                 from the record's start.\n"
+                 from the record's start. The traces hold every sample in {stride}; the spectra are the \
+                 mean of segments of {spectrum_segment} samples.\n"
             )),
         )?;
             Ok(())
