@@ -127,32 +127,25 @@ fn find<'a>(runs: &'a [Run], name: &str) -> Option<&'a Run> {
 /// The largest orbit radius \[m\] while the disc turns within ±50 % of the lateral natural frequency
 /// (the first critical speed), and the disc speed there \[rpm\].
 fn peak(run: &Run) -> (f64, f64) {
-    let s = &run.output.signals;
-    let wn = run.spec.rig().natural_frequencies().lateral;
-    let r = s.orbit_radius();
-    let (mut best, mut at) = (0.0, 0.0);
-    for (&w, &rk) in s.phi_rate.iter().zip(&r) {
-        if w > 0.5 * wn && w < 1.5 * wn && rk > best {
-            best = rk;
-            at = w;
-        }
-    }
+    let (at, best) = run.taps.peak;
     (at / twin::model::RPM, best)
 }
 
-/// Decay of the torsional ring-down: (frequency \[Hz\], damping ratio \[-\]) from the peaks of |ψ − ψ̄|.
+/// Decay of the torsional ring-down: (frequency \[Hz\], damping ratio \[-\]) from the peaks of
+/// ψ − ψ̄ above 0 (ψ̄ the mean over the run's second half).
 fn torsion_decay(run: &Run) -> Option<(f64, f64)> {
-    let s = &run.output.signals;
-    let psi = s.psi();
-    let n = psi.len();
-    let mean = psi[n / 2..].iter().sum::<f64>() / (n - n / 2) as f64;
-    let dev: Vec<f64> = psi.iter().map(|p| p - mean).collect();
-    let mut peaks = Vec::new();
-    for k in 1..n.saturating_sub(1) {
-        if dev[k] > 0.0 && dev[k] > dev[k - 1] && dev[k] >= dev[k + 1] {
-            peaks.push((s.time[k], dev[k]));
-        }
+    let (sum, count) = run.taps.psi_second_half;
+    if count == 0 {
+        return None;
     }
+    let mean = sum / count as f64;
+    let peaks: Vec<(f64, f64)> = run
+        .taps
+        .psi_peaks
+        .iter()
+        .filter(|(_, p)| p - mean > 0.0)
+        .map(|&(t, p)| (t, p - mean))
+        .collect();
     if peaks.len() < 3 {
         return None;
     }
@@ -165,10 +158,12 @@ fn torsion_decay(run: &Run) -> Option<(f64, f64)> {
 
 /// The harmonic ratios of X over the last quarter of a run (hold phase).
 fn ratios(run: &Run) -> Option<twin_signal::indicators::HarmonicRatios> {
-    let s = &run.output.signals;
-    let n = s.len();
-    let k = 3 * n / 4;
-    twin_signal::indicators::harmonic_ratios(&s.x[k..], &s.phi_rate[k..], s.dt()).ok()
+    let tail = &run.taps.tail;
+    let q = run.quarter();
+    let x: Vec<f64> = tail.x.range(q.clone()).copied().collect();
+    let w: Vec<f64> = tail.phi_rate.range(q).copied().collect();
+    let dt = run.spec.sim().sample_time(1);
+    twin_signal::indicators::harmonic_ratios(&x, &w, dt).ok()
 }
 
 /// The report's claims, from the runs at hand (a claim whose runs are missing is left out).

@@ -7,8 +7,10 @@
 //! figures are coarser, its claims the same.
 
 mod claims;
+mod taps;
 
 pub use claims::{claims, Claim};
+pub use taps::{SeriesKind, Taps};
 
 use crate::plot::{self, Curve};
 use anyhow::{Context, Result};
@@ -16,10 +18,9 @@ use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use twin::scenario::DriveSpec;
-use twin::sim::RunOutput;
-use twin::summary::{run_spectra, summarize, RunSummary};
+use twin::summary::{RunSpectra, RunStats, RunSummary};
 use twin::{RunSpec, Scenario};
-use twin_recording::write_recording;
+use twin_recording::{Live, RunRecorder};
 
 /// One scripted experiment.
 pub struct Entry {
@@ -67,8 +68,10 @@ pub struct Run {
     pub entry: &'static Entry,
     /// The validated run.
     pub spec: RunSpec,
-    /// Its signals.
-    pub output: RunOutput,
+    /// What the report reads of its samples, bounded.
+    pub taps: Taps,
+    /// The spectra of its final window.
+    pub spectra: Option<RunSpectra>,
     /// Its figures.
     pub summary: RunSummary,
     /// The NWSST analysis of the Fig. 12–14 runs (computed once, for the recording, the claim and
@@ -97,19 +100,44 @@ pub fn scenario(entry: &Entry, quick: bool) -> twin::Result<Scenario> {
     Ok(s)
 }
 
-/// Runs one entry and writes its recording and summary into `dir`.
+/// Runs one entry, streaming its recording into `dir` as it goes, and writes its summary.
 fn run_entry(entry: &'static Entry, quick: bool, dir: &Path) -> Result<Run> {
     let scenario = scenario(entry, quick).with_context(|| entry.name)?;
     let spec = RunSpec::new(&scenario, None).with_context(|| entry.name)?;
-    let output = twin::sim::run(&spec, &mut |_| {}).with_context(|| entry.name)?;
-    let summary = summarize(&spec, &output);
     let recording = dir.join(format!("{}.rrd", entry.name));
-    write_recording(&recording, &spec, &output, &summary)?;
+    let sample_dt = spec.sim().sample_dt();
+    let kind = match entry.name {
+        "fig03b_torque" => SeriesKind::TorqueOnBit,
+        n if n.starts_with("fig07") => SeriesKind::Psi,
+        _ => SeriesKind::OrbitRadiusMm,
+    };
+    let mut taps = Taps::new(
+        RunStats::new(sample_dt),
+        RunRecorder::create(&recording, &spec, &Live::None)?,
+        spec.sim().samples() + 1,
+        sample_dt,
+        spec.rig().natural_frequencies().lateral,
+        kind,
+    );
+    let chunk = ((0.2 / sample_dt).round() as usize).max(1);
+    let output = twin::Simulator::from_spec(spec.clone())
+        .and_then(|sim| sim.run_streaming(chunk, &mut taps))
+        .with_context(|| entry.name)?;
+    if let Some(e) = taps.error.take() {
+        return Err(anyhow::Error::new(e).context(entry.name));
+    }
+    let summary = taps.stats.summary(&spec, &output);
+    if let Some(recorder) = taps.recorder.take() {
+        recorder
+            .finish(&taps.stats, &summary)
+            .and_then(|file| file.commit())
+            .with_context(|| entry.name)?;
+    }
     let json = serde_json::to_string_pretty(&summary)?;
     std::fs::write(recording.with_extension("json"), json)
         .with_context(|| format!("cannot write the summary of {}", entry.name))?;
     let analysis = if entry.name.contains("nwsst") {
-        let analysis = nwsst_of(&output, entry.name)?;
+        let analysis = nwsst_of(&taps.tail, spec.sim().sample_time(1), entry.name)?;
         twin_recording::analysis::write_analysis_recording(
             &dir.join(format!("{}.analysis.rrd", entry.name)),
             &analysis,
@@ -118,28 +146,30 @@ fn run_entry(entry: &'static Entry, quick: bool, dir: &Path) -> Result<Run> {
     } else {
         None
     };
+    let spectra = taps.stats.spectra().ok();
     Ok(Run {
         entry,
         spec,
-        output,
+        taps,
+        spectra,
         summary,
         analysis,
     })
 }
 
 /// The paper's NWSST pipeline (`twin_signal::analyze`) on the disc's X and Y over the last 2 s of a run.
-fn nwsst_of(output: &RunOutput, name: &str) -> Result<twin_signal::analyze::Analysis> {
-    let s = &output.signals;
-    let k0 = s
-        .time
-        .partition_point(|&t| t < s.time.last().copied().unwrap_or(0.0) - 2.0);
+fn nwsst_of(tail: &taps::Tail, dt: f64, name: &str) -> Result<twin_signal::analyze::Analysis> {
+    let last = tail.time.back().copied().unwrap_or(0.0);
+    let k0 = tail.time.partition_point(|&t| t < last - 2.0);
+    let from = |v: &std::collections::VecDeque<f64>| v.range(k0..).copied().collect::<Vec<f64>>();
+    let time = from(&tail.time);
     let record = twin_signal::probes::ProbeRecord {
-        time: s.time[k0..].to_vec(),
-        x: s.x[k0..].to_vec(),
-        y: s.y[k0..].to_vec(),
+        time,
+        x: from(&tail.x),
+        y: from(&tail.y),
         z: None,
-        speed_rad_s: Some(s.phi_rate[k0..].to_vec()),
-        dt: s.dt(),
+        speed_rad_s: Some(from(&tail.phi_rate)),
+        dt,
     };
     Ok(twin_signal::analyze::analyze(&record, name)?)
 }
@@ -159,19 +189,32 @@ pub fn run_all(dir: &Path, jobs: usize, quick: bool) -> Result<Vec<Run>> {
     })
 }
 
+impl Run {
+    /// The tail's indices of the run's last quarter (samples `3n/4..n`).
+    pub fn quarter(&self) -> std::ops::Range<usize> {
+        let n = self.taps.samples();
+        let len = self.taps.tail.time.len();
+        len.saturating_sub(n - 3 * n / 4)..len
+    }
+}
+
 fn svg_name(run: &Run, what: &str) -> String {
     format!("plots/{}_{what}.svg", run.entry.name)
 }
 
 /// The plots of one run: its orbit (X–Y in mm) and the spectrum of X over its end.
 fn plots(dir: &Path, run: &Run) -> Result<Vec<(String, String)>> {
-    let s = &run.output.signals;
+    let taps = &run.taps;
     let mut out = Vec::new();
-    let k0 = 3 * s.len() / 4;
+    let quarter = run.quarter();
     let orbit = Curve {
         label: "disc centre, last quarter".into(),
-        points: (k0..s.len())
-            .map(|k| (s.x[k] * 1e3, Some(s.y[k] * 1e3)))
+        points: taps
+            .tail
+            .x
+            .range(quarter.clone())
+            .zip(taps.tail.y.range(quarter))
+            .map(|(x, y)| (x * 1e3, Some(y * 1e3)))
             .collect(),
     };
     let name = svg_name(run, "orbit");
@@ -183,8 +226,7 @@ fn plots(dir: &Path, run: &Run) -> Result<Vec<(String, String)>> {
         &[orbit],
     )?;
     out.push(("orbit".into(), name));
-    let spectra = run_spectra(&run.output)?;
-    {
+    if let Some(spectra) = &run.spectra {
         let spec = &spectra.x;
         let points: Vec<(f64, Option<f64>)> = spec
             .freq_hz
@@ -206,15 +248,9 @@ fn plots(dir: &Path, run: &Run) -> Result<Vec<(String, String)>> {
         )?;
         out.push(("spectrum".into(), name));
     }
-    let series = |label: &str, values: &[f64]| Curve {
+    let series = |label: &str| Curve {
         label: label.into(),
-        points: s
-            .time
-            .iter()
-            .zip(values)
-            .step_by((s.len() / 4000).max(1))
-            .map(|(&t, &v)| (t, Some(v)))
-            .collect(),
+        points: taps.series.iter().map(|&(t, v)| (t, Some(v))).collect(),
     };
     if let Some(a) = &run.analysis {
         let img = twin_recording::analysis::tf_image(a);
@@ -246,16 +282,9 @@ fn plots(dir: &Path, run: &Run) -> Result<Vec<(String, String)>> {
         out.push(("nwsst".into(), name));
     }
     let extra = match run.entry.name {
-        "fig03b_torque" => Some((
-            "torque",
-            "torque on bit [N m]",
-            series("TOB", &s.drive.torque_on_bit),
-        )),
-        n if n.starts_with("fig07") => Some(("psi", "ψ [rad]", series("ψ", &s.psi()))),
-        _ => Some(("orbit_radius", "orbit radius [mm]", {
-            let r: Vec<f64> = s.orbit_radius().iter().map(|v| v * 1e3).collect();
-            series("√(X² + Y²)", &r)
-        })),
+        "fig03b_torque" => Some(("torque", "torque on bit [N m]", series("TOB"))),
+        n if n.starts_with("fig07") => Some(("psi", "ψ [rad]", series("ψ"))),
+        _ => Some(("orbit_radius", "orbit radius [mm]", series("√(X² + Y²)"))),
     };
     if let Some((what, y_label, curve)) = extra {
         let name = svg_name(run, what);
