@@ -64,7 +64,7 @@ pub struct Taps {
     pub(super) peak: (f64, f64),
     /// ψ at the two samples before this one, for the local maxima.
     psi_prev: [f64; 2],
-    /// Local maxima of ψ (ψ[k] > ψ[k−1], ψ[k] ≥ ψ[k+1]): (t \[s\], ψ \[rad\]).
+    /// Local maxima of ψ (`ψ[k] > ψ[k−1]`, `ψ[k] ≥ ψ[k+1]`): (t \[s\], ψ \[rad\]).
     pub(super) psi_peaks: Vec<(f64, f64)>,
     /// Σ ψ and count over the second half of the run (from sample `expected / 2`).
     pub(super) psi_second_half: (f64, usize),
