@@ -14,6 +14,7 @@
 #![warn(missing_docs)]
 
 // The measured figures' record (`docs/validation.md`), shared with the workspace's tests.
+pub mod alarms;
 pub mod analyze;
 pub mod cwt;
 pub mod denoise;
@@ -24,6 +25,7 @@ pub mod error;
 #[path = "../../../tests/figures.rs"]
 mod figures;
 pub mod indicators;
+pub mod online;
 pub mod orbit;
 pub mod probes;
 pub mod ridge;

@@ -58,6 +58,18 @@ pub enum ProbeError {
         /// The file.
         path: PathBuf,
     },
+    /// A row has more or fewer cells than the header.
+    #[error("probe file {path}, line {line}: {fields} fields, the header has {expected}; allowed rows of the header's width")]
+    FieldCount {
+        /// The file.
+        path: PathBuf,
+        /// Line of the row.
+        line: u64,
+        /// Fields in the row.
+        fields: usize,
+        /// Fields in the header.
+        expected: usize,
+    },
     /// A cell is not a number.
     #[error("probe file {path}, line {line}, column `{column}`: {value:?} is not a number")]
     NotANumber {

@@ -324,14 +324,12 @@ impl<R: BufRead> RowReader<R> {
                 }
             }
             if n != self.columns.fields {
-                return Err(read_error(
-                    &self.path,
-                    Some(self.line),
-                    format!(
-                        "{n} fields, the header has {}; allowed rows of the header's width",
-                        self.columns.fields
-                    ),
-                ));
+                return Err(ProbeError::FieldCount {
+                    path: self.path.clone(),
+                    line: self.line,
+                    fields: n,
+                    expected: self.columns.fields,
+                });
             }
             return Ok(Some(row));
         }

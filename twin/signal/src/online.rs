@@ -1,0 +1,295 @@
+//! Online indicators of a probe stream, sample by sample, over a sliding window evaluated every
+//! hop: order tracking of the orbit `z = x + iy` against the measured speed (the forward ½X,
+//! 1X, 2X, 3X and the backward 1X components), the non-synchronous rest, and the residual of a
+//! twin running in lockstep. Memory is the window, whatever the stream's length.
+//!
+//! # Order tracking
+//!
+//! The disc angle `φ` is the trapezoidal integral of the measured speed. Over the window's
+//! samples `j`, with Hann weights `w_j`, the component of order `k` is
+//! `A_k = Σ w_j (z_j − z̄) e^{−ikφ_j} / Σ w_j` (`z̄` the weighted mean, the probes' offset): for
+//! `z = A e^{ikφ}` over many revolutions `A_k = A`, and the components of other orders average out
+//! (the Hann window's leakage falls as the window holds more revolutions). `k = 1` is the forward
+//! 1X whirl, `k = −1` the backward one. What the orders do not explain is
+//! `sqrt(max(var_w(z) − Σ_k |A_k|², 0))` (m RMS).
+
+use serde::Serialize;
+use std::collections::VecDeque;
+use std::f64::consts::PI;
+
+/// The window and the hop of [`OnlineAnalyzer`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OnlineConfig {
+    /// Window length \[s\] (> 0).
+    pub window_s: f64,
+    /// Time between two evaluations \[s\] (> 0, at most the window).
+    pub hop_s: f64,
+    /// The ratios to the 1X are 0 while the 1X amplitude is below this \[m\] (≥ 0): a ratio to a
+    /// 1X in the noise (at rest, at low speed) means nothing.
+    pub one_x_floor_m: f64,
+}
+
+impl Default for OnlineConfig {
+    fn default() -> Self {
+        Self {
+            window_s: 0.5,
+            hop_s: 0.02,
+            one_x_floor_m: 0.0,
+        }
+    }
+}
+
+/// The indicators of one window.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Indicators {
+    /// Time of the window's last sample \[s\] (the stream's time base).
+    pub t: f64,
+    /// Mean measured speed over the window [rad/s].
+    pub speed_rad_s: f64,
+    /// Forward 1X amplitude `|A_1|` \[m\].
+    pub one_x_m: f64,
+    /// Its phase `arg A_1` \[rad\] (against `φ = 0` at the stream's first sample).
+    pub one_x_phase_rad: f64,
+    /// Backward 1X amplitude `|A_−1|` \[m\].
+    pub backward_1x_m: f64,
+    /// `|A_½| / |A_1|` \[-\].
+    pub half_x_ratio: f64,
+    /// `|A_2| / |A_1|` \[-\].
+    pub two_x_ratio: f64,
+    /// `|A_3| / |A_1|` \[-\].
+    pub three_x_ratio: f64,
+    /// `|A_−1| / |A_1|`: above 1 the orbit whirls backward \[-\].
+    pub backward_ratio: f64,
+    /// What the orders ½, ±1, 2, 3 do not explain, RMS \[m\].
+    pub non_synchronous_m: f64,
+    /// RMS of the residual (measured − twin, each less its window mean) over the window \[m\].
+    pub residual_rms_m: f64,
+    /// Largest residual over the last hop \[m\].
+    pub residual_peak_m: f64,
+}
+
+/// One sample in the window.
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    speed: f64,
+    /// e^{iφ/2} (the ½X reference; its square is e^{iφ}).
+    half: (f64, f64),
+    z: (f64, f64),
+    residual: (f64, f64),
+}
+
+/// The sliding window of a probe stream and its indicators.
+#[derive(Debug, Clone)]
+pub struct OnlineAnalyzer {
+    capacity: usize,
+    hop: usize,
+    window: VecDeque<Slot>,
+    since_hop: usize,
+    hop_peak: f64,
+    phase: f64,
+    /// The previous sample's time \[s\] and speed [rad/s].
+    prev: Option<(f64, f64)>,
+    weights: Vec<f64>,
+    floor: f64,
+}
+
+impl OnlineAnalyzer {
+    /// The analyzer of a stream sampled every `dt` \[s\]; `None` when `dt`, the window or the hop
+    /// is not positive and finite, or the hop is longer than the window, or the window holds fewer
+    /// than 16 samples, or the floor is negative.
+    pub fn new(dt: f64, config: OnlineConfig) -> Option<Self> {
+        let ok = |v: f64| v.is_finite() && v > 0.0;
+        if !(ok(dt)
+            && ok(config.window_s)
+            && ok(config.hop_s)
+            && config.hop_s <= config.window_s
+            && config.one_x_floor_m >= 0.0)
+        {
+            return None;
+        }
+        let capacity = (config.window_s / dt).round() as usize;
+        if capacity < 16 {
+            return None;
+        }
+        let hop = ((config.hop_s / dt).round() as usize).clamp(1, capacity);
+        let weights = (0..capacity)
+            .map(|j| 0.5 - 0.5 * (2.0 * PI * (j as f64 + 0.5) / capacity as f64).cos())
+            .collect();
+        Some(Self {
+            capacity,
+            hop,
+            window: VecDeque::with_capacity(capacity),
+            since_hop: 0,
+            hop_peak: 0.0,
+            phase: 0.0,
+            prev: None,
+            weights,
+            floor: config.one_x_floor_m,
+        })
+    }
+
+    /// Samples per window.
+    pub fn window_samples(&self) -> usize {
+        self.capacity
+    }
+
+    /// Takes the next sample: time `t` \[s\] (increasing; a gap in the stream is allowed, the disc
+    /// angle integrates over it), probe position `x`, `y` \[m\], speed [rad/s] and the residual
+    /// measured − twin \[m\]. Returns the window's indicators at every hop once the window
+    /// is full.
+    pub fn push(
+        &mut self,
+        t: f64,
+        x: f64,
+        y: f64,
+        speed: f64,
+        residual: (f64, f64),
+    ) -> Option<Indicators> {
+        // φ over the actual step: a sample lost on the way does not shift the orders' phase.
+        if let Some((t_prev, w_prev)) = self.prev {
+            self.phase += 0.5 * (w_prev + speed) * (t - t_prev);
+        }
+        self.prev = Some((t, speed));
+        let half = (0.5 * self.phase).sin_cos();
+        if self.window.len() == self.capacity {
+            self.window.pop_front();
+        }
+        self.window.push_back(Slot {
+            speed,
+            half: (half.1, half.0),
+            z: (x, y),
+            residual,
+        });
+        self.hop_peak = self.hop_peak.max(residual.0.hypot(residual.1));
+        self.since_hop += 1;
+        if self.since_hop < self.hop || self.window.len() < self.capacity {
+            return None;
+        }
+        self.since_hop = 0;
+        let peak = std::mem::take(&mut self.hop_peak);
+        Some(self.evaluate(t, peak))
+    }
+
+    fn evaluate(&self, t: f64, residual_peak: f64) -> Indicators {
+        type C = (f64, f64);
+        let mul = |a: C, b: C| (a.0 * b.0 - a.1 * b.1, a.0 * b.1 + a.1 * b.0);
+        let conj = |a: C| (a.0, -a.1);
+        let norm = |a: C| a.0.hypot(a.1);
+        let (mut sw, mut mean, mut rmean, mut speed) = (0.0, (0.0, 0.0), (0.0, 0.0), 0.0);
+        for (s, &w) in self.window.iter().zip(&self.weights) {
+            sw += w;
+            mean.0 += w * s.z.0;
+            mean.1 += w * s.z.1;
+            rmean.0 += s.residual.0;
+            rmean.1 += s.residual.1;
+            speed += s.speed;
+        }
+        let n = self.window.len() as f64;
+        let mean = (mean.0 / sw, mean.1 / sw);
+        let rmean = (rmean.0 / n, rmean.1 / n);
+        // Orders ½, 1, 2, 3 (forward) and −1 (backward).
+        let mut acc = [(0.0, 0.0); 5];
+        let (mut var, mut rvar) = (0.0, 0.0);
+        for (s, &w) in self.window.iter().zip(&self.weights) {
+            let d = (s.z.0 - mean.0, s.z.1 - mean.1);
+            var += w * (d.0 * d.0 + d.1 * d.1);
+            let r = (s.residual.0 - rmean.0, s.residual.1 - rmean.1);
+            rvar += r.0 * r.0 + r.1 * r.1;
+            let e_half = s.half;
+            let e1 = mul(e_half, e_half);
+            let e2 = mul(e1, e1);
+            let e3 = mul(e2, e1);
+            for (a, e) in acc
+                .iter_mut()
+                .zip([conj(e_half), conj(e1), conj(e2), conj(e3), e1])
+            {
+                let p = mul(d, e);
+                a.0 += w * p.0;
+                a.1 += w * p.1;
+            }
+        }
+        let amp = |k: usize| norm((acc[k].0 / sw, acc[k].1 / sw));
+        let one = amp(1);
+        let ratio = |v: f64| {
+            if one > 0.0 && one >= self.floor {
+                v / one
+            } else {
+                0.0
+            }
+        };
+        let explained: f64 = (0..5).map(|k| amp(k).powi(2)).sum();
+        Indicators {
+            t,
+            speed_rad_s: speed / n,
+            one_x_m: one,
+            one_x_phase_rad: acc[1].1.atan2(acc[1].0),
+            backward_1x_m: amp(4),
+            half_x_ratio: ratio(amp(0)),
+            two_x_ratio: ratio(amp(2)),
+            three_x_ratio: ratio(amp(3)),
+            backward_ratio: ratio(amp(4)),
+            non_synchronous_m: (var / sw - explained).max(0.0).sqrt(),
+            residual_rms_m: (rvar / n).sqrt(),
+            residual_peak_m: residual_peak,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A synthetic orbit of known orders at a varying speed: the indicators give them back.
+    #[test]
+    fn orders_of_a_known_orbit_come_back() {
+        let dt = 1e-4;
+        let mut a = OnlineAnalyzer::new(dt, OnlineConfig::default()).unwrap();
+        let (mut phase, mut last) = (0.0f64, None);
+        let speed = |t: f64| 100.0 + 20.0 * t; // rad/s, a slow run-up
+        let mut prev = speed(0.0);
+        for i in 0..20_000 {
+            let t = i as f64 * dt;
+            let w = speed(t);
+            if i > 0 {
+                phase += 0.5 * (prev + w) * dt;
+            }
+            prev = w;
+            // 100 µm forward 1X at 0.3 rad, 20 µm 2X, 10 µm ½X, 5 µm backward 1X, offset (50, −30) µm
+            let z = |amp: f64, k: f64, p0: f64| {
+                let a = k * phase + p0;
+                (amp * a.cos(), amp * a.sin())
+            };
+            let parts = [
+                z(100e-6, 1.0, 0.3),
+                z(20e-6, 2.0, 1.0),
+                z(10e-6, 0.5, -0.4),
+                z(5e-6, -1.0, 0.2),
+            ];
+            let x = 50e-6 + parts.iter().map(|p| p.0).sum::<f64>();
+            let y = -30e-6 + parts.iter().map(|p| p.1).sum::<f64>();
+            if let Some(ind) = a.push(t, x, y, w, (0.0, 0.0)) {
+                last = Some(ind);
+            }
+        }
+        let ind = last.unwrap();
+        println!("{ind:?}");
+        let rel = |v: f64, want: f64| (v / want - 1.0).abs();
+        // measured: 1X 2.3e-4, 2X 6e-4, ½X 0.019 (its period is two revolutions: leakage over the
+        // window's 10.7), backward 1e-4 relative; 3X 1.1e-5; the rest 2.1 µm; phase 5.6e-5 rad
+        assert!(rel(ind.one_x_m, 100e-6) < 2e-3, "{}", ind.one_x_m);
+        assert!(
+            (ind.one_x_phase_rad - 0.3).abs() < 5e-4,
+            "{}",
+            ind.one_x_phase_rad
+        );
+        assert!(rel(ind.two_x_ratio, 0.2) < 5e-3, "{}", ind.two_x_ratio);
+        assert!(rel(ind.half_x_ratio, 0.1) < 0.05, "{}", ind.half_x_ratio);
+        assert!(
+            rel(ind.backward_ratio, 0.05) < 2e-3,
+            "{}",
+            ind.backward_ratio
+        );
+        assert!(ind.three_x_ratio < 1e-4, "{}", ind.three_x_ratio);
+        assert!(ind.non_synchronous_m < 5e-6, "{}", ind.non_synchronous_m);
+    }
+}
