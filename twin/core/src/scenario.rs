@@ -135,6 +135,113 @@ pub struct InitialSpec {
     pub psi_rate: f64,
 }
 
+/// The `[live]` table: how `rig live` watches a probe stream against the twin. Every field has
+/// a default; the alarms compare the online indicators (`twin_signal::online`) with these
+/// thresholds, raise after `min_duration` beyond them and clear below `hysteresis × threshold`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LiveSpec {
+    /// Sliding window of the indicators \[s\] (default 0.5).
+    pub window: f64,
+    /// Time between two evaluations \[s\] (default 0.02; at most 0.1 and the window).
+    pub hop: f64,
+    /// The probes' offsets (x, y) \[m\], subtracted before the comparison with the twin's disc
+    /// centre (default 0, 0; `rig calibrate` fits them).
+    pub probe_offset: [f64; 2],
+    /// Residual alarm: the largest |probes − twin| over a hop above this \[m\] (default 20e-6).
+    pub residual_alarm: f64,
+    /// ½X alarm: |A_½|/|A_1| above this \[-\] (default 0.2).
+    pub half_x_alarm: f64,
+    /// 2X alarm: |A_2|/|A_1| above this \[-\] (default 0.5).
+    pub two_x_alarm: f64,
+    /// Backward-whirl alarm: |A_−1|/|A_1| above this \[-\] (default 1).
+    pub backward_alarm: f64,
+    /// The ratio alarms (½X, 2X, backward) watch only while the 1X amplitude is above this \[m\]
+    /// (default 10e-6: not at rest or at low speed, where the 1X is in the noise).
+    pub one_x_floor: f64,
+    /// How long a quantity stays beyond its threshold before the alarm changes \[s\] (default
+    /// 0.02).
+    pub min_duration: f64,
+    /// Clear below this fraction of the threshold \[-\] (default 0.8; in (0, 1]).
+    pub hysteresis: f64,
+}
+
+impl Default for LiveSpec {
+    fn default() -> Self {
+        Self {
+            window: 0.5,
+            hop: 0.02,
+            probe_offset: [0.0, 0.0],
+            residual_alarm: 20e-6,
+            half_x_alarm: 0.2,
+            two_x_alarm: 0.5,
+            backward_alarm: 1.0,
+            one_x_floor: 10e-6,
+            min_duration: 0.02,
+            hysteresis: 0.8,
+        }
+    }
+}
+
+impl LiveSpec {
+    /// The ranges: every field finite, window > 0, 0 < hop ≤ min(0.1 s, window), thresholds > 0,
+    /// one_x_floor ≥ 0, min_duration ≥ 0, hysteresis in (0, 1].
+    pub fn check(&self) -> Result<()> {
+        let range = |field: &str, value: f64, unit: &'static str, ok: bool, allowed: &str| {
+            if ok && value.is_finite() {
+                Ok(())
+            } else {
+                Err(TwinError::OutOfRange {
+                    field: format!("live.{field}"),
+                    value,
+                    unit,
+                    allowed: allowed.to_owned(),
+                })
+            }
+        };
+        range("window", self.window, "s", self.window > 0.0, "> 0")?;
+        range(
+            "hop",
+            self.hop,
+            "s",
+            self.hop > 0.0 && self.hop <= 0.1 && self.hop <= self.window,
+            "0 < hop <= 0.1 s and <= live.window",
+        )?;
+        for (i, v) in self.probe_offset.iter().enumerate() {
+            range(&format!("probe_offset[{i}]"), *v, "m", true, "finite")?;
+        }
+        for (field, v, unit) in [
+            ("residual_alarm", self.residual_alarm, "m"),
+            ("half_x_alarm", self.half_x_alarm, "-"),
+            ("two_x_alarm", self.two_x_alarm, "-"),
+            ("backward_alarm", self.backward_alarm, "-"),
+        ] {
+            range(field, v, unit, v > 0.0, "> 0")?;
+        }
+        range(
+            "one_x_floor",
+            self.one_x_floor,
+            "m",
+            self.one_x_floor >= 0.0,
+            ">= 0",
+        )?;
+        range(
+            "min_duration",
+            self.min_duration,
+            "s",
+            self.min_duration >= 0.0,
+            ">= 0",
+        )?;
+        range(
+            "hysteresis",
+            self.hysteresis,
+            "-",
+            self.hysteresis > 0.0 && self.hysteresis <= 1.0,
+            "in (0, 1]",
+        )
+    }
+}
+
 /// Simulation settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -200,12 +307,21 @@ pub struct Scenario {
     pub drive: DriveSpec,
     /// The simulation settings.
     pub simulation: SimulationSpec,
+    /// How `rig live` watches a probe stream against this twin.
+    pub live: LiveSpec,
     /// The scenario text as written (stored in the recording).
     pub text: String,
 }
 
 /// Top-level keys that are not rig tables.
-const SCENARIO_KEYS: [&str; 5] = ["name", "description", "preset", "drive", "simulation"];
+const SCENARIO_KEYS: [&str; 6] = [
+    "name",
+    "description",
+    "preset",
+    "drive",
+    "simulation",
+    "live",
+];
 
 impl Scenario {
     /// Reads and parses a scenario file.
@@ -266,6 +382,11 @@ impl Scenario {
             None => SimulationSpec::default(),
             Some(value) => deserialize_at(value, "simulation").map_err(syntax)?,
         };
+        let live: LiveSpec = match doc.remove("live") {
+            None => LiveSpec::default(),
+            Some(value) => deserialize_at(value, "live").map_err(syntax)?,
+        };
+        live.check()?;
         debug_assert!(SCENARIO_KEYS.iter().all(|k| !doc.contains_key(*k)));
 
         let base = presets::preset(&preset).ok_or_else(|| TwinError::UnknownPreset {
@@ -284,6 +405,7 @@ impl Scenario {
             rig,
             drive,
             simulation,
+            live,
             text: text.to_owned(),
         })
     }

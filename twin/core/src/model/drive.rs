@@ -198,14 +198,23 @@ impl Drive {
         }
     }
 
-    /// The same drive up to `t0` \[s\], then at the constant speed `omega` \[rad/s\] (a step in
-    /// θ̇; θ stays continuous). `None` for a torque-driven motor.
+    /// The same drive from `t0` \[s\] on at the constant speed `omega` \[rad/s\] (a step in θ̇; θ
+    /// stays continuous); before `t0` it keeps only its last knot, so `motion` is the old drive's
+    /// for `t ≥ t0` only. `None` for a torque-driven motor.
     pub fn with_speed_from(&self, t0: f64, omega: f64) -> Option<Drive> {
         let Drive::Prescribed { knots } = self else {
             return None;
         };
         let (theta, omega0, _) = self.motion(t0)?;
-        let mut new: Vec<Knot> = knots.iter().filter(|k| k.t < t0).copied().collect();
+        // The motion from t0 on needs only the knots at t0; one knot before them keeps the
+        // first-knot rule (θ = ω t before the first knot) out of the way. A speed set at every
+        // sample (a twin in lockstep) so keeps three knots, not one more per call.
+        let mut new: Vec<Knot> = knots
+            .iter()
+            .rfind(|k| k.t < t0)
+            .copied()
+            .into_iter()
+            .collect();
         new.push(Knot {
             t: t0,
             omega: omega0,
