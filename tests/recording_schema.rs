@@ -532,3 +532,55 @@ fn analysis_recording_matches_the_schema() {
     );
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// The live recording of a short synthetic stream (3000 samples, 20 indicator windows, one alarm
+/// raised) writes every row of the live table.
+#[test]
+fn live_recording_matches_the_schema() {
+    use twin_recording::live::{LiveRecorder, LiveSample};
+    let dir = TempDir::new("live-schema");
+    let path = dir.path().join("live.rrd");
+    let mut rec =
+        LiveRecorder::create(&path, "synthetic", &twin_recording::Live::None).expect("created");
+    for i in 0..3000 {
+        let t = i as f64 * 1e-4;
+        rec.sample(LiveSample {
+            t,
+            probe: [1e-4 * (100.0 * t).cos(), 1e-4 * (100.0 * t).sin()],
+            twin: [1e-4 * (100.0 * t).cos(), 0.9e-4 * (100.0 * t).sin()],
+            speed: 100.0,
+        })
+        .expect("a sample");
+    }
+    for k in 0..20 {
+        rec.indicators(&twin_signal::online::Indicators {
+            t: 0.1 + 0.01 * k as f64,
+            one_x_m: 1e-4,
+            ..Default::default()
+        })
+        .expect("indicators");
+    }
+    rec.alarm(
+        0.0,
+        &twin_signal::alarms::AlarmEvent {
+            t: 0.2,
+            rule: "residual".into(),
+            raised: true,
+            value: 3e-5,
+            threshold: 2e-5,
+        },
+    )
+    .expect("an alarm");
+    rec.finish("# synthetic")
+        .expect("finished")
+        .commit()
+        .expect("committed");
+    let rows = table("## Live");
+    let documented: Vec<(String, &Row)> = rows
+        .iter()
+        .flat_map(|r| expand(r, &BTreeMap::new()).into_iter().map(move |p| (p, r)))
+        .collect();
+    let recording = read_rrd(&path);
+    let failures = check("live", &recording, &documented, &documented);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

@@ -32,6 +32,7 @@
 pub mod analysis;
 pub mod calibration;
 mod common;
+pub mod live;
 pub mod modes;
 mod rrd_file;
 pub mod run;

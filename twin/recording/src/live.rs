@@ -1,0 +1,294 @@
+//! The recording of `rig live`, written as the stream comes in: the probes against the twin
+//! running in lockstep, their residual, the online indicators and the alarms.
+//!
+//! Schema (timeline `sim_time`, seconds from the stream's first sample): `/probes/{x,y}` and
+//! `/twin/{x,y}` \[m\] (the probes less the scenario's probe offsets), `/residual/{x,y}` \[m\],
+//! `/speed` [rad/s] (measured), `/indicators/{one_x,non_synchronous}` \[m\],
+//! `/indicators/{half_x,two_x,three_x,backward}` (ratios to the 1X), `/indicators/residual_peak`
+//! \[m\], `/alarms` (`TextLog`, one entry per alarm raised or cleared), `/orbit/{probes,twin}` the
+//! orbits of the last 2000 samples in mm (static, replaced at every chunk). The schema is
+//! `docs/recording-schema.md`'s "Live" table.
+
+use crate::common::{rgb, send_scalars, style_series, time_column, RecResult, TIMELINE};
+use crate::rrd_file::{Footer, Live, RecordingName, RrdStream};
+use crate::writer::{PendingFile, RecordingError, GIT_COMMIT, VERSION};
+use rerun::blueprint::{
+    Blueprint, Horizontal, Spatial3DView, Tabs, TextLogView, TimeSeriesView, Vertical,
+};
+use std::path::Path;
+use twin_signal::alarms::AlarmEvent;
+use twin_signal::online::Indicators;
+
+/// One probe sample and the twin's prediction of it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LiveSample {
+    /// Stream time from the first sample \[s\].
+    pub t: f64,
+    /// Probes less their offsets \[m\].
+    pub probe: [f64; 2],
+    /// The twin's disc centre \[m\].
+    pub twin: [f64; 2],
+    /// Measured speed [rad/s].
+    pub speed: f64,
+}
+
+/// Samples per chunk of the series (0.1 s at 10 kHz).
+const CHUNK: usize = 1000;
+/// Points of the drawn orbits (the last ones).
+const ORBIT_POINTS: usize = 2000;
+
+const SERIES: [(&str, &str, [u8; 3]); 15] = [
+    ("/probes/x", "probe X [m]", [200, 200, 200]),
+    ("/probes/y", "probe Y [m]", [150, 150, 150]),
+    ("/twin/x", "twin X [m]", [214, 39, 40]),
+    ("/twin/y", "twin Y [m]", [31, 119, 180]),
+    ("/residual/x", "residual X [m]", [214, 39, 40]),
+    ("/residual/y", "residual Y [m]", [31, 119, 180]),
+    ("/speed", "measured speed [rad/s]", [90, 90, 90]),
+    ("/indicators/one_x", "1X [m]", [214, 39, 40]),
+    (
+        "/indicators/non_synchronous",
+        "non-synchronous [m RMS]",
+        [120, 70, 30],
+    ),
+    ("/indicators/half_x", "½X/1X", [148, 103, 189]),
+    ("/indicators/two_x", "2X/1X", [44, 160, 44]),
+    ("/indicators/three_x", "3X/1X", [23, 190, 207]),
+    (
+        "/indicators/backward",
+        "backward/forward 1X",
+        [255, 127, 14],
+    ),
+    (
+        "/indicators/residual_peak",
+        "residual peak [m]",
+        [200, 40, 40],
+    ),
+    (
+        "/indicators/residual_rms",
+        "residual RMS [m]",
+        [140, 40, 40],
+    ),
+];
+
+/// The live recording, written chunk by chunk.
+pub struct LiveRecorder {
+    stream: RrdStream,
+    samples: Vec<LiveSample>,
+    indicators: Vec<Indicators>,
+    orbit: std::collections::VecDeque<LiveSample>,
+}
+
+fn blueprint() -> Blueprint {
+    Blueprint::new(Horizontal::new([
+        Vertical::new([
+            TimeSeriesView::new("Probes and twin [m]")
+                .with_contents(["/probes/**", "/twin/**"])
+                .into(),
+            TimeSeriesView::new("Residual: probes − twin [m]")
+                .with_contents(["/residual/**", "/indicators/residual_peak"])
+                .into(),
+            TimeSeriesView::new("Orders [m] and ratios to the 1X")
+                .with_contents(["/indicators/**"])
+                .into(),
+        ])
+        .into(),
+        Vertical::new([
+            Spatial3DView::new("Orbits of the last window [mm]")
+                .with_origin("/orbit")
+                .into(),
+            Tabs::new([
+                TextLogView::new("Alarms").with_origin("/alarms").into(),
+                TimeSeriesView::new("Measured speed [rad/s]")
+                    .with_contents(["/speed"])
+                    .into(),
+            ])
+            .into(),
+        ])
+        .into(),
+    ]))
+}
+
+impl LiveRecorder {
+    /// Starts the recording at this process's temporary for `path` (and on a live viewer).
+    pub fn create(path: &Path, name: &str, live: &Live) -> Result<Self, RecordingError> {
+        // A live run has no end fixed in advance: no footer, whose index would grow with it.
+        let stream = RrdStream::create(
+            path,
+            RecordingName::unnamed(format!("{name} (live)")),
+            blueprint(),
+            live,
+            Footer::Omit,
+        )?;
+        let rec = stream.rec();
+        (|| -> RecResult {
+            rec.log_static("/orbit", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+            for (path, label, [r, g, b]) in &SERIES {
+                style_series(rec, path, label, rgb(*r, *g, *b))?;
+            }
+            rec.log_static(
+                "/about",
+                &rerun::TextDocument::from_markdown(format!(
+                    "# {name}: live\n\ntwin {VERSION}, commit `{GIT_COMMIT}`\n\nThe probe stream \
+                     against the twin run in lockstep on the measured speed; timeline \
+                     `{TIMELINE}` from the stream's first sample.\n"
+                )),
+            )?;
+            Ok(())
+        })()
+        .map_err(|source| RecordingError::from_write(path, source))?;
+        Ok(Self {
+            stream,
+            samples: Vec::with_capacity(CHUNK),
+            indicators: Vec::new(),
+            orbit: std::collections::VecDeque::with_capacity(ORBIT_POINTS),
+        })
+    }
+
+    /// Takes one sample; the series go out a chunk at a time.
+    pub fn sample(&mut self, s: LiveSample) -> Result<(), RecordingError> {
+        self.samples.push(s);
+        if self.orbit.len() == ORBIT_POINTS {
+            self.orbit.pop_front();
+        }
+        self.orbit.push_back(s);
+        if self.samples.len() >= CHUNK {
+            self.flush_samples()?;
+        }
+        Ok(())
+    }
+
+    /// Takes one window's indicators.
+    pub fn indicators(&mut self, ind: &Indicators) -> Result<(), RecordingError> {
+        self.indicators.push(*ind);
+        if self.indicators.len() >= 16 {
+            self.flush_indicators()?;
+        }
+        Ok(())
+    }
+
+    /// Logs an alarm raised or cleared (at once: it is news).
+    pub fn alarm(&mut self, t0: f64, event: &AlarmEvent) -> Result<(), RecordingError> {
+        let rec = self.stream.rec();
+        let at = |source| RecordingError::from_write(self.stream.target_path(), source);
+        (|| -> RecResult {
+            let level = if event.raised {
+                rerun::TextLogLevel::WARN
+            } else {
+                rerun::TextLogLevel::INFO
+            };
+            let text = format!(
+                "{} {}: {:.4e} (threshold {:.4e})",
+                event.rule,
+                if event.raised { "raised" } else { "cleared" },
+                event.value,
+                event.threshold
+            );
+            // On the stream's timeline only (not the logging clock's).
+            rec.send_columns(
+                "/alarms",
+                [time_column([event.t - t0])],
+                rerun::TextLog::new(text)
+                    .with_level(level)
+                    .columns_of_unit_batches()?,
+            )?;
+            Ok(())
+        })()
+        .map_err(at)
+    }
+
+    fn flush_samples(&mut self) -> Result<(), RecordingError> {
+        if self.samples.is_empty() {
+            return Ok(());
+        }
+        let rec = self.stream.rec();
+        let s = std::mem::take(&mut self.samples);
+        let t: Vec<f64> = s.iter().map(|v| v.t).collect();
+        let col = |f: &dyn Fn(&LiveSample) -> f64| s.iter().map(f).collect::<Vec<f64>>();
+        let result = (|| -> RecResult {
+            send_scalars(rec, "/probes/x", &t, &col(&|v| v.probe[0]))?;
+            send_scalars(rec, "/probes/y", &t, &col(&|v| v.probe[1]))?;
+            send_scalars(rec, "/twin/x", &t, &col(&|v| v.twin[0]))?;
+            send_scalars(rec, "/twin/y", &t, &col(&|v| v.twin[1]))?;
+            send_scalars(rec, "/residual/x", &t, &col(&|v| v.probe[0] - v.twin[0]))?;
+            send_scalars(rec, "/residual/y", &t, &col(&|v| v.probe[1] - v.twin[1]))?;
+            send_scalars(rec, "/speed", &t, &col(&|v| v.speed))?;
+            // the orbits of the last points, as of this chunk's end
+            rec.set_duration_secs(TIMELINE, t[t.len() - 1]);
+            let strip = |f: &dyn Fn(&LiveSample) -> [f64; 2]| -> Vec<[f32; 3]> {
+                self.orbit
+                    .iter()
+                    .map(|v| {
+                        let p = f(v);
+                        [(p[0] * 1e3) as f32, (p[1] * 1e3) as f32, 0.0]
+                    })
+                    .collect()
+            };
+            // Static: the viewer shows the latest.
+            rec.log_static(
+                "/orbit/probes",
+                &rerun::LineStrips3D::new([strip(&|v| v.probe)]).with_colors([rgb(200, 200, 200)]),
+            )?;
+            rec.log_static(
+                "/orbit/twin",
+                &rerun::LineStrips3D::new([strip(&|v| v.twin)]).with_colors([rgb(214, 39, 40)]),
+            )?;
+            Ok(())
+        })();
+        let mut s = s;
+        s.clear();
+        self.samples = s;
+        result.map_err(|source| RecordingError::from_write(self.stream.target_path(), source))
+    }
+
+    fn flush_indicators(&mut self) -> Result<(), RecordingError> {
+        if self.indicators.is_empty() {
+            return Ok(());
+        }
+        let rec = self.stream.rec();
+        let v = std::mem::take(&mut self.indicators);
+        let t: Vec<f64> = v.iter().map(|i| i.t).collect();
+        let col = |f: &dyn Fn(&Indicators) -> f64| v.iter().map(f).collect::<Vec<f64>>();
+        (|| -> RecResult {
+            send_scalars(rec, "/indicators/one_x", &t, &col(&|i| i.one_x_m))?;
+            send_scalars(
+                rec,
+                "/indicators/non_synchronous",
+                &t,
+                &col(&|i| i.non_synchronous_m),
+            )?;
+            send_scalars(rec, "/indicators/half_x", &t, &col(&|i| i.half_x_ratio))?;
+            send_scalars(rec, "/indicators/two_x", &t, &col(&|i| i.two_x_ratio))?;
+            send_scalars(rec, "/indicators/three_x", &t, &col(&|i| i.three_x_ratio))?;
+            send_scalars(rec, "/indicators/backward", &t, &col(&|i| i.backward_ratio))?;
+            send_scalars(
+                rec,
+                "/indicators/residual_peak",
+                &t,
+                &col(&|i| i.residual_peak_m),
+            )?;
+            send_scalars(
+                rec,
+                "/indicators/residual_rms",
+                &t,
+                &col(&|i| i.residual_rms_m),
+            )?;
+            Ok(())
+        })()
+        .map_err(|source| RecordingError::from_write(self.stream.target_path(), source))
+    }
+
+    /// Writes what is still buffered and closes the stream; the file is put in place by
+    /// committing the returned [`PendingFile`].
+    pub fn finish(mut self, summary_markdown: &str) -> Result<PendingFile, RecordingError> {
+        self.flush_samples()?;
+        self.flush_indicators()?;
+        let rec = self.stream.rec();
+        rec.log_static(
+            "/summary",
+            &rerun::TextDocument::from_markdown(summary_markdown),
+        )
+        .map_err(|e| RecordingError::from_write(self.stream.target_path(), e.into()))?;
+        self.stream.finish()
+    }
+}
