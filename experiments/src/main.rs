@@ -11,6 +11,7 @@ use twin::{ModelKind, RunSpec, Scenario, TwinError};
 use twin_recording::partial_path;
 
 mod calibrate_cmd;
+mod live_cmd;
 mod modes;
 mod plot;
 mod report;
@@ -187,7 +188,7 @@ enum Command {
     /// JSON report and a recording that overlays the record and the calibrated twin.
     Calibrate {
         /// Probe file (CSV: time, x, y, speed_rpm or speed_rad_s; the `rig analyze` format). Read
-        /// into memory.
+        /// as a stream, once per pass: any length.
         probes: PathBuf,
         /// First time to fit (s), in the file's time base [default: the first row].
         #[arg(long, allow_hyphen_values = true)]
@@ -209,6 +210,53 @@ enum Command {
         /// Also fit a forward once-per-revolution probe run-out (mechanical run-out of the target).
         #[arg(long)]
         runout: bool,
+    },
+    /// Run the twin beside its rig: probe samples stream in, the twin follows the measured speed,
+    /// the online indicators and the alarm rules (the scenario's `[live]` table) are evaluated as
+    /// they come. Alarms are JSON lines on standard output; the recording (.rrd) and a summary
+    /// (.json) are written as it goes, until the stream ends or an interrupt.
+    Live {
+        /// `tcp://HOST:PORT` (connect; with --listen, accept one client), `udp://HOST:PORT`, `-`
+        /// (standard input) or a file still being written (followed). Lines in the `rig analyze`
+        /// CSV format, with a speed column.
+        source: String,
+        /// The twin's scenario (its rig, dynamics and `[live]` table).
+        #[arg(long)]
+        scenario: PathBuf,
+        /// Recording to write [default: recordings/live.rrd]; the summary goes beside it.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Accept one TCP client on SOURCE instead of connecting to it.
+        #[arg(long)]
+        listen: bool,
+        /// The header line when the stream sends none, e.g. `time,x,y,speed_rad_s`.
+        #[arg(long)]
+        columns: Option<String>,
+        /// End a UDP or followed-file stream after this many seconds without data.
+        #[arg(long, default_value_t = 2.0)]
+        idle: f64,
+        /// Also stream to a running Rerun viewer at this gRPC address.
+        #[arg(long, num_args = 0..=1, default_missing_value = run_cmd::DEFAULT_VIEWER)]
+        connect: Option<String>,
+        /// No progress lines on standard error.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Send a probe record line by line at its own rate (or --rate times faster): a rig for
+    /// `rig live`, for demos and tests.
+    Replay {
+        /// The record (CSV, the `rig analyze` format).
+        probes: PathBuf,
+        /// `tcp://HOST:PORT` (connect; with --listen, accept one client), `udp://HOST:PORT` or `-`
+        /// (standard output).
+        #[arg(long)]
+        to: String,
+        /// Times faster than the record's own rate (> 0).
+        #[arg(long, default_value_t = 1.0)]
+        rate: f64,
+        /// Accept one TCP client on --to instead of connecting to it.
+        #[arg(long)]
+        listen: bool,
     },
     /// Print every field of a preset as a scenario file, with units.
     Preset {
@@ -356,6 +404,22 @@ fn main() -> ExitCode {
                 to_s: to,
             },
         ),
+        Command::Live {
+            source,
+            scenario,
+            out,
+            listen,
+            columns,
+            idle,
+            connect,
+            quiet,
+        } => run_live(source, scenario, out, listen, columns, idle, connect, quiet),
+        Command::Replay {
+            probes,
+            to,
+            rate,
+            listen,
+        } => run_replay(&probes, &to, rate, listen),
         Command::Preset { name } => preset(&name),
     };
     match result {
@@ -470,6 +534,71 @@ fn probe_writable(path: &Path) -> Result<()> {
 }
 
 /// The recording to write: `out`, or `recordings/<name>` (directory created).
+#[allow(clippy::too_many_arguments)]
+fn run_live(
+    source: String,
+    scenario: PathBuf,
+    out: Option<PathBuf>,
+    listen: bool,
+    columns: Option<String>,
+    idle: f64,
+    connect: Option<String>,
+    quiet: bool,
+) -> Result<(), Failure> {
+    let source = live_cmd::parse_source(&source).map_err(input)?;
+    if !(idle.is_finite() && idle > 0.0) {
+        return Err(input(anyhow::anyhow!(
+            "--idle = {idle}: allowed a finite number of seconds > 0"
+        )));
+    }
+    if listen && !matches!(source, live_cmd::SourceSpec::Tcp(_)) {
+        return Err(input(anyhow::anyhow!(
+            "--listen: allowed with a tcp:// SOURCE only"
+        )));
+    }
+    let out = output_path(out, "live.rrd")?;
+    let live = run_cmd::viewer(connect.as_deref(), false)?;
+    let summary = live_cmd::run(live_cmd::LiveArgs {
+        source,
+        scenario,
+        out,
+        listen,
+        columns,
+        idle_s: idle,
+        live,
+        quiet,
+    })?;
+    if !quiet {
+        eprintln!(
+            "{} samples in ({} skipped), {} alarm events; ended: {}; latency p99 {:.2} ms; wrote {}",
+            summary.samples,
+            summary.skipped.not_a_number
+                + summary.skipped.not_finite
+                + summary.skipped.wrong_width
+                + summary.skipped.time_backwards,
+            summary.alarms.len(),
+            summary.ended,
+            summary.latency_s[2] * 1e3,
+            summary.recording.display()
+        );
+    }
+    Ok(())
+}
+
+fn run_replay(probes: &Path, to: &str, rate: f64, listen: bool) -> Result<(), Failure> {
+    if !(rate.is_finite() && rate > 0.0) {
+        return Err(input(anyhow::anyhow!(
+            "--rate = {rate}: allowed a finite factor > 0"
+        )));
+    }
+    let to = live_cmd::parse_source(to).map_err(input)?;
+    if !probes.is_file() {
+        return Err(input(anyhow::anyhow!("{}: no such file", probes.display())));
+    }
+    live_cmd::replay(probes, &to, rate, listen).map_err(Failure::Run)?;
+    Ok(())
+}
+
 fn output_path(out: Option<PathBuf>, name: &str) -> Result<PathBuf, Failure> {
     output_path_with(out, name, "rrd", "a recording")
 }

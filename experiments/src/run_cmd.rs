@@ -41,13 +41,14 @@ pub struct RunArgs<'a> {
 }
 
 /// SIGINT and SIGTERM, noted by flags the run loop reads at each step.
-struct Interrupts {
+#[derive(Clone)]
+pub(crate) struct Interrupts {
     int: Arc<AtomicBool>,
     term: Arc<AtomicBool>,
 }
 
 impl Interrupts {
-    fn install() -> Result<Self> {
+    pub(crate) fn install() -> Result<Self> {
         let (int, term) = (
             Arc::new(AtomicBool::new(false)),
             Arc::new(AtomicBool::new(false)),
@@ -59,12 +60,12 @@ impl Interrupts {
         Ok(Interrupts { int, term })
     }
 
-    fn requested(&self) -> bool {
+    pub(crate) fn requested(&self) -> bool {
         self.int.load(Ordering::Relaxed) || self.term.load(Ordering::Relaxed)
     }
 
     /// The signal's name and the exit code it asks for (128 + its number).
-    fn which(&self) -> Option<(&'static str, u8)> {
+    pub(crate) fn which(&self) -> Option<(&'static str, u8)> {
         if self.int.load(Ordering::Relaxed) {
             Some(("SIGINT", 130))
         } else if self.term.load(Ordering::Relaxed) {

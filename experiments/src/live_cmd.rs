@@ -1,0 +1,705 @@
+//! `rig live`: the twin beside its rig. Probe samples stream in (TCP, UDP, standard input or a
+//! file still being written), the twin runs in lockstep on the measured speed, the residual and
+//! the online indicators (`twin_signal::online`) are evaluated every hop, the alarm rules
+//! (`twin_signal::alarms`, the scenario's `[live]` table) print a JSON line when they are raised
+//! or cleared, and everything streams to the recording. `rig replay` sends a record at its rate.
+
+use crate::run_cmd::Interrupts;
+use crate::{input, Failure};
+use anyhow::{Context, Result};
+use serde::Serialize;
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::{TcpListener, TcpStream, UdpSocket};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+use twin::scenario::LiveSpec;
+use twin_recording::live::{LiveRecorder, LiveSample};
+use twin_recording::{commit_together, write_pending, Live};
+use twin_signal::alarms::{AlarmEvent, AlarmRule, Alarms, Quantity};
+use twin_signal::online::{OnlineAnalyzer, OnlineConfig};
+use twin_signal::probes::reader::RowReader;
+use twin_signal::probes::ProbeError;
+
+/// Where the samples come from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SourceSpec {
+    /// `tcp://HOST:PORT`: connect to it, or with `--listen` accept one client on it.
+    Tcp(String),
+    /// `udp://HOST:PORT`: receive datagrams on it (one or more lines each).
+    Udp(String),
+    /// `-`: standard input.
+    Stdin,
+    /// A file, followed as it grows.
+    File(PathBuf),
+}
+
+/// Parses `tcp://HOST:PORT`, `udp://HOST:PORT`, `-` or a path.
+pub fn parse_source(text: &str) -> Result<SourceSpec> {
+    if text == "-" {
+        return Ok(SourceSpec::Stdin);
+    }
+    if let Some((scheme, rest)) = text.split_once("://") {
+        let addr = rest.trim_end_matches('/').to_owned();
+        if addr
+            .rsplit_once(':')
+            .is_none_or(|(_, p)| p.parse::<u16>().is_err())
+        {
+            anyhow::bail!("SOURCE {text}: `{rest}` is not HOST:PORT (allowed: tcp://HOST:PORT, udp://HOST:PORT, - or a file)");
+        }
+        return match scheme {
+            "tcp" => Ok(SourceSpec::Tcp(addr)),
+            "udp" => Ok(SourceSpec::Udp(addr)),
+            other => anyhow::bail!(
+                "SOURCE {text}: unknown scheme `{other}` (allowed: tcp://HOST:PORT, udp://HOST:PORT, - or a file)"
+            ),
+        };
+    }
+    Ok(SourceSpec::File(PathBuf::from(text)))
+}
+
+/// The options of `rig live`.
+pub struct LiveArgs {
+    /// The stream.
+    pub source: SourceSpec,
+    /// The twin's scenario.
+    pub scenario: PathBuf,
+    /// The recording (`.rrd`; the summary goes beside it as `.json`).
+    pub out: PathBuf,
+    /// Accept one TCP client instead of connecting.
+    pub listen: bool,
+    /// The header to assume when the stream has none (`time,x,y,speed_rad_s`).
+    pub columns: Option<String>,
+    /// End a UDP or file stream after this long without data \[s\].
+    pub idle_s: f64,
+    /// Also stream to a running viewer.
+    pub live: Live,
+    /// No progress lines on standard error.
+    pub quiet: bool,
+}
+
+/// A UDP socket read as a byte stream: a thread receives the datagrams as fast as they come into
+/// a bounded queue (each with a line end when it has none), so that a pause of the twin does not
+/// overflow the socket's buffer; a datagram that finds the queue full is dropped and counted. An
+/// empty queue for a moment is `WouldBlock`, for [`Patient`].
+struct UdpLines {
+    rx: std::sync::mpsc::Receiver<Vec<u8>>,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    pending: Vec<u8>,
+    at: usize,
+}
+
+/// Datagrams the queue of [`UdpLines`] holds (about 6 MB of probe lines).
+const UDP_QUEUE: usize = 1 << 16;
+
+impl UdpLines {
+    fn new(socket: UdpSocket, dropped: std::sync::Arc<std::sync::atomic::AtomicU64>) -> Self {
+        use std::sync::atomic::Ordering;
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<u8>>(UDP_QUEUE);
+        let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let halt = stop.clone();
+        std::thread::spawn(move || {
+            let mut buf = vec![0u8; 65_536];
+            while !halt.load(Ordering::Relaxed) {
+                let Ok(n) = socket.recv(&mut buf) else {
+                    continue; // the read timeout: look at the stop flag again
+                };
+                let mut line = buf[..n].to_vec();
+                if line.last() != Some(&b'\n') {
+                    line.push(b'\n');
+                }
+                match tx.try_send(line) {
+                    Ok(()) => {}
+                    Err(std::sync::mpsc::TrySendError::Full(_)) => {
+                        dropped.fetch_add(1, Ordering::Relaxed);
+                    }
+                    Err(std::sync::mpsc::TrySendError::Disconnected(_)) => return,
+                }
+            }
+        });
+        Self {
+            rx,
+            stop,
+            pending: Vec::new(),
+            at: 0,
+        }
+    }
+}
+
+impl Drop for UdpLines {
+    fn drop(&mut self) {
+        self.stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+impl Read for UdpLines {
+    fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+        if self.at >= self.pending.len() {
+            match self.rx.recv_timeout(Duration::from_millis(100)) {
+                Ok(line) => {
+                    self.pending = line;
+                    self.at = 0;
+                }
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                    return Err(std::io::ErrorKind::WouldBlock.into())
+                }
+                Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => return Ok(0),
+            }
+        }
+        let n = out.len().min(self.pending.len() - self.at);
+        out[..n].copy_from_slice(&self.pending[self.at..self.at + n]);
+        self.at += n;
+        Ok(n)
+    }
+}
+
+/// A file read as it grows: at its end, `WouldBlock` after a short wait (for [`Patient`]).
+struct FollowFile {
+    file: std::fs::File,
+}
+
+impl Read for FollowFile {
+    fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.file.read(out)?;
+        if n == 0 {
+            std::thread::sleep(Duration::from_millis(20));
+            return Err(std::io::ErrorKind::WouldBlock.into());
+        }
+        Ok(n)
+    }
+}
+
+/// Waits through a source's pauses (`WouldBlock`, a timed-out read): the stream ends at a real
+/// end of file, after `idle` without data (UDP, a followed file), or at an interrupt.
+struct Patient {
+    inner: Box<dyn Read + Send>,
+    interrupts: Interrupts,
+    idle: Option<Duration>,
+    last_data: Instant,
+}
+
+impl Read for Patient {
+    fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+        loop {
+            if self.interrupts.requested() {
+                return Ok(0);
+            }
+            match self.inner.read(out) {
+                Ok(n) => {
+                    self.last_data = Instant::now();
+                    return Ok(n);
+                }
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                    ) =>
+                {
+                    if self
+                        .idle
+                        .is_some_and(|idle| self.last_data.elapsed() >= idle)
+                    {
+                        return Ok(0);
+                    }
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => return Err(e),
+            }
+        }
+    }
+}
+
+/// Opens the stream (refusals are the user's: exit 2).
+fn open(
+    args: &LiveArgs,
+    interrupts: &Interrupts,
+    dropped: &std::sync::Arc<std::sync::atomic::AtomicU64>,
+) -> Result<Patient> {
+    let tick = Some(Duration::from_millis(100));
+    let idle = Duration::from_secs_f64(args.idle_s);
+    let (inner, idle): (Box<dyn Read + Send>, Option<Duration>) = match &args.source {
+        SourceSpec::Tcp(addr) if args.listen => {
+            let listener = TcpListener::bind(addr)
+                .with_context(|| format!("SOURCE tcp://{addr}: cannot listen there"))?;
+            let (stream, _) = listener
+                .accept()
+                .with_context(|| format!("SOURCE tcp://{addr}: accepting a client"))?;
+            stream
+                .set_read_timeout(tick)
+                .context("a TCP read timeout")?;
+            (Box::new(stream), None)
+        }
+        SourceSpec::Tcp(addr) => {
+            let stream = TcpStream::connect(addr)
+                .with_context(|| format!("SOURCE tcp://{addr}: cannot connect"))?;
+            stream
+                .set_read_timeout(tick)
+                .context("a TCP read timeout")?;
+            (Box::new(stream), None)
+        }
+        SourceSpec::Udp(addr) => {
+            let socket = UdpSocket::bind(addr)
+                .with_context(|| format!("SOURCE udp://{addr}: cannot bind there"))?;
+            socket
+                .set_read_timeout(tick)
+                .context("a UDP read timeout")?;
+            (Box::new(UdpLines::new(socket, dropped.clone())), Some(idle))
+        }
+        SourceSpec::Stdin => (Box::new(std::io::stdin()), None),
+        SourceSpec::File(path) => {
+            let file = std::fs::File::open(path)
+                .with_context(|| format!("SOURCE {}: cannot open", path.display()))?;
+            (Box::new(FollowFile { file }), Some(idle))
+        }
+    };
+    Ok(Patient {
+        inner,
+        interrupts: interrupts.clone(),
+        idle,
+        last_data: Instant::now(),
+    })
+}
+
+/// Why samples were skipped.
+#[derive(Debug, Default, Clone, Serialize)]
+pub struct Skipped {
+    /// A cell that is not a number.
+    pub not_a_number: u64,
+    /// A NaN or an infinity.
+    pub not_finite: u64,
+    /// A row with fewer or more cells than the header.
+    pub wrong_width: u64,
+    /// A time not after the previous sample's.
+    pub time_backwards: u64,
+}
+
+/// Latencies from a line's arrival to its indicators and alarms: a log-spaced histogram (1 µs to
+/// 10 s, 20 bins per decade), so that percentiles take no memory per sample.
+#[derive(Debug, Clone)]
+struct Latency {
+    bins: Vec<u64>,
+    count: u64,
+    max_s: f64,
+}
+
+impl Latency {
+    const PER_DECADE: f64 = 20.0;
+    fn new() -> Self {
+        Self {
+            bins: vec![0; 7 * 20 + 1],
+            count: 0,
+            max_s: 0.0,
+        }
+    }
+    fn push(&mut self, s: f64) {
+        let k = ((s.max(1e-6) / 1e-6).log10() * Self::PER_DECADE).floor() as usize;
+        let last = self.bins.len() - 1;
+        self.bins[k.min(last)] += 1;
+        self.count += 1;
+        self.max_s = self.max_s.max(s);
+    }
+    /// The upper edge of the bin holding the `q` quantile \[s\].
+    fn quantile(&self, q: f64) -> f64 {
+        let want = (q * self.count as f64).ceil() as u64;
+        let mut seen = 0;
+        for (k, &c) in self.bins.iter().enumerate() {
+            seen += c;
+            if seen >= want.max(1) {
+                return 1e-6 * 10f64.powf((k + 1) as f64 / Self::PER_DECADE);
+            }
+        }
+        self.max_s
+    }
+}
+
+/// What `rig live` writes at the end (`.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct LiveSummary {
+    /// The stream.
+    pub source: String,
+    /// The twin's scenario.
+    pub scenario: String,
+    /// Samples taken in.
+    pub samples: u64,
+    /// Samples skipped, by reason (one warning per reason on standard error).
+    pub skipped: Skipped,
+    /// Samples missing from the stream: the steps longer than 1.5 sampling intervals, counted in
+    /// intervals (a lossy link: UDP).
+    pub missing: u64,
+    /// UDP datagrams dropped because the twin fell behind by more than its queue (65 536).
+    pub dropped: u64,
+    /// Stream time from the first sample to the last \[s\].
+    pub span_s: f64,
+    /// The stream's sampling interval, from its first two samples \[s\].
+    pub dt_s: f64,
+    /// Indicator windows evaluated.
+    pub windows: u64,
+    /// The largest residual |probes − twin| of any sample \[m\].
+    pub max_residual_m: f64,
+    /// Alarm rules.
+    pub rules: Vec<AlarmRule>,
+    /// Every alarm raised or cleared, in order.
+    pub alarms: Vec<AlarmEvent>,
+    /// Latency from a line's arrival to its indicators and alarms: 50th, 90th, 99th percentile
+    /// and the largest \[s\] (percentiles to the histogram's 12 % bins).
+    pub latency_s: [f64; 4],
+    /// Why the stream ended.
+    pub ended: String,
+    /// The twin's dynamics.
+    pub model: String,
+    /// The recording.
+    pub recording: PathBuf,
+}
+
+/// A sample before the analyzer exists: (t \[s\], x \[m\], y \[m\], speed [rad/s], residual \[m\]).
+type EarlySample = (f64, f64, f64, f64, (f64, f64));
+
+/// The alarm rules of a `[live]` table.
+pub fn rules(spec: &LiveSpec) -> Vec<AlarmRule> {
+    let rule = |name: &str, quantity, raise: f64| AlarmRule {
+        name: name.into(),
+        quantity,
+        raise_above: raise,
+        clear_below: spec.hysteresis * raise,
+        min_duration_s: spec.min_duration,
+    };
+    vec![
+        rule("residual", Quantity::ResidualPeak, spec.residual_alarm),
+        rule("half_x", Quantity::HalfX, spec.half_x_alarm),
+        rule("two_x", Quantity::TwoX, spec.two_x_alarm),
+        rule("backward_whirl", Quantity::Backward, spec.backward_alarm),
+    ]
+}
+
+/// Runs `rig live`.
+pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
+    let mut scenario = twin::Scenario::from_path(&args.scenario).map_err(input)?;
+    // The motor follows the measured speed from the first sample on (checked here at rest).
+    scenario.drive = twin::scenario::DriveSpec::Constant { speed_rpm: 0.0 };
+    let spec = twin::RunSpec::new(&scenario, None).map_err(input)?;
+    let live_spec = scenario.live.clone();
+    let json = args.out.with_extension("json");
+    crate::run_cmd::check_output("--out", &args.out).map_err(input)?;
+    crate::run_cmd::check_output("--out", &json).map_err(input)?;
+    let interrupts = Interrupts::install().map_err(Failure::Run)?;
+    let dropped = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
+    let reader: Box<dyn Read + Send> = Box::new(open(&args, &interrupts, &dropped).map_err(input)?);
+    let reader: Box<dyn Read + Send> = match &args.columns {
+        Some(h) => Box::new(std::io::Cursor::new(format!("{h}\n").into_bytes()).chain(reader)),
+        None => reader,
+    };
+    let name = args.source_name();
+    let mut rows = RowReader::new(BufReader::with_capacity(1 << 16, reader), Path::new(&name))
+        .map_err(|e| input(anyhow::Error::new(e).context("the stream's header")))?;
+    if rows.columns().speed_column.is_none() {
+        return Err(input(anyhow::anyhow!(
+            "{name}: the stream has no speed column (speed_rpm or speed_rad_s): the twin follows the measured speed"
+        )));
+    }
+    let run_error = |e: twin_recording::RecordingError| Failure::Run(e.into());
+    let mut recorder =
+        LiveRecorder::create(&args.out, spec.name(), &args.live).map_err(run_error)?;
+    // Made at the first sample, its motor turning at the sample's speed.
+    let mut sim: Option<twin::Simulator> = None;
+    let offset = live_spec.probe_offset;
+    let config = OnlineConfig {
+        window_s: live_spec.window,
+        hop_s: live_spec.hop,
+        one_x_floor_m: live_spec.one_x_floor,
+    };
+    let mut max_residual = 0.0f64;
+    let mut missing = 0u64;
+    let mut alarms = Alarms::new(rules(&live_spec));
+    let mut events: Vec<AlarmEvent> = Vec::new();
+    let mut skipped = Skipped::default();
+    let mut warned = [false; 4];
+    let mut latency = Latency::new();
+    let (mut samples, mut windows) = (0u64, 0u64);
+    let (mut t0, mut t_prev) = (None::<f64>, f64::NEG_INFINITY);
+    let mut dt = 0.0;
+    let mut analyzer: Option<OnlineAnalyzer> = None;
+    // The first two samples, held until the stream's step (and so the analyzer) is known.
+    let mut early: Vec<EarlySample> = Vec::new();
+    let mut prev_speed: Option<f64> = None;
+    let stdout = std::io::stdout();
+    let mut warn = |k: usize, what: &str, e: &dyn std::fmt::Display| {
+        if !warned[k] {
+            warned[k] = true;
+            eprintln!("warning: skipping {what} (counted in the summary; first: {e})");
+        }
+    };
+    let ended = loop {
+        let row = match rows.next_row(false) {
+            Ok(Some(row)) => row,
+            Ok(None) => match interrupts.which() {
+                Some((signal, _)) => break format!("interrupted by {signal}"),
+                None => break "the stream ended".to_owned(),
+            },
+            Err(e @ ProbeError::NotANumber { .. }) => {
+                skipped.not_a_number += 1;
+                warn(0, "cells that are not numbers", &e);
+                continue;
+            }
+            Err(e @ ProbeError::NonFinite { .. }) => {
+                skipped.not_finite += 1;
+                warn(1, "NaN and infinite cells", &e);
+                continue;
+            }
+            Err(e @ ProbeError::FieldCount { .. }) => {
+                skipped.wrong_width += 1;
+                warn(2, "rows of the wrong width", &e);
+                continue;
+            }
+            Err(e) => break format!("the stream broke off: {e}"),
+        };
+        let arrived = Instant::now();
+        if row.time <= t_prev {
+            skipped.time_backwards += 1;
+            warn(
+                3,
+                "samples whose time does not advance",
+                &format!("line {}: {} s after {} s", row.line, row.time, t_prev),
+            );
+            continue;
+        }
+        if dt > 0.0 && row.time - t_prev > 1.5 * dt {
+            missing += ((row.time - t_prev) / dt).round() as u64 - 1;
+        }
+        t_prev = row.time;
+        let start = *t0.get_or_insert(row.time);
+        let t = row.time - start;
+        // Lockstep: the motor speed over the next interval, extrapolated to its middle.
+        let w = row.speed_rad_s.max(0.0);
+        let ahead = prev_speed.map_or(w, |p| (w + 0.5 * (w - p)).max(0.0));
+        prev_speed = Some(w);
+        if sim.is_none() {
+            scenario.drive = twin::scenario::DriveSpec::Constant {
+                speed_rpm: w / twin::model::RPM,
+            };
+            let made = twin::RunSpec::new(&scenario, None).and_then(twin::Simulator::from_spec);
+            match made {
+                Ok(s) => sim = Some(s),
+                Err(e) => break format!("the twin cannot start at the first sample's speed: {e}"),
+            }
+        }
+        let Some(sim) = sim.as_mut() else {
+            break "the twin did not start".to_owned();
+        };
+        let progress = sim
+            .advance_to(t)
+            .and_then(|p| sim.set_motor_speed(ahead).map(|()| p));
+        let progress = match progress {
+            Ok(p) => p,
+            Err(e) => break format!("the twin stopped: {e}"),
+        };
+        if progress == twin::sim::Progress::Ended && sim.time() < t - 0.5 * spec.sim().dt() {
+            break format!(
+                "the twin reached its scenario's duration ({} s); raise `simulation.duration` to follow longer streams",
+                spec.sim().duration()
+            );
+        }
+        let _ = sim.take_signals();
+        let q = sim.state().q;
+        let probe = [row.x - offset[0], row.y - offset[1]];
+        let twin_xy = [q.disc.x, q.disc.y];
+        let residual = (probe[0] - twin_xy[0], probe[1] - twin_xy[1]);
+        max_residual = max_residual.max(residual.0.hypot(residual.1));
+        samples += 1;
+        recorder
+            .sample(LiveSample {
+                t,
+                probe,
+                twin: twin_xy,
+                speed: w,
+            })
+            .map_err(run_error)?;
+        if analyzer.is_none() {
+            early.push((t, probe[0], probe[1], w, residual));
+            if early.len() == 2 {
+                dt = early[1].0 - early[0].0;
+                let mut a = OnlineAnalyzer::new(dt, config).ok_or_else(|| {
+                    input(anyhow::anyhow!(
+                        "[live] window = {} s, hop = {} s: allowed a window of at least 16 samples (the stream's step is {dt} s) and 0 < hop <= window",
+                        config.window_s,
+                        config.hop_s
+                    ))
+                })?;
+                for (t, x, y, w, r) in early.drain(..) {
+                    let _ = a.push(t, x, y, w, r);
+                }
+                analyzer = Some(a);
+            }
+            latency.push(arrived.elapsed().as_secs_f64());
+            continue;
+        }
+        if let Some(ind) = analyzer
+            .as_mut()
+            .and_then(|a| a.push(t, probe[0], probe[1], w, residual))
+        {
+            windows += 1;
+            recorder.indicators(&ind).map_err(run_error)?;
+            for event in alarms.update(&ind) {
+                let mut out = stdout.lock();
+                let _ = serde_json::to_writer(&mut out, &event);
+                let _ = writeln!(out);
+                let _ = out.flush();
+                recorder.alarm(0.0, &event).map_err(run_error)?;
+                events.push(event);
+            }
+        }
+        latency.push(arrived.elapsed().as_secs_f64());
+        if !args.quiet && samples.is_multiple_of(50_000) {
+            eprintln!(
+                "{samples} samples, t = {t:.3} s, {} alarms raised",
+                alarms.raised_count()
+            );
+        }
+    };
+    let summary = LiveSummary {
+        source: name,
+        scenario: args.scenario.display().to_string(),
+        samples,
+        skipped,
+        missing,
+        dropped: dropped.load(std::sync::atomic::Ordering::Relaxed),
+        span_s: t0.map_or(0.0, |s| t_prev - s),
+        dt_s: dt,
+        windows,
+        max_residual_m: max_residual,
+        rules: alarms.rules().to_vec(),
+        alarms: events,
+        latency_s: [
+            latency.quantile(0.5),
+            latency.quantile(0.9),
+            latency.quantile(0.99),
+            latency.max_s,
+        ],
+        ended,
+        model: spec.sim().model().name().to_owned(),
+        recording: args.out.clone(),
+    };
+    let text = serde_json::to_string_pretty(&summary)
+        .context("serialising the summary")
+        .map_err(Failure::Run)?;
+    let markdown = format!(
+        "# Live run\n\n{} samples from `{}`, {} skipped, {} alarms raised; ended: {}.\n",
+        summary.samples,
+        summary.source,
+        summary.skipped.not_a_number
+            + summary.skipped.not_finite
+            + summary.skipped.wrong_width
+            + summary.skipped.time_backwards,
+        alarms.raised_count(),
+        summary.ended
+    );
+    let files = vec![
+        recorder.finish(&markdown).map_err(run_error)?,
+        write_pending(&json, (text + "\n").as_bytes()).map_err(run_error)?,
+    ];
+    commit_together(files).map_err(run_error)?;
+    if let Some((signal, code)) = interrupts.which() {
+        return Err(Failure::Interrupted(
+            anyhow::anyhow!(
+                "interrupted by {signal} after {} samples; {} holds the stream up to there",
+                summary.samples,
+                args.out.display()
+            ),
+            code,
+        ));
+    }
+    Ok(summary)
+}
+
+impl LiveArgs {
+    fn source_name(&self) -> String {
+        match &self.source {
+            SourceSpec::Tcp(a) => format!("tcp://{a}"),
+            SourceSpec::Udp(a) => format!("udp://{a}"),
+            SourceSpec::Stdin => "-".into(),
+            SourceSpec::File(p) => p.display().to_string(),
+        }
+    }
+}
+
+/// Runs `rig replay`: sends `probes` line by line to `to` at its own rate times `rate`.
+pub fn replay(probes: &Path, to: &SourceSpec, rate: f64, listen: bool) -> Result<u64> {
+    let file = std::fs::File::open(probes)
+        .with_context(|| format!("{}: cannot open", probes.display()))?;
+    let mut lines = BufReader::new(file);
+    enum Out {
+        Stream(Box<dyn Write>),
+        Udp(UdpSocket, String),
+    }
+    let mut out = match to {
+        SourceSpec::Tcp(addr) if listen => {
+            let listener = TcpListener::bind(addr)
+                .with_context(|| format!("--to tcp://{addr}: cannot listen there"))?;
+            let (s, _) = listener.accept().context("accepting a client")?;
+            Out::Stream(Box::new(std::io::BufWriter::new(s)))
+        }
+        SourceSpec::Tcp(addr) => {
+            // The receiver may still be starting: retry for 10 s.
+            let started = Instant::now();
+            let s = loop {
+                match TcpStream::connect(addr) {
+                    Ok(s) => break s,
+                    Err(_) if started.elapsed() < Duration::from_secs(10) => {
+                        std::thread::sleep(Duration::from_millis(50))
+                    }
+                    Err(e) => {
+                        return Err(anyhow::Error::new(e)
+                            .context(format!("--to tcp://{addr}: cannot connect")))
+                    }
+                }
+            };
+            s.set_nodelay(true).ok();
+            Out::Stream(Box::new(std::io::BufWriter::new(s)))
+        }
+        SourceSpec::Udp(addr) => {
+            let socket = UdpSocket::bind("127.0.0.1:0").context("a UDP socket")?;
+            Out::Udp(socket, addr.clone())
+        }
+        SourceSpec::Stdin => Out::Stream(Box::new(std::io::BufWriter::new(std::io::stdout()))),
+        SourceSpec::File(p) => anyhow::bail!(
+            "--to {}: allowed tcp://HOST:PORT, udp://HOST:PORT or - (standard output)",
+            p.display()
+        ),
+    };
+    let started = Instant::now();
+    let mut t0 = None::<f64>;
+    let mut line = Vec::with_capacity(256);
+    let mut sent = 0u64;
+    let mut header = true;
+    loop {
+        line.clear();
+        if lines.read_until(b'\n', &mut line)? == 0 {
+            break;
+        }
+        let text = String::from_utf8_lossy(&line);
+        let first = text.split([',', ';', '\t']).next().unwrap_or("");
+        if let (false, Ok(t)) = (header, first.trim().parse::<f64>()) {
+            // Pace the line at its time (over the rate).
+            let start = *t0.get_or_insert(t);
+            let due = Duration::from_secs_f64(((t - start) / rate).max(0.0));
+            let now = started.elapsed();
+            if due > now {
+                if let Out::Stream(w) = &mut out {
+                    w.flush()?;
+                }
+                std::thread::sleep(due - now);
+            }
+        }
+        header = false;
+        match &mut out {
+            Out::Stream(w) => w.write_all(&line)?,
+            Out::Udp(s, addr) => {
+                s.send_to(&line, addr.as_str())
+                    .with_context(|| format!("--to udp://{addr}"))?;
+            }
+        }
+        sent += 1;
+    }
+    if let Out::Stream(w) = &mut out {
+        w.flush()?;
+    }
+    Ok(sent)
+}
