@@ -327,6 +327,10 @@ pub struct LiveSummary {
     pub missing: u64,
     /// UDP datagrams dropped because the twin fell behind by more than its queue (65 536).
     pub dropped: u64,
+    /// The largest lag behind the stream's own clock: the wall time since the first sample
+    /// less the stream time since it, when positive \[s\] (a twin slower than real time on a
+    /// stream sent in real time; a replay faster than real time shows none).
+    pub max_lag_s: f64,
     /// Stream time from the first sample to the last \[s\].
     pub span_s: f64,
     /// The stream's sampling interval, from its first two samples \[s\].
@@ -408,6 +412,8 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
     };
     let mut max_residual = 0.0f64;
     let mut missing = 0u64;
+    let (mut max_lag, mut lag_said) = (0.0f64, false);
+    let mut first_arrival: Option<Instant> = None;
     let mut alarms = Alarms::new(rules(&live_spec));
     let mut events: Vec<AlarmEvent> = Vec::new();
     let mut skipped = Skipped::default();
@@ -467,6 +473,14 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
         t_prev = row.time;
         let start = *t0.get_or_insert(row.time);
         let t = row.time - start;
+        let lag = first_arrival.get_or_insert(arrived).elapsed().as_secs_f64() - t;
+        max_lag = max_lag.max(lag);
+        if lag > 1.0 && !lag_said {
+            lag_said = true;
+            eprintln!(
+                "warning: the twin is {lag:.2} s behind the stream's clock at t = {t:.3} s: it runs slower than the stream (a coarser simulation.dt or the multibody model is faster)"
+            );
+        }
         // Lockstep: the motor speed over the next interval, extrapolated to its middle.
         let w = row.speed_rad_s.max(0.0);
         let ahead = prev_speed.map_or(w, |p| (w + 0.5 * (w - p)).max(0.0));
@@ -561,6 +575,7 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
         skipped,
         missing,
         dropped: dropped.load(std::sync::atomic::Ordering::Relaxed),
+        max_lag_s: max_lag,
         span_s: t0.map_or(0.0, |s| t_prev - s),
         dt_s: dt,
         windows,

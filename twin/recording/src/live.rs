@@ -88,13 +88,28 @@ fn blueprint() -> Blueprint {
             TimeSeriesView::new("Residual: probes − twin [m]")
                 .with_contents(["/residual/**", "/indicators/residual_peak"])
                 .into(),
-            TimeSeriesView::new("Orders [m] and ratios to the 1X")
-                .with_contents(["/indicators/**"])
-                .into(),
+            Tabs::new([
+                TimeSeriesView::new("Ratios to the 1X: ½X, 2X, 3X, backward")
+                    .with_contents([
+                        "/indicators/half_x",
+                        "/indicators/two_x",
+                        "/indicators/three_x",
+                        "/indicators/backward",
+                    ])
+                    .into(),
+                TimeSeriesView::new("1X, non-synchronous, residual RMS [m]")
+                    .with_contents([
+                        "/indicators/one_x",
+                        "/indicators/non_synchronous",
+                        "/indicators/residual_rms",
+                    ])
+                    .into(),
+            ])
+            .into(),
         ])
         .into(),
         Vertical::new([
-            Spatial3DView::new("Orbits of the last window [mm]")
+            Spatial3DView::new("Orbits of the last 2000 samples: probes (grey), twin (red) [mm]")
                 .with_origin("/orbit")
                 .into(),
             Tabs::new([
