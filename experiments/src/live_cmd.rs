@@ -341,7 +341,10 @@ pub struct LiveSummary {
     pub max_residual_m: f64,
     /// Alarm rules.
     pub rules: Vec<AlarmRule>,
-    /// Every alarm raised or cleared, in order.
+    /// Alarm rules raised or cleared.
+    pub alarm_events: u64,
+    /// The first of them, in order (at most 10 000; every one is on standard output and in the
+    /// recording).
     pub alarms: Vec<AlarmEvent>,
     /// Latency from a line's arrival to its indicators and alarms: 50th, 90th, 99th percentile
     /// and the largest \[s\] (percentiles to the histogram's 12 % bins).
@@ -353,6 +356,9 @@ pub struct LiveSummary {
     /// The recording.
     pub recording: PathBuf,
 }
+
+/// Alarm events the summary lists (the rest are counted).
+const MAX_SUMMARY_EVENTS: usize = 10_000;
 
 /// A sample before the analyzer exists: (t \[s\], x \[m\], y \[m\], speed [rad/s], residual \[m\]).
 type EarlySample = (f64, f64, f64, f64, (f64, f64));
@@ -416,6 +422,7 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
     let mut first_arrival: Option<Instant> = None;
     let mut alarms = Alarms::new(rules(&live_spec));
     let mut events: Vec<AlarmEvent> = Vec::new();
+    let mut alarm_events = 0u64;
     let mut skipped = Skipped::default();
     let mut warned = [false; 4];
     let mut latency = Latency::new();
@@ -557,7 +564,10 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
                 let _ = writeln!(out);
                 let _ = out.flush();
                 recorder.alarm(0.0, &event).map_err(run_error)?;
-                events.push(event);
+                alarm_events += 1;
+                if events.len() < MAX_SUMMARY_EVENTS {
+                    events.push(event);
+                }
             }
         }
         latency.push(arrived.elapsed().as_secs_f64());
@@ -581,6 +591,7 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
         windows,
         max_residual_m: max_residual,
         rules: alarms.rules().to_vec(),
+        alarm_events,
         alarms: events,
         latency_s: [
             latency.quantile(0.5),

@@ -576,7 +576,7 @@ fn run_live(
                 + summary.skipped.not_finite
                 + summary.skipped.wrong_width
                 + summary.skipped.time_backwards,
-            summary.alarms.len(),
+            summary.alarm_events,
             summary.ended,
             summary.latency_s[2] * 1e3,
             summary.recording.display()
