@@ -370,13 +370,19 @@ pub fn rules(spec: &LiveSpec) -> Vec<AlarmRule> {
         quantity,
         raise_above: raise,
         clear_below: spec.hysteresis * raise,
-        min_duration_s: spec.min_duration,
+        raise_after_s: spec.min_duration,
+        clear_after_s: spec.min_duration,
     };
     vec![
         rule("residual", Quantity::ResidualPeak, spec.residual_alarm),
         rule("half_x", Quantity::HalfX, spec.half_x_alarm),
         rule("two_x", Quantity::TwoX, spec.two_x_alarm),
         rule("backward_whirl", Quantity::Backward, spec.backward_alarm),
+        AlarmRule {
+            raise_after_s: 0.0,
+            clear_after_s: spec.impact_hold,
+            ..rule("impact", Quantity::Impact, spec.impact_alarm)
+        },
     ]
 }
 

@@ -158,6 +158,14 @@ fn a_rub_raises_the_alarm_within_0_2_s_over_tcp_and_nothing_else_does() {
             println!("TCP: residual alarm {delay:.4} s after the first contact at {contact} s");
             // measured 0.059 s
             assert!((0.0..=0.2).contains(&delay), "{delay}");
+            let impact = alarms(&o)
+                .iter()
+                .find(|a| a["rule"] == "impact" && a["raised"] == true)
+                .map(|a| a["t"].as_f64().unwrap() - contact)
+                .expect("an impact alarm");
+            println!("TCP: impact alarm {impact:.4} s after the first contact");
+            // measured 0.019 s
+            assert!((0.0..=0.2).contains(&impact), "{impact}");
         } else {
             assert!(alarms(&o).is_empty(), "{:?}", alarms(&o));
             // measured 7.5e-6 m (the twin follows the disc's measured speed with its motor)

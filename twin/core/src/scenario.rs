@@ -156,6 +156,12 @@ pub struct LiveSpec {
     pub two_x_alarm: f64,
     /// Backward-whirl alarm: |A_−1|/|A_1| above this \[-\] (default 1).
     pub backward_alarm: f64,
+    /// Impact alarm: the probe acceleration's crest factor over a hop (its peak over its RMS in
+    /// the window) above this \[-\] (default 5; a smooth orbit stays below about 2.3).
+    pub impact_alarm: f64,
+    /// The impact alarm is raised at the first hop beyond its threshold and cleared after this
+    /// long below it \[s\] (default 0.5: impacts come one hop at a time).
+    pub impact_hold: f64,
     /// The ratio alarms (½X, 2X, backward) watch only while the 1X amplitude is above this \[m\]
     /// (default 10e-6: not at rest or at low speed, where the 1X is in the noise).
     pub one_x_floor: f64,
@@ -176,6 +182,8 @@ impl Default for LiveSpec {
             half_x_alarm: 0.2,
             two_x_alarm: 0.5,
             backward_alarm: 1.0,
+            impact_alarm: 5.0,
+            impact_hold: 0.5,
             one_x_floor: 10e-6,
             min_duration: 0.02,
             hysteresis: 0.8,
@@ -185,7 +193,7 @@ impl Default for LiveSpec {
 
 impl LiveSpec {
     /// The ranges: every field finite, window > 0, 0 < hop ≤ min(0.1 s, window), thresholds > 0,
-    /// one_x_floor ≥ 0, min_duration ≥ 0, hysteresis in (0, 1].
+    /// one_x_floor ≥ 0, impact_hold ≥ 0, min_duration ≥ 0, hysteresis in (0, 1].
     pub fn check(&self) -> Result<()> {
         let range = |field: &str, value: f64, unit: &'static str, ok: bool, allowed: &str| {
             if ok && value.is_finite() {
@@ -215,9 +223,17 @@ impl LiveSpec {
             ("half_x_alarm", self.half_x_alarm, "-"),
             ("two_x_alarm", self.two_x_alarm, "-"),
             ("backward_alarm", self.backward_alarm, "-"),
+            ("impact_alarm", self.impact_alarm, "-"),
         ] {
             range(field, v, unit, v > 0.0, "> 0")?;
         }
+        range(
+            "impact_hold",
+            self.impact_hold,
+            "s",
+            self.impact_hold >= 0.0,
+            ">= 0",
+        )?;
         range(
             "one_x_floor",
             self.one_x_floor,

@@ -37,7 +37,7 @@ const CHUNK: usize = 1000;
 /// Points of the drawn orbits (the last ones).
 const ORBIT_POINTS: usize = 2000;
 
-const SERIES: [(&str, &str, [u8; 3]); 15] = [
+const SERIES: [(&str, &str, [u8; 3]); 16] = [
     ("/probes/x", "probe X [m]", [200, 200, 200]),
     ("/probes/y", "probe Y [m]", [150, 150, 150]),
     ("/twin/x", "twin X [m]", [214, 39, 40]),
@@ -69,6 +69,11 @@ const SERIES: [(&str, &str, [u8; 3]); 15] = [
         "residual RMS [m]",
         [140, 40, 40],
     ),
+    (
+        "/indicators/impact",
+        "impact: acceleration crest factor",
+        [0, 0, 0],
+    ),
 ];
 
 /// The live recording, written chunk by chunk.
@@ -89,14 +94,17 @@ fn blueprint() -> Blueprint {
                 .with_contents(["/residual/**", "/indicators/residual_peak"])
                 .into(),
             Tabs::new([
-                TimeSeriesView::new("Ratios to the 1X: ½X, 2X, 3X, backward")
-                    .with_contents([
-                        "/indicators/half_x",
-                        "/indicators/two_x",
-                        "/indicators/three_x",
-                        "/indicators/backward",
-                    ])
-                    .into(),
+                TimeSeriesView::new(
+                    "Ratios to the 1X (½X, 2X, 3X, backward) and the impact crest factor",
+                )
+                .with_contents([
+                    "/indicators/half_x",
+                    "/indicators/two_x",
+                    "/indicators/three_x",
+                    "/indicators/backward",
+                    "/indicators/impact",
+                ])
+                .into(),
                 TimeSeriesView::new("1X, non-synchronous, residual RMS [m]")
                     .with_contents([
                         "/indicators/one_x",
@@ -288,6 +296,7 @@ impl LiveRecorder {
                 &t,
                 &col(&|i| i.residual_rms_m),
             )?;
+            send_scalars(rec, "/indicators/impact", &t, &col(&|i| i.impact_crest))?;
             Ok(())
         })()
         .map_err(|source| RecordingError::from_write(self.stream.target_path(), source))

@@ -1,6 +1,6 @@
 //! Alarm rules over the online indicators ([`crate::online::Indicators`]): a rule is raised when
-//! its quantity stays above `raise_above` for `min_duration_s`, and cleared when it stays below
-//! `clear_below` (≤ `raise_above`: the hysteresis) for as long.
+//! its quantity stays above `raise_above` for `raise_after_s`, and cleared when it stays below
+//! `clear_below` (≤ `raise_above`: the hysteresis) for `clear_after_s`.
 
 use crate::online::Indicators;
 use serde::Serialize;
@@ -20,6 +20,8 @@ pub enum Quantity {
     Backward,
     /// The non-synchronous RMS \[m\].
     NonSynchronous,
+    /// The probe acceleration's crest factor over the hop \[-\]: impacts.
+    Impact,
 }
 
 impl Quantity {
@@ -31,6 +33,7 @@ impl Quantity {
             Quantity::TwoX => ind.two_x_ratio,
             Quantity::Backward => ind.backward_ratio,
             Quantity::NonSynchronous => ind.non_synchronous_m,
+            Quantity::Impact => ind.impact_crest,
         }
     }
 }
@@ -46,8 +49,10 @@ pub struct AlarmRule {
     pub raise_above: f64,
     /// Cleared below this value (≤ `raise_above`).
     pub clear_below: f64,
-    /// How long the quantity has to stay beyond a threshold \[s\].
-    pub min_duration_s: f64,
+    /// How long the quantity has to stay above `raise_above` before the rule is raised \[s\].
+    pub raise_after_s: f64,
+    /// How long it has to stay below `clear_below` before the rule is cleared \[s\].
+    pub clear_after_s: f64,
 }
 
 /// A rule raised or cleared.
@@ -116,7 +121,12 @@ impl Alarms {
                 continue;
             }
             let since = *st.beyond_since.get_or_insert(ind.t);
-            if ind.t - since >= rule.min_duration_s {
+            let wait = if st.raised {
+                rule.clear_after_s
+            } else {
+                rule.raise_after_s
+            };
+            if ind.t - since >= wait {
                 st.raised = !st.raised;
                 st.beyond_since = None;
                 if st.raised {
@@ -146,7 +156,8 @@ mod tests {
             quantity: Quantity::ResidualPeak,
             raise_above: 10.0,
             clear_below: 5.0,
-            min_duration_s: 0.04,
+            raise_after_s: 0.04,
+            clear_after_s: 0.04,
         }]);
         let at = |t: f64, v: f64| Indicators {
             t,

@@ -66,6 +66,10 @@ pub struct Indicators {
     pub residual_rms_m: f64,
     /// Largest residual over the last hop \[m\].
     pub residual_peak_m: f64,
+    /// Impact indicator: the largest probe acceleration `|Δ²z|/dt²` over the last hop divided by
+    /// its RMS over the window \[-\]. A smooth orbit stays near 1–2 (1 for a circular whirl); a
+    /// contact's impulse makes it jump (13.6 at the bench's first rub-screw contact).
+    pub impact_crest: f64,
 }
 
 /// One sample in the window.
@@ -76,11 +80,14 @@ struct Slot {
     half: (f64, f64),
     z: (f64, f64),
     residual: (f64, f64),
+    /// |Δ²z|/dt² \[m/s²\] (0 for the stream's first two samples).
+    accel: f64,
 }
 
 /// The sliding window of a probe stream and its indicators.
 #[derive(Debug, Clone)]
 pub struct OnlineAnalyzer {
+    dt: f64,
     capacity: usize,
     hop: usize,
     window: VecDeque<Slot>,
@@ -89,6 +96,9 @@ pub struct OnlineAnalyzer {
     phase: f64,
     /// The previous sample's time \[s\] and speed [rad/s].
     prev: Option<(f64, f64)>,
+    /// The two previous positions, for the acceleration.
+    prev_z: [Option<(f64, f64)>; 2],
+    hop_accel: f64,
     weights: Vec<f64>,
     floor: f64,
 }
@@ -116,6 +126,7 @@ impl OnlineAnalyzer {
             .map(|j| 0.5 - 0.5 * (2.0 * PI * (j as f64 + 0.5) / capacity as f64).cos())
             .collect();
         Some(Self {
+            dt,
             capacity,
             hop,
             window: VecDeque::with_capacity(capacity),
@@ -123,6 +134,8 @@ impl OnlineAnalyzer {
             hop_peak: 0.0,
             phase: 0.0,
             prev: None,
+            prev_z: [None, None],
+            hop_accel: 0.0,
             weights,
             floor: config.one_x_floor_m,
         })
@@ -151,6 +164,15 @@ impl OnlineAnalyzer {
         }
         self.prev = Some((t, speed));
         let half = (0.5 * self.phase).sin_cos();
+        let accel = match self.prev_z {
+            [Some(a), Some(b)] => {
+                let (h, k) = (x - 2.0 * b.0 + a.0, y - 2.0 * b.1 + a.1);
+                h.hypot(k) / (self.dt * self.dt)
+            }
+            _ => 0.0,
+        };
+        self.prev_z = [self.prev_z[1], Some((x, y))];
+        self.hop_accel = self.hop_accel.max(accel);
         if self.window.len() == self.capacity {
             self.window.pop_front();
         }
@@ -159,6 +181,7 @@ impl OnlineAnalyzer {
             half: (half.1, half.0),
             z: (x, y),
             residual,
+            accel,
         });
         self.hop_peak = self.hop_peak.max(residual.0.hypot(residual.1));
         self.since_hop += 1;
@@ -167,10 +190,11 @@ impl OnlineAnalyzer {
         }
         self.since_hop = 0;
         let peak = std::mem::take(&mut self.hop_peak);
-        Some(self.evaluate(t, peak))
+        let accel_peak = std::mem::take(&mut self.hop_accel);
+        Some(self.evaluate(t, peak, accel_peak))
     }
 
-    fn evaluate(&self, t: f64, residual_peak: f64) -> Indicators {
+    fn evaluate(&self, t: f64, residual_peak: f64, accel_peak: f64) -> Indicators {
         type C = (f64, f64);
         let mul = |a: C, b: C| (a.0 * b.0 - a.1 * b.1, a.0 * b.1 + a.1 * b.0);
         let conj = |a: C| (a.0, -a.1);
@@ -189,12 +213,13 @@ impl OnlineAnalyzer {
         let rmean = (rmean.0 / n, rmean.1 / n);
         // Orders ½, 1, 2, 3 (forward) and −1 (backward).
         let mut acc = [(0.0, 0.0); 5];
-        let (mut var, mut rvar) = (0.0, 0.0);
+        let (mut var, mut rvar, mut avar) = (0.0, 0.0, 0.0);
         for (s, &w) in self.window.iter().zip(&self.weights) {
             let d = (s.z.0 - mean.0, s.z.1 - mean.1);
             var += w * (d.0 * d.0 + d.1 * d.1);
             let r = (s.residual.0 - rmean.0, s.residual.1 - rmean.1);
             rvar += r.0 * r.0 + r.1 * r.1;
+            avar += s.accel * s.accel;
             let e_half = s.half;
             let e1 = mul(e_half, e_half);
             let e2 = mul(e1, e1);
@@ -231,6 +256,14 @@ impl OnlineAnalyzer {
             non_synchronous_m: (var / sw - explained).max(0.0).sqrt(),
             residual_rms_m: (rvar / n).sqrt(),
             residual_peak_m: residual_peak,
+            impact_crest: {
+                let rms = (avar / n).sqrt();
+                if rms > 0.0 {
+                    accel_peak / rms
+                } else {
+                    0.0
+                }
+            },
         }
     }
 }
@@ -291,5 +324,11 @@ mod tests {
         );
         assert!(ind.three_x_ratio < 1e-4, "{}", ind.three_x_ratio);
         assert!(ind.non_synchronous_m < 5e-6, "{}", ind.non_synchronous_m);
+        // a smooth orbit: the acceleration's peak over a hop near its RMS (measured 1.53)
+        assert!(
+            ind.impact_crest > 1.0 && ind.impact_crest < 2.0,
+            "{}",
+            ind.impact_crest
+        );
     }
 }
