@@ -72,7 +72,7 @@ const SERIES: [(&str, &str, [u8; 3]); 16] = [
     (
         "/indicators/impact",
         "impact: acceleration crest factor",
-        [0, 0, 0],
+        [240, 200, 40],
     ),
 ];
 
