@@ -516,3 +516,83 @@ fn rerun_alongside(probes: &ProbeFile, spec: RunSpec, offset: (f64, f64)) -> Res
     out.pair(&rest.signals);
     Ok(out)
 }
+
+/// `rig calibrate` from the command line: checks the options, calibrates, prints the estimates.
+pub fn run_cli(
+    probes: &Path,
+    scenario_path: &Path,
+    fit: &str,
+    out: Option<PathBuf>,
+    runout: bool,
+    range: twin_signal::probes::TimeRange,
+) -> Result<(), crate::Failure> {
+    let targets = parse_targets(fit).map_err(crate::input)?;
+    let scenario = crate::load(Some(scenario_path)).map_err(crate::input)?;
+    let stem = probes
+        .file_stem()
+        .map_or("probes".to_owned(), |s| s.to_string_lossy().into_owned());
+    let out = crate::output_path_with(
+        out,
+        &format!("{stem}.calibrated.toml"),
+        "toml",
+        "the calibrated scenario",
+    )?;
+    crate::probe_writable(&out).map_err(crate::input)?;
+    let report = run(
+        probes,
+        scenario_path,
+        &scenario,
+        &targets,
+        runout,
+        range,
+        &out,
+    )
+    .map_err(crate::input)?;
+    let e = &report.equation_error;
+    println!(
+        "calibrated {} from {} ({:?})",
+        report.scenario, report.probes, report.fitted
+    );
+    println!(
+        "  stiffness k  {:.6e} ± {:.2e} N/m\n  damping c    {:.6e} ± {:.2e} N s/m\n  mass         {:.6e} ± {:.2e} kg\n  unbalance    {:.6e} ± {:.2e} kg m at {:.4} rad\n  conditioning {:.3e} (scaled)",
+        e.stiffness_n_per_m[0],
+        e.stiffness_n_per_m[1],
+        e.damping_n_s_per_m[0],
+        e.damping_n_s_per_m[1],
+        e.mass_kg[0],
+        e.mass_kg[1],
+        e.unbalance_kg_m[0],
+        e.unbalance_kg_m[1],
+        e.unbalance_angle_rad[0],
+        e.scaled_condition_number
+    );
+    match &report.frequency_fit {
+        Ok(f) => println!(
+            "  cross-check (1X frequency fit): k {:.6e} N/m, c {:.6e} N s/m, unbalance {:.6e} kg m",
+            f.stiffness_n_per_m[0], f.damping_n_s_per_m[0], f.unbalance_kg_m[0]
+        ),
+        Err(why) => println!("  cross-check (1X frequency fit) not possible: {why}"),
+    }
+    if let Some(c) = &report.casing {
+        println!(
+            "  casing       δ = {:.4e} ± {:.1e} m, K_s = {:.4e} ± {:.1e} N/m ({} samples in contact)",
+            c.clearance_m[0], c.clearance_m[1], c.stiffness_n_per_m[0], c.stiffness_n_per_m[1], c.contact_samples
+        );
+    }
+    if report.input.resampled {
+        println!(
+            "  resampled    steps within {:.3e} of dt (allowed {}): linearly interpolated onto dt; time from 0 at {} s",
+            report.input.max_step_deviation,
+            report.input.resample_tolerance,
+            report.time_origin_s.unwrap_or(0.0)
+        );
+    }
+    println!(
+        "  rerun of the calibrated twin: relative RMS {:.4} of the record",
+        report.rerun_relative_rms
+    );
+    for f in &report.files {
+        println!("  wrote {}", f.display());
+    }
+    Ok(())
+}

@@ -735,3 +735,70 @@ pub fn replay(probes: &Path, to: &SourceSpec, rate: f64, listen: bool) -> Result
     }
     Ok(sent)
 }
+
+/// `rig live` from the command line: checks the options, runs, prints one line at the end.
+#[allow(clippy::too_many_arguments)]
+pub fn run_cli(
+    source: String,
+    scenario: PathBuf,
+    out: Option<PathBuf>,
+    listen: bool,
+    columns: Option<String>,
+    idle: f64,
+    connect: Option<String>,
+    quiet: bool,
+) -> Result<(), Failure> {
+    let source = parse_source(&source).map_err(input)?;
+    if !(idle.is_finite() && idle > 0.0) {
+        return Err(input(anyhow::anyhow!(
+            "--idle = {idle}: allowed a finite number of seconds > 0"
+        )));
+    }
+    if listen && !matches!(source, SourceSpec::Tcp(_)) {
+        return Err(input(anyhow::anyhow!(
+            "--listen: allowed with a tcp:// SOURCE only"
+        )));
+    }
+    let out = crate::output_path(out, "live.rrd")?;
+    let live = crate::run_cmd::viewer(connect.as_deref(), false)?;
+    let summary = run(LiveArgs {
+        source,
+        scenario,
+        out,
+        listen,
+        columns,
+        idle_s: idle,
+        live,
+        quiet,
+    })?;
+    if !quiet {
+        eprintln!(
+            "{} samples in ({} skipped), {} alarm events; ended: {}; latency p99 {:.2} ms; wrote {}",
+            summary.samples,
+            summary.skipped.not_a_number
+                + summary.skipped.not_finite
+                + summary.skipped.wrong_width
+                + summary.skipped.time_backwards,
+            summary.alarm_events,
+            summary.ended,
+            summary.latency_s[2] * 1e3,
+            summary.recording.display()
+        );
+    }
+    Ok(())
+}
+
+/// `rig replay` from the command line.
+pub fn replay_cli(probes: &Path, to: &str, rate: f64, listen: bool) -> Result<(), Failure> {
+    if !(rate.is_finite() && rate > 0.0) {
+        return Err(input(anyhow::anyhow!(
+            "--rate = {rate}: allowed a finite factor > 0"
+        )));
+    }
+    let to = parse_source(to).map_err(input)?;
+    if !probes.is_file() {
+        return Err(input(anyhow::anyhow!("{}: no such file", probes.display())));
+    }
+    replay(probes, &to, rate, listen).map_err(Failure::Run)?;
+    Ok(())
+}

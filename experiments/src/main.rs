@@ -393,7 +393,7 @@ fn main() -> ExitCode {
             fit,
             out,
             runout,
-        } => run_calibrate(
+        } => calibrate_cmd::run_cli(
             &probes,
             &scenario,
             &fit,
@@ -413,13 +413,13 @@ fn main() -> ExitCode {
             idle,
             connect,
             quiet,
-        } => run_live(source, scenario, out, listen, columns, idle, connect, quiet),
+        } => live_cmd::run_cli(source, scenario, out, listen, columns, idle, connect, quiet),
         Command::Replay {
             probes,
             to,
             rate,
             listen,
-        } => run_replay(&probes, &to, rate, listen),
+        } => live_cmd::replay_cli(&probes, &to, rate, listen),
         Command::Preset { name } => preset(&name),
     };
     match result {
@@ -534,71 +534,6 @@ fn probe_writable(path: &Path) -> Result<()> {
 }
 
 /// The recording to write: `out`, or `recordings/<name>` (directory created).
-#[allow(clippy::too_many_arguments)]
-fn run_live(
-    source: String,
-    scenario: PathBuf,
-    out: Option<PathBuf>,
-    listen: bool,
-    columns: Option<String>,
-    idle: f64,
-    connect: Option<String>,
-    quiet: bool,
-) -> Result<(), Failure> {
-    let source = live_cmd::parse_source(&source).map_err(input)?;
-    if !(idle.is_finite() && idle > 0.0) {
-        return Err(input(anyhow::anyhow!(
-            "--idle = {idle}: allowed a finite number of seconds > 0"
-        )));
-    }
-    if listen && !matches!(source, live_cmd::SourceSpec::Tcp(_)) {
-        return Err(input(anyhow::anyhow!(
-            "--listen: allowed with a tcp:// SOURCE only"
-        )));
-    }
-    let out = output_path(out, "live.rrd")?;
-    let live = run_cmd::viewer(connect.as_deref(), false)?;
-    let summary = live_cmd::run(live_cmd::LiveArgs {
-        source,
-        scenario,
-        out,
-        listen,
-        columns,
-        idle_s: idle,
-        live,
-        quiet,
-    })?;
-    if !quiet {
-        eprintln!(
-            "{} samples in ({} skipped), {} alarm events; ended: {}; latency p99 {:.2} ms; wrote {}",
-            summary.samples,
-            summary.skipped.not_a_number
-                + summary.skipped.not_finite
-                + summary.skipped.wrong_width
-                + summary.skipped.time_backwards,
-            summary.alarm_events,
-            summary.ended,
-            summary.latency_s[2] * 1e3,
-            summary.recording.display()
-        );
-    }
-    Ok(())
-}
-
-fn run_replay(probes: &Path, to: &str, rate: f64, listen: bool) -> Result<(), Failure> {
-    if !(rate.is_finite() && rate > 0.0) {
-        return Err(input(anyhow::anyhow!(
-            "--rate = {rate}: allowed a finite factor > 0"
-        )));
-    }
-    let to = live_cmd::parse_source(to).map_err(input)?;
-    if !probes.is_file() {
-        return Err(input(anyhow::anyhow!("{}: no such file", probes.display())));
-    }
-    live_cmd::replay(probes, &to, rate, listen).map_err(Failure::Run)?;
-    Ok(())
-}
-
 fn output_path(out: Option<PathBuf>, name: &str) -> Result<PathBuf, Failure> {
     output_path_with(out, name, "rrd", "a recording")
 }
@@ -907,86 +842,6 @@ fn sweep_merge(files: &[PathBuf], dir: &Path) -> Result<(), Failure> {
     );
     for p in sweep::write_outputs(dir, &whole).map_err(Failure::Run)? {
         println!("{}", p.display());
-    }
-    Ok(())
-}
-
-/// `rig calibrate`.
-fn run_calibrate(
-    probes: &Path,
-    scenario_path: &Path,
-    fit: &str,
-    out: Option<PathBuf>,
-    runout: bool,
-    range: twin_signal::probes::TimeRange,
-) -> Result<(), Failure> {
-    let targets = calibrate_cmd::parse_targets(fit).map_err(input)?;
-    let scenario = load(Some(scenario_path)).map_err(input)?;
-    let stem = probes
-        .file_stem()
-        .map_or("probes".to_owned(), |s| s.to_string_lossy().into_owned());
-    let out = output_path_with(
-        out,
-        &format!("{stem}.calibrated.toml"),
-        "toml",
-        "the calibrated scenario",
-    )?;
-    probe_writable(&out).map_err(input)?;
-    let report = calibrate_cmd::run(
-        probes,
-        scenario_path,
-        &scenario,
-        &targets,
-        runout,
-        range,
-        &out,
-    )
-    .map_err(input)?;
-    let e = &report.equation_error;
-    println!(
-        "calibrated {} from {} ({:?})",
-        report.scenario, report.probes, report.fitted
-    );
-    println!(
-        "  stiffness k  {:.6e} ± {:.2e} N/m\n  damping c    {:.6e} ± {:.2e} N s/m\n  mass         {:.6e} ± {:.2e} kg\n  unbalance    {:.6e} ± {:.2e} kg m at {:.4} rad\n  conditioning {:.3e} (scaled)",
-        e.stiffness_n_per_m[0],
-        e.stiffness_n_per_m[1],
-        e.damping_n_s_per_m[0],
-        e.damping_n_s_per_m[1],
-        e.mass_kg[0],
-        e.mass_kg[1],
-        e.unbalance_kg_m[0],
-        e.unbalance_kg_m[1],
-        e.unbalance_angle_rad[0],
-        e.scaled_condition_number
-    );
-    match &report.frequency_fit {
-        Ok(f) => println!(
-            "  cross-check (1X frequency fit): k {:.6e} N/m, c {:.6e} N s/m, unbalance {:.6e} kg m",
-            f.stiffness_n_per_m[0], f.damping_n_s_per_m[0], f.unbalance_kg_m[0]
-        ),
-        Err(why) => println!("  cross-check (1X frequency fit) not possible: {why}"),
-    }
-    if let Some(c) = &report.casing {
-        println!(
-            "  casing       δ = {:.4e} ± {:.1e} m, K_s = {:.4e} ± {:.1e} N/m ({} samples in contact)",
-            c.clearance_m[0], c.clearance_m[1], c.stiffness_n_per_m[0], c.stiffness_n_per_m[1], c.contact_samples
-        );
-    }
-    if report.input.resampled {
-        println!(
-            "  resampled    steps within {:.3e} of dt (allowed {}): linearly interpolated onto dt; time from 0 at {} s",
-            report.input.max_step_deviation,
-            report.input.resample_tolerance,
-            report.time_origin_s.unwrap_or(0.0)
-        );
-    }
-    println!(
-        "  rerun of the calibrated twin: relative RMS {:.4} of the record",
-        report.rerun_relative_rms
-    );
-    for f in &report.files {
-        println!("  wrote {}", f.display());
     }
     Ok(())
 }

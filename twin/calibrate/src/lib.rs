@@ -74,7 +74,7 @@
 //! [`RecordPasses`]: a [`ProbeFile`] parses its CSV once per pass), in memory
 //! bounded by a block of the differentiator and a radius histogram, whatever
 //! the record's length ([`passes`]); the in-memory fits are these over an
-//! [`InMemory`] record. [`qp::NormalEquations`] and [`qp::NeweyWest`] are the
+//! [`InMemory`] record. [`NormalEquations`] and [`NeweyWest`] are the
 //! sums that make it possible.
 //!
 //! # Accuracy on synthetic bench records (see the tests)
@@ -112,6 +112,7 @@ mod record;
 mod simulation;
 mod spec;
 mod spectral;
+mod sums;
 #[cfg(test)]
 mod testkit;
 
@@ -119,12 +120,11 @@ pub use error::{CalibrationError, Result};
 pub use layout::{FitDiagnostics, LateralFit};
 pub use params::{JeffcottParams, JeffcottStdErrors, ProbeErrors};
 pub use passes::{InMemory, ProbeFile, RecordInfo, RecordPasses};
-pub use qp::{
-    solve_lsq, solve_normal, LsqProblem, LsqSolution, NeweyWest, NormalEquations, QpError,
-};
+pub use qp::{solve_lsq, solve_normal, LsqProblem, LsqSolution, QpError};
 pub use simulation::{relative_rms, simulate, Casing, SimulationOptions, SpeedProfile};
 pub use spec::{FitSpec, Known, RunoutModel};
 pub use spectral::{spectral_derivatives, LowPass};
+pub use sums::{NeweyWest, NormalEquations};
 /// The probe record the fits read (a [`twin_signal::probes::ProbeRecord`] with a speed column).
 #[doc(no_inline)]
 pub use twin_signal::probes::ProbeRecord;
