@@ -71,6 +71,8 @@ pub struct LiveArgs {
     pub columns: Option<String>,
     /// End a UDP or file stream after this long without data \[s\].
     pub idle_s: f64,
+    /// The column the twin's motor follows (default `speed_rpm` or `speed_rad_s`).
+    pub speed_column: Option<String>,
     /// Also stream to a running viewer.
     pub live: Live,
     /// No progress lines on standard error.
@@ -404,8 +406,12 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
         None => reader,
     };
     let name = args.source_name();
-    let mut rows = RowReader::new(BufReader::with_capacity(1 << 16, reader), Path::new(&name))
-        .map_err(|e| input(anyhow::Error::new(e).context("the stream's header")))?;
+    let mut rows = RowReader::with_speed_column(
+        BufReader::with_capacity(1 << 16, reader),
+        Path::new(&name),
+        args.speed_column.as_deref(),
+    )
+    .map_err(|e| input(anyhow::Error::new(e).context("the stream's header")))?;
     if rows.columns().speed_column.is_none() {
         return Err(input(anyhow::anyhow!(
             "{name}: the stream has no speed column (speed_rpm or speed_rad_s): the twin follows the measured speed"
@@ -745,6 +751,7 @@ pub fn run_cli(
     listen: bool,
     columns: Option<String>,
     idle: f64,
+    speed_column: Option<String>,
     connect: Option<String>,
     quiet: bool,
 ) -> Result<(), Failure> {
@@ -768,6 +775,7 @@ pub fn run_cli(
         listen,
         columns,
         idle_s: idle,
+        speed_column,
         live,
         quiet,
     })?;

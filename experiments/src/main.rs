@@ -235,6 +235,10 @@ enum Command {
         /// End a UDP or followed-file stream after this many seconds without data.
         #[arg(long, default_value_t = 2.0)]
         idle: f64,
+        /// The column the twin's motor follows, e.g. `motor_speed_rad_s` of `rig run --csv` (in
+        /// rpm when its name ends in `_rpm`, else rad/s) [default: speed_rpm or speed_rad_s].
+        #[arg(long)]
+        speed_column: Option<String>,
         /// Also stream to a running Rerun viewer at this gRPC address.
         #[arg(long, num_args = 0..=1, default_missing_value = run_cmd::DEFAULT_VIEWER)]
         connect: Option<String>,
@@ -411,9 +415,20 @@ fn main() -> ExitCode {
             listen,
             columns,
             idle,
+            speed_column,
             connect,
             quiet,
-        } => live_cmd::run_cli(source, scenario, out, listen, columns, idle, connect, quiet),
+        } => live_cmd::run_cli(
+            source,
+            scenario,
+            out,
+            listen,
+            columns,
+            idle,
+            speed_column,
+            connect,
+            quiet,
+        ),
         Command::Replay {
             probes,
             to,

@@ -349,6 +349,11 @@ fn bad_sources_are_refused_with_exit_2_and_no_file() {
             "cannot listen there",
         ),
         ("nospeed.csv", vec!["--idle", "0.2"], "no speed column"),
+        (
+            "nospeed.csv",
+            vec!["--idle", "0.2", "--speed-column", "nope"],
+            "no column `nope`",
+        ),
     ] {
         let o = wait(
             live(dir.path(), source, &extra, "bad.rrd"),

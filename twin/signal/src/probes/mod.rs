@@ -198,7 +198,11 @@ impl ProbeRecord {
         let mut time = Vec::with_capacity(n);
         let (mut x, mut y) = (Vec::with_capacity(n), Vec::with_capacity(n));
         let mut z = scan.columns.has_z.then(|| Vec::with_capacity(n));
-        let mut w = scan.columns.speed_column.map(|_| Vec::with_capacity(n));
+        let mut w = scan
+            .columns
+            .speed_column
+            .as_ref()
+            .map(|_| Vec::with_capacity(n));
         scan.for_each_sample(source, |s| -> Result<(), ProbeError> {
             time.push(s.time);
             x.push(s.x);

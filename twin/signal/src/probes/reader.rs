@@ -131,7 +131,7 @@ pub struct Columns {
     /// Whether the file gives `z`.
     pub has_z: bool,
     /// The speed column's name (`speed_rpm` or `speed_rad_s`), when given.
-    pub speed_column: Option<&'static str>,
+    pub speed_column: Option<String>,
     /// Factor from the speed column's unit to rad/s.
     speed_factor: f64,
     slots: Vec<Slot>,
@@ -204,7 +204,18 @@ pub struct RowReader<R> {
 impl<R: BufRead> RowReader<R> {
     /// Reads the header (comment lines, starting with `#`, and empty lines before it are
     /// skipped) and finds the columns; `path` names the file in errors.
-    pub fn new(mut reader: R, path: &Path) -> Result<Self, ProbeError> {
+    pub fn new(reader: R, path: &Path) -> Result<Self, ProbeError> {
+        Self::with_speed_column(reader, path, None)
+    }
+
+    /// As [`RowReader::new`], with the speed read from the column `speed` when given (in rpm
+    /// when its name ends in `_rpm`, else in rad/s; for example `motor_speed_rad_s` of
+    /// `rig run --csv`) instead of `speed_rpm` or `speed_rad_s`.
+    pub fn with_speed_column(
+        mut reader: R,
+        path: &Path,
+        speed: Option<&str>,
+    ) -> Result<Self, ProbeError> {
         let mut buf = Vec::with_capacity(256);
         let mut line = 0u64;
         loop {
@@ -244,15 +255,38 @@ impl<R: BufRead> RowReader<R> {
         };
         let (it, ix, iy) = (need("time")?, need("x")?, need("y")?);
         let iz = find("z");
-        let speed = match (find("speed_rpm"), find("speed_rad_s")) {
-            (Some(_), Some(_)) => {
-                return Err(ProbeError::TwoSpeeds {
-                    path: path.to_owned(),
-                })
+        let chosen = match speed {
+            None => None,
+            Some(name) => {
+                let i = find(name).ok_or_else(|| {
+                    read_error(
+                        path,
+                        Some(line),
+                        format!("no column `{name}` in the header (the speed column asked for)"),
+                    )
+                })?;
+                let factor = if name.ends_with("_rpm") {
+                    2.0 * std::f64::consts::PI / 60.0
+                } else {
+                    1.0
+                };
+                Some((i, name.to_owned(), factor))
             }
-            (Some(i), None) => Some((i, "speed_rpm", 2.0 * std::f64::consts::PI / 60.0)),
-            (None, Some(i)) => Some((i, "speed_rad_s", 1.0)),
-            (None, None) => None,
+        };
+        let speed = match chosen {
+            Some(c) => Some(c),
+            None => match (find("speed_rpm"), find("speed_rad_s")) {
+                (Some(_), Some(_)) => {
+                    return Err(ProbeError::TwoSpeeds {
+                        path: path.to_owned(),
+                    })
+                }
+                (Some(i), None) => {
+                    Some((i, "speed_rpm".to_owned(), 2.0 * std::f64::consts::PI / 60.0))
+                }
+                (None, Some(i)) => Some((i, "speed_rad_s".to_owned(), 1.0)),
+                (None, None) => None,
+            },
         };
         let mut slots = vec![Slot::Ignored; names.len()];
         slots[it] = Slot::Time;
@@ -273,7 +307,7 @@ impl<R: BufRead> RowReader<R> {
                 separator,
                 fields: names.len(),
                 has_z: iz.is_some(),
-                speed_column: speed.map(|s| s.1),
+                speed_column: speed.as_ref().map(|s| s.1.clone()),
                 speed_factor: speed.map(|s| s.2).unwrap_or(1.0),
                 slots,
             },
@@ -342,7 +376,7 @@ impl<R: BufRead> RowReader<R> {
                 Slot::X => "x",
                 Slot::Y => "y",
                 Slot::Z => "z",
-                Slot::Speed => self.columns.speed_column.unwrap_or("speed"),
+                Slot::Speed => self.columns.speed_column.as_deref().unwrap_or("speed"),
                 Slot::Ignored => "",
             }
             .to_owned()
@@ -572,8 +606,8 @@ impl ProbeScan {
             sampling,
             mean_m: [sx / n, sy / n],
             std_m: [rx.std(), ry.std()],
-            mean_speed_rad_s: columns.speed_column.map(|_| sw / n),
-            speed_range_rad_s: columns.speed_column.map(|_| [w_lo, w_hi]),
+            mean_speed_rad_s: columns.speed_column.as_ref().map(|_| sw / n),
+            speed_range_rad_s: columns.speed_column.as_ref().map(|_| [w_lo, w_hi]),
         })
     }
 
