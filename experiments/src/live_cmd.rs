@@ -530,7 +530,11 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
                 spec.sim().duration()
             );
         }
-        let _ = sim.take_signals();
+        // The twin's own samples are not needed (its state is read below): let them go a
+        // thousand at a time, not one allocation per sample.
+        if sim.signals().len() >= 1024 {
+            let _ = sim.take_signals();
+        }
         let q = sim.state().q;
         let probe = [row.x - offset[0], row.y - offset[1]];
         let twin_xy = [q.disc.x, q.disc.y];
