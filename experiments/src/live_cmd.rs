@@ -341,6 +341,8 @@ pub struct LiveSummary {
     pub windows: u64,
     /// The largest residual |probes − twin| of any sample \[m\].
     pub max_residual_m: f64,
+    /// Stream time of that sample \[s\].
+    pub max_residual_at_s: f64,
     /// Alarm rules.
     pub rules: Vec<AlarmRule>,
     /// Alarm rules raised or cleared.
@@ -428,7 +430,7 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
         hop_s: live_spec.hop,
         one_x_floor_m: live_spec.one_x_floor,
     };
-    let mut max_residual = 0.0f64;
+    let (mut max_residual, mut max_residual_at) = (0.0f64, 0.0f64);
     let mut missing = 0u64;
     let (mut max_lag, mut lag_said) = (0.0f64, false);
     let mut first_arrival: Option<Instant> = None;
@@ -500,9 +502,13 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
                 "warning: the twin is {lag:.2} s behind the stream's clock at t = {t:.3} s: it runs slower than the stream (a coarser simulation.dt or the multibody model is faster)"
             );
         }
-        // Lockstep: the motor speed over the next interval, extrapolated to its middle.
+        // Lockstep. A speed sample is the mean over the interval that ends at it (an encoder's
+        // count over the interval, a keyphasor's last revolution, the twin's own velocities
+        // after a step), so the motor's speed over the next interval is the last one
+        // extrapolated by one interval. Read as the speed at its instant, half an interval off,
+        // it left 7.5 µm of residual near the critical speed on the twin's own record; 0.1 µm so.
         let w = row.speed_rad_s.max(0.0);
-        let ahead = prev_speed.map_or(w, |p| (w + 0.5 * (w - p)).max(0.0));
+        let ahead = prev_speed.map_or(w, |p| (w + (w - p)).max(0.0));
         prev_speed = Some(w);
         if sim.is_none() {
             scenario.drive = twin::scenario::DriveSpec::Constant {
@@ -539,7 +545,10 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
         let probe = [row.x - offset[0], row.y - offset[1]];
         let twin_xy = [q.disc.x, q.disc.y];
         let residual = (probe[0] - twin_xy[0], probe[1] - twin_xy[1]);
-        max_residual = max_residual.max(residual.0.hypot(residual.1));
+        if residual.0.hypot(residual.1) > max_residual {
+            max_residual = residual.0.hypot(residual.1);
+            max_residual_at = t;
+        }
         samples += 1;
         recorder
             .sample(LiveSample {
@@ -606,6 +615,7 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
         dt_s: dt,
         windows,
         max_residual_m: max_residual,
+        max_residual_at_s: max_residual_at,
         rules: alarms.rules().to_vec(),
         alarm_events,
         alarms: events,

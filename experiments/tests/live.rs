@@ -168,8 +168,10 @@ fn a_rub_raises_the_alarm_within_0_2_s_over_tcp_and_nothing_else_does() {
             assert!((0.0..=0.2).contains(&impact), "{impact}");
         } else {
             assert!(alarms(&o).is_empty(), "{:?}", alarms(&o));
-            // measured 7.5e-6 m (the twin follows the disc's measured speed with its motor)
-            assert!(s["max_residual_m"].as_f64().unwrap() < 20e-6);
+            // The twin reproduces the record it made: measured 9.9e-8 m, near the critical
+            // speed, where the orbit is largest (its motor follows the disc's measured speed,
+            // which the disc's torsion makes differ from the record's motor).
+            assert!(s["max_residual_m"].as_f64().unwrap() < 1e-6, "{s}");
         }
         assert!(dir.path().join(&out).exists());
     }
