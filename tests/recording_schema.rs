@@ -533,8 +533,8 @@ fn analysis_recording_matches_the_schema() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-/// The live recording of a short synthetic stream (3000 samples, 20 indicator windows, one alarm
-/// raised) writes every row of the live table.
+/// The live recording of a short synthetic stream (3000 samples, 20 indicator windows, 20 spectra,
+/// one alarm raised) writes every row of the live table.
 #[test]
 fn live_recording_matches_the_schema() {
     use twin_recording::live::{LiveRecorder, LiveSample};
@@ -559,6 +559,15 @@ fn live_recording_matches_the_schema() {
             ..Default::default()
         })
         .expect("indicators");
+    }
+    // 20 spectra: the time–frequency map is drawn once
+    for k in 0..twin_recording::live::TF_EVERY {
+        rec.spectrum(twin_signal::online::FullSpectrum {
+            t: 0.1 + 0.05 * k as f64,
+            freq_hz: vec![-2.0, 0.0, 2.0],
+            amplitude_m: vec![1e-6, 0.0, 1e-4],
+        })
+        .expect("a spectrum");
     }
     rec.alarm(
         0.0,

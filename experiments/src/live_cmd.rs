@@ -73,48 +73,103 @@ pub struct LiveArgs {
     pub idle_s: f64,
     /// The column the twin's motor follows (default `speed_rpm` or `speed_rad_s`).
     pub speed_column: Option<String>,
+    /// A keyphasor column to take the speed (and the disc angle) from instead.
+    pub keyphasor_column: Option<String>,
+    /// The keyphasor's level (its unit; default: the middle of its range so far).
+    pub keyphasor_level: Option<f64>,
+    /// Never hold the sender back: a thread reads the stream into a bounded queue and the
+    /// samples that find it full are dropped and counted.
+    pub drop_when_late: bool,
     /// Also stream to a running viewer.
     pub live: Live,
     /// No progress lines on standard error.
     pub quiet: bool,
 }
 
-/// A UDP socket read as a byte stream: a thread receives the datagrams as fast as they come into
-/// a bounded queue (each with a line end when it has none), so that a pause of the twin does not
-/// overflow the socket's buffer; a datagram that finds the queue full is dropped and counted. An
-/// empty queue for a moment is `WouldBlock`, for [`Patient`].
-struct UdpLines {
+/// A source read by a thread as fast as it comes into a bounded queue of lines (a UDP socket: a
+/// datagram each, with a line end when it has none; with `--drop-when-late`, any stream: a line
+/// each), so that a pause of the twin neither overflows a socket's buffer nor holds the sender
+/// back; a line that finds the queue full is dropped and counted. An empty queue for a moment is
+/// `WouldBlock`, for [`Patient`].
+struct Queued {
     rx: std::sync::mpsc::Receiver<Vec<u8>>,
     stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
     pending: Vec<u8>,
     at: usize,
 }
 
-/// Datagrams the queue of [`UdpLines`] holds (about 6 MB of probe lines).
-const UDP_QUEUE: usize = 1 << 16;
+/// Lines the queue of [`Queued`] holds (about 6 MB of probe lines; 6.5 s at 10 kHz).
+const QUEUE_LINES: usize = 1 << 16;
 
-impl UdpLines {
-    fn new(socket: UdpSocket, dropped: std::sync::Arc<std::sync::atomic::AtomicU64>) -> Self {
+/// What the thread of [`Queued`] reads from.
+enum QueueFrom {
+    /// Datagrams.
+    Udp(UdpSocket),
+    /// Lines of a byte stream (it ends the queue at its end or at an error).
+    Lines(Box<dyn Read + Send>),
+}
+
+impl Queued {
+    fn new(from: QueueFrom, dropped: std::sync::Arc<std::sync::atomic::AtomicU64>) -> Self {
         use std::sync::atomic::Ordering;
-        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<u8>>(UDP_QUEUE);
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<u8>>(QUEUE_LINES);
         let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
         let halt = stop.clone();
-        std::thread::spawn(move || {
-            let mut buf = vec![0u8; 65_536];
-            while !halt.load(Ordering::Relaxed) {
-                let Ok(n) = socket.recv(&mut buf) else {
-                    continue; // the read timeout: look at the stop flag again
-                };
-                let mut line = buf[..n].to_vec();
-                if line.last() != Some(&b'\n') {
-                    line.push(b'\n');
-                }
-                match tx.try_send(line) {
-                    Ok(()) => {}
-                    Err(std::sync::mpsc::TrySendError::Full(_)) => {
-                        dropped.fetch_add(1, Ordering::Relaxed);
+        // `false` once the receiver is gone.
+        let send = move |line: Vec<u8>| match tx.try_send(line) {
+            Ok(()) => true,
+            Err(std::sync::mpsc::TrySendError::Full(_)) => {
+                dropped.fetch_add(1, Ordering::Relaxed);
+                true
+            }
+            Err(std::sync::mpsc::TrySendError::Disconnected(_)) => false,
+        };
+        std::thread::spawn(move || match from {
+            QueueFrom::Udp(socket) => {
+                let mut buf = vec![0u8; 65_536];
+                while !halt.load(Ordering::Relaxed) {
+                    let Ok(n) = socket.recv(&mut buf) else {
+                        continue; // the read timeout: look at the stop flag again
+                    };
+                    let mut line = buf[..n].to_vec();
+                    if line.last() != Some(&b'\n') {
+                        line.push(b'\n');
                     }
-                    Err(std::sync::mpsc::TrySendError::Disconnected(_)) => return,
+                    if !send(line) {
+                        return;
+                    }
+                }
+            }
+            QueueFrom::Lines(inner) => {
+                let mut lines = BufReader::with_capacity(1 << 16, inner);
+                loop {
+                    // One whole line (or the stream's last, unterminated), through the pauses.
+                    let mut line = Vec::with_capacity(128);
+                    loop {
+                        if halt.load(Ordering::Relaxed) {
+                            return;
+                        }
+                        match lines.read_until(b'\n', &mut line) {
+                            Ok(0) if line.is_empty() => return,
+                            Ok(0) => break,
+                            Ok(_) if line.last() == Some(&b'\n') => break,
+                            Ok(_) => {}
+                            Err(e)
+                                if matches!(
+                                    e.kind(),
+                                    std::io::ErrorKind::WouldBlock
+                                        | std::io::ErrorKind::TimedOut
+                                        | std::io::ErrorKind::Interrupted
+                                ) => {}
+                            Err(_) => return,
+                        }
+                    }
+                    if line.last() != Some(&b'\n') {
+                        line.push(b'\n');
+                    }
+                    if !send(line) {
+                        return;
+                    }
                 }
             }
         });
@@ -127,13 +182,13 @@ impl UdpLines {
     }
 }
 
-impl Drop for UdpLines {
+impl Drop for Queued {
     fn drop(&mut self) {
         self.stop.store(true, std::sync::atomic::Ordering::Relaxed);
     }
 }
 
-impl Read for UdpLines {
+impl Read for Queued {
     fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
         if self.at >= self.pending.len() {
             match self.rx.recv_timeout(Duration::from_millis(100)) {
@@ -244,7 +299,8 @@ fn open(
             socket
                 .set_read_timeout(tick)
                 .context("a UDP read timeout")?;
-            (Box::new(UdpLines::new(socket, dropped.clone())), Some(idle))
+            let queued = Queued::new(QueueFrom::Udp(socket), dropped.clone());
+            (Box::new(queued), Some(idle))
         }
         SourceSpec::Stdin => (Box::new(std::io::stdin()), None),
         SourceSpec::File(path) => {
@@ -252,6 +308,12 @@ fn open(
                 .with_context(|| format!("SOURCE {}: cannot open", path.display()))?;
             (Box::new(FollowFile { file }), Some(idle))
         }
+    };
+    let queued = args.drop_when_late && !matches!(args.source, SourceSpec::Udp(_));
+    let inner: Box<dyn Read + Send> = if queued {
+        Box::new(Queued::new(QueueFrom::Lines(inner), dropped.clone()))
+    } else {
+        inner
     };
     Ok(Patient {
         inner,
@@ -327,8 +389,18 @@ pub struct LiveSummary {
     /// Samples missing from the stream: the steps longer than 1.5 sampling intervals, counted in
     /// intervals (a lossy link: UDP).
     pub missing: u64,
-    /// UDP datagrams dropped because the twin fell behind by more than its queue (65 536).
+    /// Lines dropped because the twin fell behind by more than the queue (65 536 lines): UDP
+    /// datagrams, and with `--drop-when-late` the lines of any stream.
     pub dropped: u64,
+    /// Samples before the keyphasor gave a speed (its first two edges), not followed by the twin.
+    pub awaiting_speed: u64,
+    /// Where the twin's speed comes from: `column NAME` or `keyphasor NAME`.
+    pub speed_from: String,
+    /// With a keyphasor: edges seen.
+    pub keyphasor_edges: u64,
+    /// With a keyphasor: the twin's disc angle less the keyphasor's at its first edge and at its
+    /// last, wrapped to (−π, π] \[rad\] (`live.phase_lock` brings it to 0).
+    pub phase_error_rad: Option<[f64; 2]>,
     /// The largest lag behind the stream's own clock: the wall time since the first sample
     /// less the stream time since it, when positive \[s\] (a twin slower than real time on a
     /// stream sent in real time; a replay faster than real time shows none).
@@ -361,6 +433,9 @@ pub struct LiveSummary {
     pub recording: PathBuf,
 }
 
+/// The recording's full spectrum every this many windows (0.1 s at the default hop).
+const SPECTRUM_EVERY: u64 = 5;
+
 /// Alarm events the summary lists (the rest are counted).
 const MAX_SUMMARY_EVENTS: usize = 10_000;
 
@@ -382,6 +457,16 @@ pub fn rules(spec: &LiveSpec) -> Vec<AlarmRule> {
         rule("half_x", Quantity::HalfX, spec.half_x_alarm),
         rule("two_x", Quantity::TwoX, spec.two_x_alarm),
         rule("backward_whirl", Quantity::Backward, spec.backward_alarm),
+        rule(
+            "one_x_amplitude",
+            Quantity::OneXAmplitudeDrift,
+            spec.one_x_amplitude_band,
+        ),
+        rule(
+            "one_x_phase",
+            Quantity::OneXPhaseDrift,
+            spec.one_x_phase_band,
+        ),
         AlarmRule {
             raise_after_s: 0.0,
             clear_after_s: spec.impact_hold,
@@ -408,17 +493,34 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
         None => reader,
     };
     let name = args.source_name();
-    let mut rows = RowReader::with_speed_column(
+    let mut rows = RowReader::with_columns(
         BufReader::with_capacity(1 << 16, reader),
         Path::new(&name),
         args.speed_column.as_deref(),
+        args.keyphasor_column.as_deref(),
     )
     .map_err(|e| input(anyhow::Error::new(e).context("the stream's header")))?;
-    if rows.columns().speed_column.is_none() {
-        return Err(input(anyhow::anyhow!(
-            "{name}: the stream has no speed column (speed_rpm or speed_rad_s): the twin follows the measured speed"
-        )));
-    }
+    let speed_from = match (&args.keyphasor_column, &rows.columns().speed_column) {
+        (Some(k), _) => format!("keyphasor {k}"),
+        (None, Some(c)) => format!("column {c}"),
+        (None, None) => {
+            return Err(input(anyhow::anyhow!(
+                "{name}: the stream has no speed column (speed_rpm or speed_rad_s; or give --keyphasor-column): the twin follows the measured speed"
+            )))
+        }
+    };
+    let mut keyphasor = args
+        .keyphasor_column
+        .as_ref()
+        .map(|_| twin_signal::keyphasor::KeyphasorSpeed::new(args.keyphasor_level));
+    let mut awaiting_speed = 0u64;
+    // The twin's clock: stream time less the time it was made at [s].
+    let mut twin_t0 = 0.0f64;
+    // With a keyphasor: the twin's disc angle at the previous sample [rad], the speed added to
+    // bring it to the keyphasor's [rad/s], the first and the last angle error [rad].
+    let mut prev_phi = 0.0f64;
+    let mut lock = 0.0f64;
+    let mut phase_error: Option<[f64; 2]> = None;
     let run_error = |e: twin_recording::RecordingError| Failure::Run(e.into());
     let mut recorder =
         LiveRecorder::create(&args.out, spec.name(), &args.live).map_err(run_error)?;
@@ -429,6 +531,7 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
         window_s: live_spec.window,
         hop_s: live_spec.hop,
         one_x_floor_m: live_spec.one_x_floor,
+        baseline_s: live_spec.baseline,
     };
     let (mut max_residual, mut max_residual_at) = (0.0f64, 0.0f64);
     let mut missing = 0u64;
@@ -447,6 +550,7 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
     // The first two samples, held until the stream's step (and so the analyzer) is known.
     let mut early: Vec<EarlySample> = Vec::new();
     let mut prev_speed: Option<f64> = None;
+    let mut t_prev_kept: Option<f64> = None;
     let stdout = std::io::stdout();
     let mut warn = |k: usize, what: &str, e: &dyn std::fmt::Display| {
         if !warned[k] {
@@ -507,7 +611,18 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
         // after a step), so the motor's speed over the next interval is the last one
         // extrapolated by one interval. Read as the speed at its instant, half an interval off,
         // it left 7.5 µm of residual near the critical speed on the twin's own record; 0.1 µm so.
-        let w = row.speed_rad_s.max(0.0);
+        let edges_before = keyphasor.as_ref().map_or(0, |k| k.edges());
+        let w = match keyphasor.as_mut() {
+            None => row.speed_rad_s.max(0.0),
+            Some(k) => match k.push(t, row.keyphasor) {
+                Some(w) => w,
+                None => {
+                    awaiting_speed += 1;
+                    latency.push(arrived.elapsed().as_secs_f64());
+                    continue;
+                }
+            },
+        };
         let ahead = prev_speed.map_or(w, |p| (w + (w - p)).max(0.0));
         prev_speed = Some(w);
         if sim.is_none() {
@@ -519,18 +634,45 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
                 Ok(s) => sim = Some(s),
                 Err(e) => break format!("the twin cannot start at the first sample's speed: {e}"),
             }
+            twin_t0 = t;
         }
         let Some(sim) = sim.as_mut() else {
             break "the twin did not start".to_owned();
         };
-        let progress = sim
-            .advance_to(t)
-            .and_then(|p| sim.set_motor_speed(ahead).map(|()| p));
-        let progress = match progress {
+        let progress = match sim.advance_to(t - twin_t0) {
             Ok(p) => p,
             Err(e) => break format!("the twin stopped: {e}"),
         };
-        if progress == twin::sim::Progress::Ended && sim.time() < t - 0.5 * spec.sim().dt() {
+        // With a keyphasor: at each edge, the twin's disc angle (between its last two samples)
+        // against the keyphasor's, and a speed that brings it there over `phase_lock` (at
+        // least a revolution, so that it never overshoots).
+        let phi = sim.state().q.phi;
+        if let Some(k) = keyphasor.as_ref() {
+            let made_now = t == twin_t0;
+            if let (true, false, Some(e)) = (k.edges() > edges_before, made_now, k.last_edge()) {
+                let prev_t = t_prev_kept.unwrap_or(t);
+                let frac = if t > prev_t {
+                    ((e - prev_t) / (t - prev_t)).clamp(0.0, 1.0)
+                } else {
+                    1.0
+                };
+                let at_edge = prev_phi + frac * (phi - prev_phi);
+                let d = live_spec.keyphasor_angle - at_edge;
+                let error = d.sin().atan2(d.cos());
+                let period = std::f64::consts::TAU / w.max(1e-9);
+                lock = error / live_spec.phase_lock.max(period);
+                let first = phase_error.map_or(-error, |p| p[0]);
+                phase_error = Some([first, -error]);
+            }
+        }
+        prev_phi = phi;
+        t_prev_kept = Some(t);
+        if let Err(e) = sim.set_motor_speed((ahead + lock).max(0.0)) {
+            break format!("the twin stopped: {e}");
+        }
+        if progress == twin::sim::Progress::Ended
+            && sim.time() < t - twin_t0 - 0.5 * spec.sim().dt()
+        {
             break format!(
                 "the twin reached its scenario's duration ({} s); raise `simulation.duration` to follow longer streams",
                 spec.sim().duration()
@@ -583,6 +725,14 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
         {
             windows += 1;
             recorder.indicators(&ind).map_err(run_error)?;
+            if windows % SPECTRUM_EVERY == 1 {
+                if let Some(spectrum) = analyzer
+                    .as_mut()
+                    .and_then(|a| a.full_spectrum(live_spec.spectrum_max))
+                {
+                    recorder.spectrum(spectrum).map_err(run_error)?;
+                }
+            }
             for event in alarms.update(&ind) {
                 let mut out = stdout.lock();
                 let _ = serde_json::to_writer(&mut out, &event);
@@ -610,6 +760,10 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
         skipped,
         missing,
         dropped: dropped.load(std::sync::atomic::Ordering::Relaxed),
+        awaiting_speed,
+        speed_from,
+        keyphasor_edges: keyphasor.as_ref().map_or(0, |k| k.edges()),
+        phase_error_rad: phase_error,
         max_lag_s: max_lag,
         span_s: t0.map_or(0.0, |s| t_prev - s),
         dt_s: dt,
@@ -756,23 +910,77 @@ pub fn replay(probes: &Path, to: &SourceSpec, rate: f64, listen: bool) -> Result
     Ok(sent)
 }
 
-/// `rig live` from the command line: checks the options, runs, prints one line at the end.
-#[allow(clippy::too_many_arguments)]
-pub fn run_cli(
+/// The options of `rig live` on the command line.
+#[derive(clap::Args, Debug)]
+pub struct LiveCli {
+    /// `tcp://HOST:PORT` (connect; with --listen, accept one client), `udp://HOST:PORT`, `-`
+    /// (standard input) or a file still being written (followed). Lines in the `rig analyze`
+    /// CSV format, with a speed column or a keyphasor column.
     source: String,
+    /// The twin's scenario (its rig, dynamics and `[live]` table).
+    #[arg(long)]
     scenario: PathBuf,
+    /// Recording to write [default: recordings/live.rrd]; the summary goes beside it.
+    #[arg(long)]
     out: Option<PathBuf>,
+    /// Accept one TCP client on SOURCE instead of connecting to it.
+    #[arg(long)]
     listen: bool,
+    /// The header line when the stream sends none, e.g. `time,x,y,speed_rad_s`.
+    #[arg(long)]
     columns: Option<String>,
+    /// End a UDP or followed-file stream after this many seconds without data.
+    #[arg(long, default_value_t = 2.0)]
     idle: f64,
+    /// The column the twin's motor follows, e.g. `motor_speed_rad_s` of `rig run --csv` (in
+    /// rpm when its name ends in `_rpm`, else rad/s) [default: speed_rpm or speed_rad_s].
+    #[arg(long, conflicts_with = "keyphasor_column")]
     speed_column: Option<String>,
+    /// Take the speed from this once-per-turn keyphasor column instead (its rising edges
+    /// through --keyphasor-level), and bring the twin's disc angle to the keyphasor's
+    /// (`live.keyphasor_angle` at each edge, over `live.phase_lock`).
+    #[arg(long)]
+    keyphasor_column: Option<String>,
+    /// The keyphasor's level, in its unit [default: the middle of its range so far].
+    #[arg(long, requires = "keyphasor_column", allow_negative_numbers = true)]
+    keyphasor_level: Option<f64>,
+    /// Never hold the sender back: read the stream in a thread into a queue of 65 536 lines
+    /// and drop (and count) the lines that find it full, as UDP always does.
+    #[arg(long)]
+    drop_when_late: bool,
+    /// Also stream to a running Rerun viewer at this gRPC address.
+    #[arg(long, num_args = 0..=1, default_missing_value = crate::run_cmd::DEFAULT_VIEWER)]
     connect: Option<String>,
+    /// No progress lines on standard error.
+    #[arg(long)]
     quiet: bool,
-) -> Result<(), Failure> {
+}
+
+/// `rig live` from the command line: checks the options, runs, prints one line at the end.
+pub fn run_cli(cli: LiveCli) -> Result<(), Failure> {
+    let LiveCli {
+        source,
+        scenario,
+        out,
+        listen,
+        columns,
+        idle,
+        speed_column,
+        keyphasor_column,
+        keyphasor_level,
+        drop_when_late,
+        connect,
+        quiet,
+    } = cli;
     let source = parse_source(&source).map_err(input)?;
     if !(idle.is_finite() && idle > 0.0) {
         return Err(input(anyhow::anyhow!(
             "--idle = {idle}: allowed a finite number of seconds > 0"
+        )));
+    }
+    if let Some(level) = keyphasor_level.filter(|l| !l.is_finite()) {
+        return Err(input(anyhow::anyhow!(
+            "--keyphasor-level = {level}: allowed a finite number"
         )));
     }
     if listen && !matches!(source, SourceSpec::Tcp(_)) {
@@ -790,6 +998,9 @@ pub fn run_cli(
         columns,
         idle_s: idle,
         speed_column,
+        keyphasor_column,
+        keyphasor_level,
+        drop_when_late,
         live,
         quiet,
     })?;

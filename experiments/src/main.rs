@@ -215,37 +215,7 @@ enum Command {
     /// the online indicators and the alarm rules (the scenario's `[live]` table) are evaluated as
     /// they come. Alarms are JSON lines on standard output; the recording (.rrd) and a summary
     /// (.json) are written as it goes, until the stream ends or an interrupt.
-    Live {
-        /// `tcp://HOST:PORT` (connect; with --listen, accept one client), `udp://HOST:PORT`, `-`
-        /// (standard input) or a file still being written (followed). Lines in the `rig analyze`
-        /// CSV format, with a speed column.
-        source: String,
-        /// The twin's scenario (its rig, dynamics and `[live]` table).
-        #[arg(long)]
-        scenario: PathBuf,
-        /// Recording to write [default: recordings/live.rrd]; the summary goes beside it.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Accept one TCP client on SOURCE instead of connecting to it.
-        #[arg(long)]
-        listen: bool,
-        /// The header line when the stream sends none, e.g. `time,x,y,speed_rad_s`.
-        #[arg(long)]
-        columns: Option<String>,
-        /// End a UDP or followed-file stream after this many seconds without data.
-        #[arg(long, default_value_t = 2.0)]
-        idle: f64,
-        /// The column the twin's motor follows, e.g. `motor_speed_rad_s` of `rig run --csv` (in
-        /// rpm when its name ends in `_rpm`, else rad/s) [default: speed_rpm or speed_rad_s].
-        #[arg(long)]
-        speed_column: Option<String>,
-        /// Also stream to a running Rerun viewer at this gRPC address.
-        #[arg(long, num_args = 0..=1, default_missing_value = run_cmd::DEFAULT_VIEWER)]
-        connect: Option<String>,
-        /// No progress lines on standard error.
-        #[arg(long)]
-        quiet: bool,
-    },
+    Live(live_cmd::LiveCli),
     /// Send a probe record line by line at its own rate (or --rate times faster): a rig for
     /// `rig live`, for demos and tests.
     Replay {
@@ -408,27 +378,7 @@ fn main() -> ExitCode {
                 to_s: to,
             },
         ),
-        Command::Live {
-            source,
-            scenario,
-            out,
-            listen,
-            columns,
-            idle,
-            speed_column,
-            connect,
-            quiet,
-        } => live_cmd::run_cli(
-            source,
-            scenario,
-            out,
-            listen,
-            columns,
-            idle,
-            speed_column,
-            connect,
-            quiet,
-        ),
+        Command::Live(cli) => live_cmd::run_cli(cli),
         Command::Replay {
             probes,
             to,

@@ -77,8 +77,9 @@ impl Interrupts {
 }
 
 /// The probe-style CSV written as the run goes: `time,x,y,z,speed_rad_s,motor_speed_rad_s,
-/// casing_contact,rub_screw_contact` (s, m, rad/s; contacts 0/1) — the columns `rig analyze`
-/// reads.
+/// casing_contact,rub_screw_contact,keyphasor` (s, m, rad/s; contacts 0/1; the keyphasor of a mark
+/// on the disc at φ = 0, `twin_signal::keyphasor::notch_signal`) — the columns `rig analyze` and
+/// `rig live` read.
 struct CsvSignals {
     file: std::io::BufWriter<std::fs::File>,
     pending: PendingFile,
@@ -87,7 +88,7 @@ struct CsvSignals {
 
 impl CsvSignals {
     const HEADER: &'static str =
-        "time,x,y,z,speed_rad_s,motor_speed_rad_s,casing_contact,rub_screw_contact\n";
+        "time,x,y,z,speed_rad_s,motor_speed_rad_s,casing_contact,rub_screw_contact,keyphasor\n";
 
     fn create(path: &Path) -> Result<Self, RecordingError> {
         let pending = PendingFile::new(path);
@@ -117,7 +118,7 @@ impl CsvSignals {
             // `{:e}` prints the shortest text that reads back as the same f64.
             let _ = writeln!(
                 text,
-                "{:e},{:e},{:e},{:e},{:e},{:e},{},{}",
+                "{:e},{:e},{:e},{:e},{:e},{:e},{},{},{:e}",
                 s.time[k],
                 s.x[k],
                 s.y[k],
@@ -126,6 +127,7 @@ impl CsvSignals {
                 s.theta_rate[k],
                 contact(s.casing.normal_force.get(k)),
                 contact(s.rub_screw.normal_force.get(k)),
+                twin_signal::keyphasor::notch_signal(s.phi[k]),
             );
             self.write(text.as_bytes())?;
         }

@@ -246,6 +246,115 @@ fn the_rub_alarm_comes_the_same_over_udp_and_stdin() {
     assert_eq!(summary(dir.path(), "stdin.rrd")["samples"], 80_001);
 }
 
+/// `rig replay RECORD --to - --rate RATE | rig live - …`.
+fn piped(dir: &Path, record: &str, rate: &str, extra: &[&str], out: &str) -> Output {
+    let mut r = Command::new(RIG)
+        .args(["replay", record, "--to", "-", "--rate", rate])
+        .current_dir(dir)
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let pipe = r.stdout.take().unwrap();
+    let l = Command::new(RIG)
+        .args([
+            "live",
+            "-",
+            "--scenario",
+            "twin.toml",
+            "--quiet",
+            "--out",
+            out,
+        ])
+        .args(extra)
+        .current_dir(dir)
+        .stdin(pipe)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let o = wait(l, Duration::from_secs(120));
+    assert!(r.wait().unwrap().success());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
+/// The first time `rule` is raised, minus `contact` \[s\].
+fn raised_after(o: &Output, rule: &str, contact: f64) -> Option<f64> {
+    alarms(o)
+        .iter()
+        .find(|a| a["rule"] == rule && a["raised"] == true)
+        .map(|a| a["t"].as_f64().unwrap() - contact)
+}
+
+/// The speed and the disc angle from the records' keyphasor column alone: the twin starts after
+/// three edges, its disc angle is brought to the keyphasor's, the rub raises its alarms as with the
+/// speed column, and the run without the rub raises none.
+#[test]
+fn a_keyphasor_gives_the_speed_and_the_angle() {
+    let dir = tempfile::tempdir().unwrap();
+    let contact = records(dir.path());
+    let kp = ["--keyphasor-column", "keyphasor"];
+    let o = piped(dir.path(), "rub.csv", "100", &kp, "krub.rrd");
+    let s = summary(dir.path(), "krub.rrd");
+    let residual = raised_after(&o, "residual", contact).expect("a residual alarm");
+    let impact = raised_after(&o, "impact", contact).expect("an impact alarm");
+    let drift = raised_after(&o, "one_x_amplitude", contact).expect("a 1X amplitude drift");
+    println!(
+        "keyphasor: residual {residual:.4} s, impact {impact:.4} s, 1X amplitude drift {drift:.4} s after the contact; {s}"
+    );
+    // measured 0.061, 0.0008 and 0.441 s
+    assert!((0.0..=0.2).contains(&residual), "{residual}");
+    assert!((0.0..=0.2).contains(&impact), "{impact}");
+    assert!((0.0..=1.0).contains(&drift), "{drift}");
+    assert_eq!(s["speed_from"], "keyphasor keyphasor");
+    let o = piped(dir.path(), "norub.csv", "100", &kp, "knorub.rrd");
+    let s = summary(dir.path(), "knorub.rrd");
+    println!("keyphasor, no rub: {s}");
+    assert!(alarms(&o).is_empty(), "{:?}", alarms(&o));
+    // The twin waits for three edges (1.16 s of the run-up from rest: 11 619 samples).
+    assert_eq!(s["awaiting_speed"], 11_619);
+    assert_eq!(s["samples"].as_u64().unwrap() + 11_619, 80_001);
+    // measured: the largest residual 7.9e-6 m, after the ramp's abrupt end at 6 s (the
+    // keyphasor sees a change of the acceleration a revolution late); the disc angle 1.9e-4 rad
+    // off at the first edge and 5.3e-10 rad at the last
+    assert!(s["max_residual_m"].as_f64().unwrap() < 20e-6, "{s}");
+    let phase = &s["phase_error_rad"];
+    assert!(phase[0].as_f64().unwrap().abs() < 2e-3, "{s}");
+    assert!(phase[1].as_f64().unwrap().abs() < 5e-9, "{s}");
+}
+
+/// With `--drop-when-late`, a stream much faster than the twin is not held back: the lines that
+/// find the queue full are dropped and counted, the rest are taken in, and the files are whole.
+#[test]
+fn drop_when_late_counts_what_it_drops() {
+    let dir = tempfile::tempdir().unwrap();
+    records(dir.path());
+    let port = free_port();
+    let source = format!("tcp://127.0.0.1:{port}");
+    let l = live(
+        dir.path(),
+        &source,
+        &["--listen", "--drop-when-late"],
+        "late.rrd",
+    );
+    let r = replay(dir.path(), "norub.csv", &source, "1000");
+    let ro = wait(r, Duration::from_secs(60));
+    assert!(ro.status.success());
+    let o = wait(l, Duration::from_secs(120));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(dir.path(), "late.rrd");
+    println!("{s}");
+    let (taken, dropped) = (
+        s["samples"].as_u64().unwrap(),
+        s["dropped"].as_u64().unwrap(),
+    );
+    assert!(dropped > 0, "{s}");
+    assert_eq!(taken + dropped, 80_001, "{s}");
+    // the gaps the drops leave are no impacts, and the twin still follows its own record
+    assert!(alarms(&o).is_empty(), "{:?}", alarms(&o));
+    assert_eq!(s["ended"], "the stream ended");
+}
+
 /// Text, NaN, a missing cell and a time going backwards are counted and skipped with one warning
 /// per kind; a followed file ends after `--idle` without data; the rest is taken in.
 #[test]
@@ -355,6 +464,21 @@ fn bad_sources_are_refused_with_exit_2_and_no_file() {
             "nospeed.csv",
             vec!["--idle", "0.2", "--speed-column", "nope"],
             "no column `nope`",
+        ),
+        (
+            "nospeed.csv",
+            vec!["--idle", "0.2", "--keyphasor-column", "nope"],
+            "no column `nope` in the header (the keyphasor column",
+        ),
+        (
+            "nospeed.csv",
+            vec!["--keyphasor-column", "x", "--speed-column", "y"],
+            "cannot be used with",
+        ),
+        (
+            "nospeed.csv",
+            vec!["--keyphasor-column", "x", "--keyphasor-level", "inf"],
+            "--keyphasor-level = inf",
         ),
     ] {
         let o = wait(

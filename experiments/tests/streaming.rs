@@ -448,7 +448,7 @@ fn the_csv_of_a_run_is_a_probe_record_of_the_same_run() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next(),
-        Some("time,x,y,z,speed_rad_s,motor_speed_rad_s,casing_contact,rub_screw_contact")
+        Some("time,x,y,z,speed_rad_s,motor_speed_rad_s,casing_contact,rub_screw_contact,keyphasor")
     );
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())

@@ -170,6 +170,24 @@ pub struct LiveSpec {
     pub min_duration: f64,
     /// Clear below this fraction of the threshold \[-\] (default 0.8; in (0, 1]).
     pub hysteresis: f64,
+    /// How long the 1X of the probes against the twin's is learned, once both are above
+    /// `one_x_floor`: the centre of the band the 1X drift alarms watch \[s\] (default 1).
+    pub baseline: f64,
+    /// 1X amplitude drift alarm: `| (|A_1|/|A_1 twin|) / baseline − 1 |` above this \[-\]
+    /// (default 0.25).
+    pub one_x_amplitude_band: f64,
+    /// 1X phase drift alarm: `arg A_1 − arg A_1 twin` further than this from its baseline
+    /// \[rad\] (default 0.35, 20°).
+    pub one_x_phase_band: f64,
+    /// With a keyphasor (`rig live --keyphasor-column`): the disc angle φ at which its signal
+    /// rises through its level \[rad\] (default 0, the mark of `rig run --csv`'s keyphasor).
+    pub keyphasor_angle: f64,
+    /// The recording's full spectrum and time–frequency map span −this…this \[Hz\] (default
+    /// 100; at most the stream's Nyquist frequency is drawn).
+    pub spectrum_max: f64,
+    /// With a keyphasor: the time constant with which the twin's disc angle is brought to the
+    /// keyphasor's (at least one revolution) \[s\] (default 0.1).
+    pub phase_lock: f64,
 }
 
 impl Default for LiveSpec {
@@ -187,13 +205,20 @@ impl Default for LiveSpec {
             one_x_floor: 10e-6,
             min_duration: 0.02,
             hysteresis: 0.8,
+            baseline: 1.0,
+            one_x_amplitude_band: 0.25,
+            one_x_phase_band: 0.35,
+            keyphasor_angle: 0.0,
+            phase_lock: 0.1,
+            spectrum_max: 100.0,
         }
     }
 }
 
 impl LiveSpec {
     /// The ranges: every field finite, window > 0, 0 < hop ≤ min(0.1 s, window), thresholds > 0,
-    /// one_x_floor ≥ 0, impact_hold ≥ 0, min_duration ≥ 0, hysteresis in (0, 1].
+    /// one_x_floor ≥ 0, impact_hold ≥ 0, min_duration ≥ 0, hysteresis in (0, 1], baseline > 0,
+    /// bands > 0 (the phase's at most π), phase_lock > 0, spectrum_max > 0.
     pub fn check(&self) -> Result<()> {
         let range = |field: &str, value: f64, unit: &'static str, ok: bool, allowed: &str| {
             if ok && value.is_finite() {
@@ -254,6 +279,42 @@ impl LiveSpec {
             "-",
             self.hysteresis > 0.0 && self.hysteresis <= 1.0,
             "in (0, 1]",
+        )?;
+        range("baseline", self.baseline, "s", self.baseline > 0.0, "> 0")?;
+        range(
+            "one_x_amplitude_band",
+            self.one_x_amplitude_band,
+            "-",
+            self.one_x_amplitude_band > 0.0,
+            "> 0",
+        )?;
+        range(
+            "one_x_phase_band",
+            self.one_x_phase_band,
+            "rad",
+            self.one_x_phase_band > 0.0 && self.one_x_phase_band <= std::f64::consts::PI,
+            "in (0, π]",
+        )?;
+        range(
+            "keyphasor_angle",
+            self.keyphasor_angle,
+            "rad",
+            true,
+            "finite",
+        )?;
+        range(
+            "phase_lock",
+            self.phase_lock,
+            "s",
+            self.phase_lock > 0.0,
+            "> 0",
+        )?;
+        range(
+            "spectrum_max",
+            self.spectrum_max,
+            "Hz",
+            self.spectrum_max > 0.0,
+            "> 0",
         )
     }
 }

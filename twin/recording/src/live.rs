@@ -5,19 +5,23 @@
 //! `/twin/{x,y}` \[m\] (the probes less the scenario's probe offsets), `/residual/{x,y}` \[m\],
 //! `/speed` [rad/s] (measured), `/indicators/{one_x,non_synchronous}` \[m\],
 //! `/indicators/{half_x,two_x,three_x,backward}` (ratios to the 1X), `/indicators/residual_peak`
-//! \[m\], `/alarms` (`TextLog`, one entry per alarm raised or cleared), `/orbit/{probes,twin}` the
-//! orbits of the last 2000 samples in mm (static, replaced at every chunk). The schema is
-//! `docs/recording-schema.md`'s "Live" table.
+//! \[m\], the 1X against the twin's and its drifts, `/spectrum` (the window's full spectrum,
+//! `BarChart` over −f_max…f_max Hz, every fifth window), `/time_frequency/image` (the last 100
+//! such spectra as a map, every 20th), `/alarms` (`TextLog`, one entry per alarm raised or
+//! cleared), `/orbit/{probes,twin}` the orbits of the last 2000 samples in mm (static, replaced at
+//! every chunk). The schema is `docs/recording-schema.md`'s "Live" table.
 
-use crate::common::{rgb, send_scalars, style_series, time_column, RecResult, TIMELINE};
+use crate::common::{colormap, rgb, send_scalars, style_series, time_column, RecResult, TIMELINE};
 use crate::rrd_file::{Footer, Live, RecordingName, RrdStream};
 use crate::writer::{PendingFile, RecordingError, GIT_COMMIT, VERSION};
 use rerun::blueprint::{
-    Blueprint, Horizontal, Spatial3DView, Tabs, TextLogView, TimeSeriesView, Vertical,
+    BarChartView, Blueprint, Horizontal, Spatial2DView, Spatial3DView, Tabs, TextLogView,
+    TimeSeriesView, Vertical,
 };
+use std::collections::VecDeque;
 use std::path::Path;
 use twin_signal::alarms::AlarmEvent;
-use twin_signal::online::Indicators;
+use twin_signal::online::{FullSpectrum, Indicators};
 
 /// One probe sample and the twin's prediction of it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -36,8 +40,14 @@ pub struct LiveSample {
 const CHUNK: usize = 1000;
 /// Points of the drawn orbits (the last ones).
 const ORBIT_POINTS: usize = 2000;
+/// Spectra (columns) of the time–frequency map.
+pub const TF_COLUMNS: usize = 100;
+/// The map is drawn again after this many spectra.
+pub const TF_EVERY: usize = 20;
+/// The map's colour range below its largest amplitude \[dB\].
+const TF_DB_RANGE: f64 = 60.0;
 
-const SERIES: [(&str, &str, [u8; 3]); 16] = [
+const SERIES: [(&str, &str, [u8; 3]); 21] = [
     ("/probes/x", "probe X [m]", [200, 200, 200]),
     ("/probes/y", "probe Y [m]", [150, 150, 150]),
     ("/twin/x", "twin X [m]", [214, 39, 40]),
@@ -74,6 +84,23 @@ const SERIES: [(&str, &str, [u8; 3]); 16] = [
         "impact: acceleration crest factor",
         [240, 200, 40],
     ),
+    ("/indicators/one_x_twin", "twin's 1X [m]", [31, 119, 180]),
+    ("/indicators/one_x_phase", "1X phase [rad]", [214, 39, 40]),
+    (
+        "/indicators/one_x_phase_twin",
+        "twin's 1X phase [rad]",
+        [31, 119, 180],
+    ),
+    (
+        "/indicators/one_x_amplitude_drift",
+        "1X amplitude drift [-]",
+        [44, 160, 44],
+    ),
+    (
+        "/indicators/one_x_phase_drift",
+        "1X phase drift [rad]",
+        [255, 127, 14],
+    ),
 ];
 
 /// The live recording, written chunk by chunk.
@@ -81,7 +108,10 @@ pub struct LiveRecorder {
     stream: RrdStream,
     samples: Vec<LiveSample>,
     indicators: Vec<Indicators>,
-    orbit: std::collections::VecDeque<LiveSample>,
+    orbit: VecDeque<LiveSample>,
+    /// The last spectra, for the time–frequency map.
+    tf: VecDeque<FullSpectrum>,
+    spectra: usize,
 }
 
 fn blueprint() -> Blueprint {
@@ -105,11 +135,22 @@ fn blueprint() -> Blueprint {
                     "/indicators/impact",
                 ])
                 .into(),
-                TimeSeriesView::new("1X, non-synchronous, residual RMS [m]")
+                TimeSeriesView::new(
+                    "1X of the probes and of the twin, non-synchronous, residual RMS [m]",
+                )
+                .with_contents([
+                    "/indicators/one_x",
+                    "/indicators/one_x_twin",
+                    "/indicators/non_synchronous",
+                    "/indicators/residual_rms",
+                ])
+                .into(),
+                TimeSeriesView::new("1X phases [rad] and drifts from the baseline")
                     .with_contents([
-                        "/indicators/one_x",
-                        "/indicators/non_synchronous",
-                        "/indicators/residual_rms",
+                        "/indicators/one_x_phase",
+                        "/indicators/one_x_phase_twin",
+                        "/indicators/one_x_amplitude_drift",
+                        "/indicators/one_x_phase_drift",
                     ])
                     .into(),
             ])
@@ -120,6 +161,15 @@ fn blueprint() -> Blueprint {
             Spatial3DView::new("Orbits of the last 2000 samples: probes (grey), twin (red) [mm]")
                 .with_origin("/orbit")
                 .into(),
+            Horizontal::new([
+                BarChartView::new("Full spectrum of the window [m] over f [Hz] (f < 0: backward)")
+                    .with_origin("/spectrum")
+                    .into(),
+                Spatial2DView::new("Time–frequency map: the last 100 spectra (+f top, −f bottom)")
+                    .with_origin("/time_frequency")
+                    .into(),
+            ])
+            .into(),
             Tabs::new([
                 TextLogView::new("Alarms").with_origin("/alarms").into(),
                 TimeSeriesView::new("Measured speed [rad/s]")
@@ -164,7 +214,9 @@ impl LiveRecorder {
             stream,
             samples: Vec::with_capacity(CHUNK),
             indicators: Vec::new(),
-            orbit: std::collections::VecDeque::with_capacity(ORBIT_POINTS),
+            orbit: VecDeque::with_capacity(ORBIT_POINTS),
+            tf: VecDeque::with_capacity(TF_COLUMNS),
+            spectra: 0,
         })
     }
 
@@ -188,6 +240,98 @@ impl LiveRecorder {
             self.flush_indicators()?;
         }
         Ok(())
+    }
+
+    /// Logs a window's full spectrum, and every [`TF_EVERY`] spectra the time–frequency map of the
+    /// last [`TF_COLUMNS`].
+    pub fn spectrum(&mut self, spectrum: FullSpectrum) -> Result<(), RecordingError> {
+        let rec = self.stream.rec();
+        let at = |source| RecordingError::from_write(self.stream.target_path(), source);
+        let t = spectrum.t;
+        (|| -> RecResult {
+            rec.send_columns(
+                "/spectrum",
+                [time_column([t])],
+                rerun::BarChart::new(spectrum.amplitude_m.as_slice())
+                    .with_abscissa(spectrum.freq_hz.as_slice())
+                    .with_color(rgb(214, 39, 40))
+                    .columns_of_unit_batches()?,
+            )?;
+            Ok(())
+        })()
+        .map_err(at)?;
+        if self.tf.len() == TF_COLUMNS {
+            self.tf.pop_front();
+        }
+        self.tf.push_back(spectrum);
+        self.spectra += 1;
+        if self.spectra.is_multiple_of(TF_EVERY) {
+            self.draw_time_frequency()?;
+        }
+        Ok(())
+    }
+
+    /// The map: columns the spectra, oldest at the left; rows the bins, +f_max at the top;
+    /// colour the amplitude in dB re the map's largest.
+    fn draw_time_frequency(&mut self) -> Result<(), RecordingError> {
+        let rec = self.stream.rec();
+        let at = |source| RecordingError::from_write(self.stream.target_path(), source);
+        let (cols, rows) = (
+            self.tf.len(),
+            self.tf.front().map_or(0, |c| c.amplitude_m.len()),
+        );
+        if cols == 0 || rows == 0 || self.tf.iter().any(|c| c.amplitude_m.len() != rows) {
+            return Ok(());
+        }
+        let peak = self
+            .tf
+            .iter()
+            .flat_map(|c| c.amplitude_m.iter())
+            .fold(0.0f64, |m, &a| m.max(a));
+        let mut pixels = vec![0u8; 3 * cols * rows];
+        for (c, col) in self.tf.iter().enumerate() {
+            for (b, &a) in col.amplitude_m.iter().enumerate() {
+                let db = if peak > 0.0 && a > 0.0 {
+                    20.0 * (a / peak).log10()
+                } else {
+                    -TF_DB_RANGE
+                };
+                let y = rows - 1 - b;
+                pixels[3 * (y * cols + c)..3 * (y * cols + c) + 3]
+                    .copy_from_slice(&colormap(1.0 + db / TF_DB_RANGE));
+            }
+        }
+        let (first, last) = (
+            self.tf.front().map_or(0.0, |c| c.t),
+            self.tf.back().map_or(0.0, |c| c.t),
+        );
+        let f_max = self
+            .tf
+            .back()
+            .and_then(|c| c.freq_hz.last().copied())
+            .unwrap_or(0.0);
+        (|| -> RecResult {
+            rec.send_columns(
+                "/time_frequency/image",
+                [time_column([last])],
+                rerun::Image::from_rgb24(pixels, [cols as u32, rows as u32])
+                    .columns_of_unit_batches()?,
+            )?;
+            rec.send_columns(
+                "/time_frequency/about",
+                [time_column([last])],
+                rerun::TextDocument::from_markdown(format!(
+                    "Columns: the full spectrum of the window from t = {first:.2} s (left) to \
+                     {last:.2} s (right), {cols} windows. Rows: +{f_max:.1} Hz (top, forward \
+                     whirl) to −{f_max:.1} Hz (bottom, backward), {rows} bins. Colour: \
+                     amplitude in dB re {peak:.3e} m, −{TF_DB_RANGE} dB (black) to 0 dB \
+                     (pale yellow)."
+                ))
+                .columns_of_unit_batches()?,
+            )?;
+            Ok(())
+        })()
+        .map_err(at)
     }
 
     /// Logs an alarm raised or cleared (at once: it is news).
@@ -297,6 +441,31 @@ impl LiveRecorder {
                 &col(&|i| i.residual_rms_m),
             )?;
             send_scalars(rec, "/indicators/impact", &t, &col(&|i| i.impact_crest))?;
+            send_scalars(rec, "/indicators/one_x_twin", &t, &col(&|i| i.twin_one_x_m))?;
+            send_scalars(
+                rec,
+                "/indicators/one_x_phase",
+                &t,
+                &col(&|i| i.one_x_phase_rad),
+            )?;
+            send_scalars(
+                rec,
+                "/indicators/one_x_phase_twin",
+                &t,
+                &col(&|i| i.twin_one_x_phase_rad),
+            )?;
+            send_scalars(
+                rec,
+                "/indicators/one_x_amplitude_drift",
+                &t,
+                &col(&|i| i.one_x_amplitude_drift),
+            )?;
+            send_scalars(
+                rec,
+                "/indicators/one_x_phase_drift",
+                &t,
+                &col(&|i| i.one_x_phase_drift_rad),
+            )?;
             Ok(())
         })()
         .map_err(|source| RecordingError::from_write(self.stream.target_path(), source))

@@ -22,6 +22,11 @@ pub enum Quantity {
     NonSynchronous,
     /// The probe acceleration's crest factor over the hop \[-\]: impacts.
     Impact,
+    /// The 1X amplitude's drift from its baseline against the twin's \[-\]: a change of the
+    /// imbalance, the stiffness or the supports.
+    OneXAmplitudeDrift,
+    /// The 1X phase's drift from its baseline against the twin's \[rad\].
+    OneXPhaseDrift,
 }
 
 impl Quantity {
@@ -34,6 +39,8 @@ impl Quantity {
             Quantity::Backward => ind.backward_ratio,
             Quantity::NonSynchronous => ind.non_synchronous_m,
             Quantity::Impact => ind.impact_crest,
+            Quantity::OneXAmplitudeDrift => ind.one_x_amplitude_drift,
+            Quantity::OneXPhaseDrift => ind.one_x_phase_drift_rad,
         }
     }
 }

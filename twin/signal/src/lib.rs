@@ -25,6 +25,7 @@ pub mod error;
 #[path = "../../../tests/figures.rs"]
 mod figures;
 pub mod indicators;
+pub mod keyphasor;
 pub mod online;
 pub mod orbit;
 pub mod probes;

@@ -27,6 +27,9 @@ pub struct OnlineConfig {
     /// The ratios to the 1X are 0 while the 1X amplitude is below this \[m\] (≥ 0): a ratio to a
     /// 1X in the noise (at rest, at low speed) means nothing.
     pub one_x_floor_m: f64,
+    /// How long the probes' 1X against the twin's is learned, over windows where both are at
+    /// or above the floor, before the 1X drifts are reported \[s\] (> 0).
+    pub baseline_s: f64,
 }
 
 impl Default for OnlineConfig {
@@ -35,6 +38,7 @@ impl Default for OnlineConfig {
             window_s: 0.5,
             hop_s: 0.02,
             one_x_floor_m: 0.0,
+            baseline_s: 1.0,
         }
     }
 }
@@ -66,6 +70,17 @@ pub struct Indicators {
     pub residual_rms_m: f64,
     /// Largest residual over the last hop \[m\].
     pub residual_peak_m: f64,
+    /// The twin's forward 1X amplitude \[m\] (of the probes less the residual: the twin's orbit).
+    pub twin_one_x_m: f64,
+    /// Its phase \[rad\].
+    pub twin_one_x_phase_rad: f64,
+    /// 1X amplitude drift: `| (|A_1|/|A_1 twin|) / baseline − 1 |` \[-\], where the baseline is
+    /// the mean ratio over the first `baseline_s` of windows with both 1X at or above the floor;
+    /// 0 until then and while either is below the floor.
+    pub one_x_amplitude_drift: f64,
+    /// 1X phase drift: `|arg A_1 − arg A_1 twin − baseline|`, wrapped to [0, π] \[rad\], the
+    /// baseline the circular mean over the same windows; 0 as the amplitude drift is.
+    pub one_x_phase_drift_rad: f64,
     /// Impact indicator: the largest probe acceleration `|Δ²z|/dt²` over the last hop divided by
     /// its RMS over the window \[-\]. A smooth orbit stays near 1–2 (1 for a circular whirl); a
     /// contact's impulse makes it jump (13.6 at the bench's first rub-screw contact).
@@ -97,16 +112,80 @@ pub struct OnlineAnalyzer {
     /// The previous sample's time \[s\] and speed [rad/s].
     prev: Option<(f64, f64)>,
     /// The two previous positions, for the acceleration.
-    prev_z: [Option<(f64, f64)>; 2],
+    /// (t \[s\], x \[m\], y \[m\]).
+    prev_z: [Option<(f64, f64, f64)>; 2],
     hop_accel: f64,
     weights: Vec<f64>,
     floor: f64,
+    baseline: Baseline,
+    /// The full spectrum's transform (planned at its first use) and its buffer.
+    fft: Option<Planned>,
+    fft_buffer: Vec<rustfft::num_complex::Complex<f64>>,
+}
+
+/// A planned transform (its own `Debug`: rustfft's has none).
+#[derive(Clone)]
+struct Planned(std::sync::Arc<dyn rustfft::Fft<f64>>);
+
+impl std::fmt::Debug for Planned {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Fft({})", self.0.len())
+    }
+}
+
+/// The full spectrum of the window: the Hann-weighted transform of the orbit `z = x + iy` (less its
+/// weighted mean), scaled so that a circular whirl `A e^{i 2π f t}` at a bin's frequency gives `A`
+/// at `f` (forward whirl at f > 0, backward at f < 0).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct FullSpectrum {
+    /// Time of the window's last sample \[s\].
+    pub t: f64,
+    /// The bins' frequencies, from −f_max to f_max \[Hz\] (the window's resolution, 1/window).
+    pub freq_hz: Vec<f64>,
+    /// The amplitude at each \[m\].
+    pub amplitude_m: Vec<f64>,
+}
+
+/// The 1X of the probes against the twin's, learned over the first windows where both are at or
+/// above the floor.
+#[derive(Debug, Clone, Default)]
+struct Baseline {
+    needed_s: f64,
+    seen_s: f64,
+    ratio_sum: f64,
+    phasor_sum: (f64, f64),
+    windows: u64,
+    /// The mean ratio and the mean phase difference, once learned.
+    learned: Option<(f64, f64)>,
+}
+
+impl Baseline {
+    /// Takes a window's 1X ratio and phase difference over `hop_s`; returns the drifts once
+    /// learned (amplitude \[-\], phase \[rad\]).
+    fn update(&mut self, ratio: f64, phase: f64, hop_s: f64) -> Option<(f64, f64)> {
+        let Some((r0, p0)) = self.learned else {
+            self.ratio_sum += ratio;
+            self.phasor_sum.0 += phase.cos();
+            self.phasor_sum.1 += phase.sin();
+            self.windows += 1;
+            self.seen_s += hop_s;
+            if self.seen_s >= self.needed_s {
+                self.learned = Some((
+                    self.ratio_sum / self.windows as f64,
+                    self.phasor_sum.1.atan2(self.phasor_sum.0),
+                ));
+            }
+            return None;
+        };
+        let d = phase - p0;
+        Some(((ratio / r0 - 1.0).abs(), d.sin().atan2(d.cos()).abs()))
+    }
 }
 
 impl OnlineAnalyzer {
     /// The analyzer of a stream sampled every `dt` \[s\]; `None` when `dt`, the window or the hop
     /// is not positive and finite, or the hop is longer than the window, or the window holds fewer
-    /// than 16 samples, or the floor is negative.
+    /// than 16 samples, or the floor is negative, or the baseline is not positive and finite.
     pub fn new(dt: f64, config: OnlineConfig) -> Option<Self> {
         let ok = |v: f64| v.is_finite() && v > 0.0;
         if !(ok(dt)
@@ -118,7 +197,7 @@ impl OnlineAnalyzer {
             return None;
         }
         let capacity = (config.window_s / dt).round() as usize;
-        if capacity < 16 {
+        if capacity < 16 || !ok(config.baseline_s) {
             return None;
         }
         let hop = ((config.hop_s / dt).round() as usize).clamp(1, capacity);
@@ -138,6 +217,12 @@ impl OnlineAnalyzer {
             hop_accel: 0.0,
             weights,
             floor: config.one_x_floor_m,
+            baseline: Baseline {
+                needed_s: config.baseline_s,
+                ..Baseline::default()
+            },
+            fft: None,
+            fft_buffer: Vec::new(),
         })
     }
 
@@ -164,14 +249,16 @@ impl OnlineAnalyzer {
         }
         self.prev = Some((t, speed));
         let half = (0.5 * self.phase).sin_cos();
+        // Over two steps of the stream's own interval only: across a gap (a sample lost or
+        // dropped) the second difference is no acceleration.
         let accel = match self.prev_z {
-            [Some(a), Some(b)] => {
-                let (h, k) = (x - 2.0 * b.0 + a.0, y - 2.0 * b.1 + a.1);
+            [Some(a), Some(b)] if t - b.0 < 1.5 * self.dt && b.0 - a.0 < 1.5 * self.dt => {
+                let (h, k) = (x - 2.0 * b.1 + a.1, y - 2.0 * b.2 + a.2);
                 h.hypot(k) / (self.dt * self.dt)
             }
             _ => 0.0,
         };
-        self.prev_z = [self.prev_z[1], Some((x, y))];
+        self.prev_z = [self.prev_z[1], Some((t, x, y))];
         self.hop_accel = self.hop_accel.max(accel);
         if self.window.len() == self.capacity {
             self.window.pop_front();
@@ -191,7 +278,64 @@ impl OnlineAnalyzer {
         self.since_hop = 0;
         let peak = std::mem::take(&mut self.hop_peak);
         let accel_peak = std::mem::take(&mut self.hop_accel);
-        Some(self.evaluate(t, peak, accel_peak))
+        let mut ind = self.evaluate(t, peak, accel_peak);
+        let floor = self.floor.max(f64::MIN_POSITIVE);
+        if ind.one_x_m >= floor && ind.twin_one_x_m >= floor {
+            let phase = ind.one_x_phase_rad - ind.twin_one_x_phase_rad;
+            let hop_s = self.hop as f64 * self.dt;
+            if let Some((amplitude, phase)) =
+                self.baseline
+                    .update(ind.one_x_m / ind.twin_one_x_m, phase, hop_s)
+            {
+                ind.one_x_amplitude_drift = amplitude;
+                ind.one_x_phase_drift_rad = phase;
+            }
+        }
+        Some(ind)
+    }
+
+    /// The full spectrum of the window from −`max_hz` to `max_hz` (at most the Nyquist
+    /// frequency), once the window is full; `None` before or when `max_hz` is not positive.
+    pub fn full_spectrum(&mut self, max_hz: f64) -> Option<FullSpectrum> {
+        use rustfft::num_complex::Complex;
+        let n = self.capacity;
+        if self.window.len() < n || max_hz.is_nan() || max_hz <= 0.0 {
+            return None;
+        }
+        let fft = self
+            .fft
+            .get_or_insert_with(|| Planned(rustfft::FftPlanner::new().plan_fft_forward(n)))
+            .0
+            .clone();
+        let sw: f64 = self.weights.iter().sum();
+        let mean = self
+            .window
+            .iter()
+            .zip(&self.weights)
+            .fold((0.0, 0.0), |m, (s, &w)| (m.0 + w * s.z.0, m.1 + w * s.z.1));
+        let mean = (mean.0 / sw, mean.1 / sw);
+        self.fft_buffer.clear();
+        self.fft_buffer.extend(
+            self.window
+                .iter()
+                .zip(&self.weights)
+                .map(|(s, &w)| Complex::new(w * (s.z.0 - mean.0), w * (s.z.1 - mean.1))),
+        );
+        fft.process(&mut self.fft_buffer);
+        let df = 1.0 / (n as f64 * self.dt);
+        let k_max = ((max_hz / df).floor() as usize).min((n - 1) / 2);
+        let t = self.prev.map_or(0.0, |p| p.0);
+        let mut out = FullSpectrum {
+            t,
+            freq_hz: Vec::with_capacity(2 * k_max + 1),
+            amplitude_m: Vec::with_capacity(2 * k_max + 1),
+        };
+        for k in -(k_max as isize)..=(k_max as isize) {
+            let bin = k.rem_euclid(n as isize) as usize;
+            out.freq_hz.push(k as f64 * df);
+            out.amplitude_m.push(self.fft_buffer[bin].norm() / sw);
+        }
+        Some(out)
     }
 
     fn evaluate(&self, t: f64, residual_peak: f64, accel_peak: f64) -> Indicators {
@@ -200,17 +344,23 @@ impl OnlineAnalyzer {
         let conj = |a: C| (a.0, -a.1);
         let norm = |a: C| a.0.hypot(a.1);
         let (mut sw, mut mean, mut rmean, mut speed) = (0.0, (0.0, 0.0), (0.0, 0.0), 0.0);
+        let mut rmean_w = (0.0, 0.0);
         for (s, &w) in self.window.iter().zip(&self.weights) {
             sw += w;
             mean.0 += w * s.z.0;
             mean.1 += w * s.z.1;
             rmean.0 += s.residual.0;
             rmean.1 += s.residual.1;
+            rmean_w.0 += w * s.residual.0;
+            rmean_w.1 += w * s.residual.1;
             speed += s.speed;
         }
         let n = self.window.len() as f64;
         let mean = (mean.0 / sw, mean.1 / sw);
         let rmean = (rmean.0 / n, rmean.1 / n);
+        let rmean_w = (rmean_w.0 / sw, rmean_w.1 / sw);
+        // The residual's forward 1X (the twin's is the probes' less it: the orders are linear).
+        let mut residual_one = (0.0, 0.0);
         // Orders ½, 1, 2, 3 (forward) and −1 (backward).
         let mut acc = [(0.0, 0.0); 5];
         let (mut var, mut rvar, mut avar) = (0.0, 0.0, 0.0);
@@ -232,7 +382,14 @@ impl OnlineAnalyzer {
                 a.0 += w * p.0;
                 a.1 += w * p.1;
             }
+            let p = mul(
+                (s.residual.0 - rmean_w.0, s.residual.1 - rmean_w.1),
+                conj(e1),
+            );
+            residual_one.0 += w * p.0;
+            residual_one.1 += w * p.1;
         }
+        let twin_one = (acc[1].0 - residual_one.0, acc[1].1 - residual_one.1);
         let amp = |k: usize| norm((acc[k].0 / sw, acc[k].1 / sw));
         let one = amp(1);
         let ratio = |v: f64| {
@@ -254,6 +411,10 @@ impl OnlineAnalyzer {
             three_x_ratio: ratio(amp(3)),
             backward_ratio: ratio(amp(4)),
             non_synchronous_m: (var / sw - explained).max(0.0).sqrt(),
+            twin_one_x_m: norm((twin_one.0 / sw, twin_one.1 / sw)),
+            twin_one_x_phase_rad: twin_one.1.atan2(twin_one.0),
+            one_x_amplitude_drift: 0.0,
+            one_x_phase_drift_rad: 0.0,
             residual_rms_m: (rvar / n).sqrt(),
             residual_peak_m: residual_peak,
             impact_crest: {
@@ -330,5 +491,104 @@ mod tests {
             "{}",
             ind.impact_crest
         );
+    }
+
+    /// The probes' 1X against a twin's: the twin's 1X comes back from the residual, the baseline
+    /// learns their ratio (1.1) and phase difference (0.2 rad), and a later change of either is
+    /// reported as a drift from it.
+    #[test]
+    fn one_x_drift_from_the_learned_baseline() {
+        let dt = 1e-4;
+        let config = OnlineConfig {
+            one_x_floor_m: 10e-6,
+            baseline_s: 1.0,
+            ..OnlineConfig::default()
+        };
+        let mut a = OnlineAnalyzer::new(dt, config).unwrap();
+        let w = 150.0; // rad/s
+        let mut by_time = Vec::new();
+        for i in 0..60_000 {
+            let t = i as f64 * dt;
+            let phi = w * t;
+            let twin = (100e-6 * (phi + 0.3).cos(), 100e-6 * (phi + 0.3).sin());
+            // the probes: 1.1 times the twin, 0.2 rad ahead; 1.5 times from 3 s; 0.7 rad from 4.5 s
+            let (gain, lead) = match t {
+                t if t < 3.0 => (1.1, 0.2),
+                t if t < 4.5 => (1.5, 0.2),
+                _ => (1.5, 0.7),
+            };
+            let probe = (
+                gain * 100e-6 * (phi + 0.3 + lead).cos(),
+                gain * 100e-6 * (phi + 0.3 + lead).sin(),
+            );
+            let r = (probe.0 - twin.0, probe.1 - twin.1);
+            if let Some(ind) = a.push(t, probe.0, probe.1, w, r) {
+                by_time.push(ind);
+            }
+        }
+        let at = |t: f64| {
+            *by_time
+                .iter()
+                .find(|i| i.t >= t - 1e-9)
+                .unwrap_or_else(|| by_time.last().unwrap())
+        };
+        // before the baseline is learned (0.5 s of window, then 1 s): no drift
+        assert_eq!(at(1.2).one_x_amplitude_drift, 0.0);
+        let steady = at(2.9);
+        println!("{steady:?}");
+        // measured: the twin's 1X off by 1.4e-13 m and 4.6e-12 rad (the window's leakage), the
+        // drifts 4.4e-16 and 8.0e-15 rad; after the changes 2.7e-15, 4.8e-14 and 4.4e-14 rad
+        assert!((steady.twin_one_x_m - 100e-6).abs() < 1e-12);
+        assert!((steady.twin_one_x_phase_rad - 0.3).abs() < 5e-11);
+        assert!(steady.one_x_amplitude_drift < 4e-15, "{steady:?}");
+        assert!(steady.one_x_phase_drift_rad < 8e-14, "{steady:?}");
+        let grown = at(4.4);
+        assert!(
+            (grown.one_x_amplitude_drift - (1.5 / 1.1 - 1.0)).abs() < 3e-14,
+            "{grown:?}"
+        );
+        assert!(grown.one_x_phase_drift_rad < 5e-13, "{grown:?}");
+        let turned = at(5.9);
+        assert!(
+            (turned.one_x_phase_drift_rad - 0.5).abs() < 4e-13,
+            "{turned:?}"
+        );
+    }
+
+    /// The full spectrum gives a forward and a backward whirl back at their frequencies and
+    /// amplitudes.
+    #[test]
+    fn the_full_spectrum_of_two_whirls() {
+        let dt = 1e-4;
+        let mut a = OnlineAnalyzer::new(dt, OnlineConfig::default()).unwrap();
+        // 0.5 s window: 2 Hz bins; 30 µm forward at 26 Hz, 8 µm backward at 44 Hz
+        for i in 0..6000 {
+            let t = i as f64 * dt;
+            let (p, q) = (2.0 * PI * 26.0 * t, -2.0 * PI * 44.0 * t + 0.4);
+            let x = 30e-6 * p.cos() + 8e-6 * q.cos() + 3e-6;
+            let y = 30e-6 * p.sin() + 8e-6 * q.sin();
+            let _ = a.push(t, x, y, 2.0 * PI * 26.0, (0.0, 0.0));
+        }
+        let s = a.full_spectrum(100.0).unwrap();
+        assert_eq!(s.freq_hz.len(), 101);
+        let at = |f: f64| {
+            let k = s
+                .freq_hz
+                .iter()
+                .position(|&g| (g - f).abs() < 1e-9)
+                .unwrap();
+            s.amplitude_m[k]
+        };
+        println!(
+            "26 Hz {:.4e}, -44 Hz {:.4e}, 0 Hz {:.3e}",
+            at(26.0),
+            at(-44.0),
+            at(0.0)
+        );
+        // measured: exact to 1e-18 m (whole periods in the window), the mean removed
+        assert!((at(26.0) - 30e-6).abs() < 1e-15);
+        assert!((at(-44.0) - 8e-6).abs() < 1e-15);
+        assert!(at(0.0) < 1e-15);
+        assert!(at(-26.0) < 1e-15 && at(44.0) < 1e-15);
     }
 }

@@ -119,6 +119,7 @@ enum Slot {
     Y,
     Z,
     Speed,
+    Keyphasor,
 }
 
 /// The header: the separator and where each column is.
@@ -132,6 +133,8 @@ pub struct Columns {
     pub has_z: bool,
     /// The speed column's name (`speed_rpm` or `speed_rad_s`), when given.
     pub speed_column: Option<String>,
+    /// The keyphasor column's name, when asked for.
+    pub keyphasor_column: Option<String>,
     /// Factor from the speed column's unit to rad/s.
     speed_factor: f64,
     slots: Vec<Slot>,
@@ -168,6 +171,8 @@ pub struct Row {
     pub z: f64,
     /// Shaft speed [rad/s] (0 when not given).
     pub speed_rad_s: f64,
+    /// The keyphasor signal, in its own unit (0 when not asked for).
+    pub keyphasor: f64,
 }
 
 fn trim(mut s: &[u8]) -> &[u8] {
@@ -212,9 +217,20 @@ impl<R: BufRead> RowReader<R> {
     /// when its name ends in `_rpm`, else in rad/s; for example `motor_speed_rad_s` of
     /// `rig run --csv`) instead of `speed_rpm` or `speed_rad_s`.
     pub fn with_speed_column(
+        reader: R,
+        path: &Path,
+        speed: Option<&str>,
+    ) -> Result<Self, ProbeError> {
+        Self::with_columns(reader, path, speed, None)
+    }
+
+    /// As [`RowReader::with_speed_column`], with a keyphasor column `keyphasor` too (read into
+    /// [`Row::keyphasor`]; `twin_signal::keyphasor` turns it into speed).
+    pub fn with_columns(
         mut reader: R,
         path: &Path,
         speed: Option<&str>,
+        keyphasor: Option<&str>,
     ) -> Result<Self, ProbeError> {
         let mut buf = Vec::with_capacity(256);
         let mut line = 0u64;
@@ -288,6 +304,16 @@ impl<R: BufRead> RowReader<R> {
                 (None, None) => None,
             },
         };
+        let keyphasor = match keyphasor {
+            None => None,
+            Some(name) => Some(find(name).ok_or_else(|| {
+                read_error(
+                    path,
+                    Some(line),
+                    format!("no column `{name}` in the header (the keyphasor column asked for)"),
+                )
+            })?),
+        };
         let mut slots = vec![Slot::Ignored; names.len()];
         slots[it] = Slot::Time;
         slots[ix] = Slot::X;
@@ -297,6 +323,9 @@ impl<R: BufRead> RowReader<R> {
         }
         if let Some((i, _, _)) = speed {
             slots[i] = Slot::Speed;
+        }
+        if let Some(i) = keyphasor {
+            slots[i] = Slot::Keyphasor;
         }
         Ok(Self {
             reader,
@@ -308,6 +337,7 @@ impl<R: BufRead> RowReader<R> {
                 fields: names.len(),
                 has_z: iz.is_some(),
                 speed_column: speed.as_ref().map(|s| s.1.clone()),
+                keyphasor_column: keyphasor.and_then(|i| names.get(i).cloned()),
                 speed_factor: speed.map(|s| s.2).unwrap_or(1.0),
                 slots,
             },
@@ -354,6 +384,7 @@ impl<R: BufRead> RowReader<R> {
                     Slot::Y => row.y = v,
                     Slot::Z => row.z = v,
                     Slot::Speed => row.speed_rad_s = self.columns.speed_factor * v,
+                    Slot::Keyphasor => row.keyphasor = v,
                     Slot::Ignored => {}
                 }
             }
@@ -377,6 +408,11 @@ impl<R: BufRead> RowReader<R> {
                 Slot::Y => "y",
                 Slot::Z => "z",
                 Slot::Speed => self.columns.speed_column.as_deref().unwrap_or("speed"),
+                Slot::Keyphasor => self
+                    .columns
+                    .keyphasor_column
+                    .as_deref()
+                    .unwrap_or("keyphasor"),
                 Slot::Ignored => "",
             }
             .to_owned()
@@ -758,6 +794,7 @@ impl<R: BufRead> RowReader<R> {
                 Slot::Y => row.y = v,
                 Slot::Z => row.z = v,
                 Slot::Speed => row.speed_rad_s = self.columns.speed_factor * v,
+                Slot::Keyphasor => row.keyphasor = v,
                 Slot::Ignored => {}
             }
         }
