@@ -428,6 +428,43 @@ fn check(path: &Path) -> Result<(), Failure> {
         hz(nf.torsional_locked),
         hz(nf.torsional_free)
     );
+    // The lumped quantities beside their geometry's, and a warning for a set value far from it.
+    println!("  lumped quantities (value, from the shaft's and the disc's geometry, source):");
+    for line in scenario.lumped_lines() {
+        let unit = twin::params::field_unit(line.field)
+            .and_then(|u| u.split(" — ").next())
+            .unwrap_or("");
+        println!(
+            "    {:<26} {:>12.6e} {unit:<7} geometry {:>12.6e}  {}",
+            line.field,
+            line.value,
+            line.derived,
+            line.source.name()
+        );
+    }
+    for line in scenario.lumped_lines() {
+        let d = line.relative_difference();
+        let advice = match line.source {
+            twin::derived::Source::Derived => continue,
+            twin::derived::Source::Scenario => "remove it to derive it from the geometry",
+            twin::derived::Source::Preset => {
+                "the preset states it (Table 1), not its geometry; set it to use another"
+            }
+        };
+        if d.abs() > twin::derived::WARN_ABOVE {
+            println!(
+                "  warning: {} = {:.6e} ({}) is {:+.2} % from the {:.6e} its shaft and disc give: {advice}",
+                line.field,
+                line.value,
+                line.source.name(),
+                100.0 * d,
+                line.derived
+            );
+        }
+    }
+    for warning in plausible_mistakes(&spec) {
+        println!("  warning: {warning}");
+    }
     let samples = spec.sim().samples() + 1;
     let bytes = RECORDING_BYTES_PER_SAMPLE * samples as f64;
     println!(
@@ -483,14 +520,115 @@ fn preset(name: &str) -> Result<(), Failure> {
             allowed: twin::presets::PRESET_NAMES.join(", "),
         })
     })?;
-    let body = toml::to_string_pretty(&params)
+    let table = toml::Table::try_from(&params)
         .context("serialising the preset")
         .map_err(Failure::Run)?;
-    println!(
-        "# Preset `{name}`: every rig field in SI units (m, kg, s, N, rad). Keep the lines you\n\
-         # change; the rest comes from the preset. See README.md, \"Scenario format\".\npreset = \"{name}\"\n\n{body}"
+    let lumped = if twin::derived::preset_states_lumped(name) {
+        "stated by the preset (Table 1), not derived"
+    } else {
+        "derived from the shaft's and the disc's geometry (uncomment to set)"
+    };
+    let mut out = format!(
+        "# Preset `{name}`: every rig field in SI units (m, kg, s, N, rad), each with its unit,\n\
+         # symbol and meaning. Keep the lines you change; the rest comes from the preset. The\n\
+         # lumped quantities (K0, K_ZZ, K_T, M, J_D) are {lumped}.\n\
+         # See docs/guide.md, \"Scenario format\".\npreset = \"{name}\"\n"
     );
+    annotated_table(
+        &table,
+        "",
+        &mut out,
+        lumped,
+        !twin::derived::preset_states_lumped(name),
+    );
+    print!("{out}");
     Ok(())
+}
+
+/// Steps above which a run is worth a second look.
+const MANY_STEPS: usize = 100_000_000;
+
+/// Valid but probably not meant: an initial offset beyond a clearance, a very long run.
+pub(crate) fn plausible_mistakes(spec: &RunSpec) -> Vec<String> {
+    let mut out = Vec::new();
+    let p = spec.rig().params();
+    let i = spec.sim().initial();
+    let r0 = i.x.hypot(i.y);
+    if r0 > p.casing.clearance {
+        out.push(format!(
+            "simulation.initial (x, y) = ({}, {}) m puts the disc {} m off the axis, beyond the \
+             casing clearance {} m: about {} N of contact at the first step",
+            twin::error::Sig6(i.x),
+            twin::error::Sig6(i.y),
+            twin::error::Sig6(r0),
+            twin::error::Sig6(p.casing.clearance),
+            twin::error::Sig6(p.casing.contact.stiffness * (r0 - p.casing.clearance))
+        ));
+    }
+    let steps = spec.sim().steps();
+    if steps > MANY_STEPS {
+        out.push(format!(
+            "simulation.duration = {} s at dt = {} s is {} steps: hours of computing \
+             (a coarser dt or a shorter duration runs faster)",
+            twin::error::Sig6(spec.sim().duration()),
+            twin::error::Sig6(spec.sim().dt()),
+            twin::error::Sig6(steps as f64)
+        ));
+    }
+    out
+}
+
+/// Writes `table`'s scalar fields under their `[section]` headers, each with its unit and meaning
+/// from `twin::params::FIELD_UNITS`, then its sub-tables.
+fn annotated_table(
+    table: &toml::Table,
+    prefix: &str,
+    out: &mut String,
+    lumped: &str,
+    derives: bool,
+) {
+    use std::fmt::Write as _;
+    let scalars: Vec<_> = table.iter().filter(|(_, v)| !v.is_table()).collect();
+    if !prefix.is_empty() && !scalars.is_empty() {
+        let _ = writeln!(out, "\n[{prefix}]");
+    }
+    let width = scalars
+        .iter()
+        .map(|(k, v)| k.len() + v.to_string().len() + 2)
+        .max()
+        .unwrap_or(0);
+    for (key, value) in scalars {
+        let path = if prefix.is_empty() {
+            key.clone()
+        } else {
+            format!("{prefix}.{key}")
+        };
+        let is_lumped = twin::derived::LUMPED_FIELDS.contains(&path.as_str());
+        // A derived quantity is printed commented out: a copy of the preset whose shaft is
+        // changed derives it again; uncommented, it is set.
+        let line = if is_lumped && derives {
+            format!("# {key} = {value}")
+        } else {
+            format!("{key} = {value}")
+        };
+        let unit = twin::params::field_unit(&path).unwrap_or("");
+        let derived = if is_lumped {
+            format!("; {lumped}")
+        } else {
+            String::new()
+        };
+        let _ = writeln!(out, "{line:<w$}  # {unit}{derived}", w = width + 3);
+    }
+    for (key, value) in table {
+        if let Some(t) = value.as_table() {
+            let path = if prefix.is_empty() {
+                key.clone()
+            } else {
+                format!("{prefix}.{key}")
+            };
+            annotated_table(t, &path, out, lumped, derives);
+        }
+    }
 }
 
 /// Makes sure `path` can be written, without leaving a file behind.

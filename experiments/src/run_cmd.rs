@@ -285,6 +285,9 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         scenario.simulation.segmented_solver = solver;
     }
     let spec = RunSpec::new(&scenario, args.model).map_err(input)?;
+    for warning in crate::plausible_mistakes(&spec) {
+        eprintln!("warning: {warning}");
+    }
     let out = output_path(args.out.clone(), &format!("{}.rrd", spec.name()))?;
     let json = out.with_extension("json");
     check_output("--out", &out).map_err(input)?;

@@ -68,7 +68,7 @@ fn default_run_writes_recording_and_summary() {
 #[test]
 fn bad_input_is_refused_with_exit_code_2_and_no_file() {
     let dir = tempfile::tempdir().unwrap();
-    let cases: [(&str, &str, &[&str]); 9] = [
+    let cases: [(&str, &str, &[&str]); 14] = [
         ("not_toml.toml", "preset = \n", &["not valid TOML"]),
         ("unknown_key.toml", "preset = \"bench\"\n[disc]\nmas = 1.0\n", &["disc", "mas"]),
         ("unknown_preset.toml", "preset = \"lab\"\n", &["preset", "lab", "paper, bench"]),
@@ -78,6 +78,21 @@ fn bad_input_is_refused_with_exit_code_2_and_no_file() {
         ("coarse_dt.toml", "preset = \"bench\"\n[simulation]\ndt = 5e-3\n", &["simulation.dt", "rock contact", "ω·dt"]),
         ("ramp_backwards.toml", "preset = \"bench\"\n[drive]\nprofile = \"ramp\"\nfrom_rpm = 0.0\nto_rpm = 100.0\nstart = 2.0\nend = 1.0\n", &["drive.end", "drive.start"]),
         ("bad_drive.toml", "preset = \"bench\"\n[drive]\nprofile = \"warp\"\n", &["drive", "warp"]),
+        // The field the scenario wrote is named, not a field it fed.
+        ("stiff_shaft.toml", "preset = \"bench\"\n[shaft]\nlateral_stiffness = 1e10\n", &["simulation.dt", "(shaft.lateral_stiffness)"]),
+        ("stiff_axial.toml", "preset = \"bench\"\n[shaft]\naxial_stiffness = 1e12\n", &["simulation.dt", "(shaft.axial_stiffness)"]),
+        ("small_tank.toml", "preset = \"bench\"\n[tank]\nwidth = 0.001\n", &["`tank.width` = 0.001 m", "must fit in the tank"]),
+        ("huge_disc.toml", "preset = \"bench\"\n[disc]\nradius = 1e308\n", &["`disc.radius` = 1e308 m", "disc.mass"]),
+        ("disc_outside.toml", "preset = \"bench\"\n[disc]\nheight = 0.7\n", &["`disc.height` = 0.7 m", "between the supports"]),
+    ];
+    // ... and not the downstream ones (before: casing.contact.stiffness, bit.rock_stiffness,
+    // casing.clearance, `disc.mass` = inf, shaft.torsional_stiffness < 0)
+    let not_named = [
+        ("stiff_shaft.toml", "(casing.contact.stiffness)"),
+        ("stiff_axial.toml", "(bit.rock_stiffness)"),
+        ("small_tank.toml", "casing.clearance"),
+        ("huge_disc.toml", "`disc.mass`"),
+        ("disc_outside.toml", "torsional_stiffness"),
     ];
     for (name, text, needles) in cases {
         std::fs::write(dir.path().join(name), text).unwrap();
@@ -93,6 +108,14 @@ fn bad_input_is_refused_with_exit_code_2_and_no_file() {
         for needle in needles {
             assert!(msg.contains(needle), "{name}: «{msg}» lacks «{needle}»");
         }
+        for (case, absent) in not_named {
+            assert!(
+                case != name || !msg.contains(absent),
+                "{name}: «{msg}» names «{absent}»"
+            );
+        }
+        // numbers in 6 significant digits: no 309-digit 1e308
+        assert!(msg.len() < 400, "{name}: {msg}");
         assert_eq!(
             msg.trim().lines().count(),
             1,
@@ -211,9 +234,113 @@ fn preset_prints_a_scenario_that_round_trips() {
         let text = String::from_utf8(o.stdout).unwrap();
         let s = twin::Scenario::from_toml(&text, "preset output", name).unwrap();
         assert_eq!(s.rig, twin::presets::preset(name).unwrap());
+        // every field with its unit and meaning; the bench's lumped quantities derived
+        // (commented out, so that a copy whose shaft changes derives them again)
+        let fields: Vec<&str> = text
+            .lines()
+            .filter(|l| l.contains(" = ") && !l.starts_with("preset") && !l.starts_with("# Preset"))
+            .collect();
+        assert!(fields.len() >= 76, "{}", fields.len());
+        for line in &fields {
+            assert!(
+                line.contains("  # ") && line.contains(" — ") || line.contains("\""),
+                "{line}"
+            );
+        }
+        let k0 = fields
+            .iter()
+            .find(|l| l.trim_start_matches("# ").starts_with("lateral_stiffness"))
+            .unwrap();
+        assert_eq!(k0.starts_with("# "), name == "bench", "{k0}");
+        assert!(
+            k0.contains(if name == "bench" {
+                "derived"
+            } else {
+                "Table 1"
+            }),
+            "{k0}"
+        );
     }
     let o = rig(&["preset", "lab"], dir.path());
     assert_eq!(o.status.code(), Some(2));
+}
+
+/// `rig check` shows each lumped quantity beside its geometry's and warns of a set one more than
+/// 1 % away; a shaft 20 % thicker is 1.2⁴ as stiff; a short record analyses without its orders;
+/// plausible mistakes are warnings.
+#[test]
+fn check_shows_the_lumped_quantities_and_warns_of_mistakes() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "preset = \"bench\"\n[shaft]\ndiameter = 0.012\ntorsional_stiffness = 50.0\n\
+                [simulation]\nduration = 2e4\nsample_dt = 1e-3\n[simulation.initial]\nx = 0.006\n";
+    std::fs::write(dir.path().join("thick.toml"), text).unwrap();
+    let o = rig(&["check", "thick.toml"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8(o.stdout).unwrap();
+    println!("{out}");
+    let k0 = twin::presets::bench().shaft.lateral_stiffness * 1.2f64.powi(4);
+    let line = out
+        .lines()
+        .find(|l| l.contains("shaft.lateral_stiffness"))
+        .unwrap();
+    assert!(
+        line.contains("derived") && line.contains(&format!("{k0:.6e}")),
+        "{line}"
+    );
+    assert!(
+        out.contains(
+            "warning: shaft.torsional_stiffness = 5.000000e1 (set by the scenario) is -91.06 %"
+        ),
+        "{out}"
+    );
+    assert!(
+        out.contains("warning: simulation.initial (x, y) = (0.006, 0) m"),
+        "{out}"
+    );
+    assert!(out.contains("is 2e8 steps"), "{out}");
+    // 64 rows, the documented minimum, of a rotor at 0.06 rad/s: analysed, without orders
+    let mut csv = String::from("time,x,y,speed_rad_s\n");
+    for i in 0..64 {
+        let t = i as f64 * 1e-4;
+        let (x, y) = (1e-5 * (900.0 * t).cos(), 1e-5 * (900.0 * t).sin());
+        csv.push_str(&format!("{t},{x:e},{y:e},0.06\n"));
+    }
+    std::fs::write(dir.path().join("short.csv"), csv).unwrap();
+    let o = rig(
+        &["analyze", "short.csv", "--out", "short.rrd", "--quiet"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let report = std::fs::read_to_string(dir.path().join("short.json")).unwrap();
+    assert!(
+        report.contains("too few to tell the orders apart"),
+        "{report}"
+    );
+    // ... and calibration refuses it with the length it would need
+    let mut csv = String::from("time,x,y,speed_rad_s\n");
+    for i in 0..64 {
+        let t = i as f64 * 1e-3;
+        let (x, y) = (1e-4 * (150.0 * t).cos(), 1e-4 * (150.0 * t).sin());
+        csv.push_str(&format!("{t},{x:e},{y:e},150\n"));
+    }
+    std::fs::write(dir.path().join("short150.csv"), csv).unwrap();
+    std::fs::write(dir.path().join("base.toml"), "preset = \"bench\"\n").unwrap();
+    let o = rig(
+        &[
+            "calibrate",
+            "short150.csv",
+            "--scenario",
+            "base.toml",
+            "--out",
+            "c.toml",
+        ],
+        dir.path(),
+    );
+    let msg = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{msg}");
+    assert!(msg.contains("a record of at least 774 samples"), "{msg}");
+    assert_eq!(msg.trim().lines().count(), 1, "{msg}");
+    assert!(!dir.path().join("c.toml").exists());
 }
 
 #[test]

@@ -80,6 +80,9 @@ pub enum GeometryError {
         field: &'static str,
         value: f64,
         allowed: String,
+        /// The other fields of the relation, with their values \[m\]: the one a scenario wrote
+        /// is the one to name.
+        also: Vec<(&'static str, f64)>,
     },
 }
 
@@ -145,7 +148,14 @@ impl RigGeometry {
             return Err(GeometryError::DoesNotFit {
                 field: "casing.clearance",
                 value: d.casing_clearance,
-                allowed: format!("the casing bore (R_disc + δ) must fit in the tank ({tank_half_x} m from the axis)"),
+                allowed: format!(
+                    "the casing bore (R_disc + δ = {casing_outer:.6} m) must fit in the tank ({tank_half_x:.6} m from the axis)"
+                ),
+                also: vec![
+                    ("tank.width", d.tank_width),
+                    ("tank.breadth", d.tank_breadth),
+                    ("disc.radius", d.disc_radius),
+                ],
             });
         }
         if d.shaft_radius + d.rub_screw_clearance <= 0.0 {
@@ -156,6 +166,7 @@ impl RigGeometry {
                     "the screw tip must not pass the shaft axis: clearance > −r_s = {} m",
                     -d.shaft_radius
                 ),
+                also: vec![],
             });
         }
         let screw_reach =
@@ -165,8 +176,9 @@ impl RigGeometry {
                 field: "rub_screw.clearance",
                 value: d.rub_screw_clearance,
                 allowed: format!(
-                    "the rub screw must fit in the tank ({tank_half_x} m from the axis)"
+                    "the rub screw (reaching {screw_reach:.6} m from the axis) must fit in the tank ({tank_half_x:.6} m from the axis)"
                 ),
+                also: vec![("tank.width", d.tank_width), ("tank.breadth", d.tank_breadth)],
             });
         }
         let disc_low = d.disc_height - 0.5 * d.disc_thickness;
@@ -179,6 +191,10 @@ impl RigGeometry {
                     "the disc ({} m thick) must lie between the supports (0, {} m)",
                     d.disc_thickness, d.shaft_length
                 ),
+                also: vec![
+                    ("shaft.length", d.shaft_length),
+                    ("disc.thickness", d.disc_thickness),
+                ],
             });
         }
         let rock_bottom = -d.rock_gap - d.rock_height;
@@ -191,6 +207,7 @@ impl RigGeometry {
                     d.rock_gap + d.rock_height,
                     d.tank_floor
                 ),
+                also: vec![("rock.gap", d.rock_gap), ("tank.floor", d.tank_floor)],
             });
         }
         Ok(RigGeometry {

@@ -248,9 +248,9 @@ pub fn fit_equation_error_passes(
     })?;
     let used = total.rows / 2;
     if used < 4 * p {
-        return Err(CalibrationError::TooFewSamples {
-            field: "usable samples (after edge trimming and mask)",
-            value: used,
+        return Err(CalibrationError::RecordTooShort {
+            used,
+            edge: margin,
             required: 4 * p,
         });
     }

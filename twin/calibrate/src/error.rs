@@ -76,6 +76,22 @@ pub enum CalibrationError {
         /// Parameters dominating the weakest eigenvector.
         parameters: String,
     },
+    /// A record too short for the equation-error fit once the differentiation filter's edges
+    /// (and the masked rows) are set aside.
+    #[error(
+        "the record leaves {used} usable samples once the differentiation filter's {edge} at each \
+         end (and any masked or contact rows) are set aside; allowed: at least {required}, that is \
+         a record of at least {} samples",
+        required + 2 * edge
+    )]
+    RecordTooShort {
+        /// Samples left.
+        used: usize,
+        /// Samples the filter takes at each end.
+        edge: usize,
+        /// Samples the fit needs.
+        required: usize,
+    },
     /// Not enough data.
     #[error("{field}: {value} available; allowed: at least {required}")]
     TooFewSamples {

@@ -27,7 +27,7 @@ pub enum TwinError {
     UnknownPreset { value: String, allowed: String },
 
     /// A physical field is outside its allowed range.
-    #[error("scenario field `{field}` = {value} {unit}: {allowed}")]
+    #[error("scenario field `{field}` = {shown} {unit}: {allowed}", shown = Sig6(*.value))]
     OutOfRange {
         field: String,
         value: f64,
@@ -37,7 +37,7 @@ pub enum TwinError {
 
     /// An input set between steps (`Simulator::set_*`) is outside its range or does not fit the
     /// drive.
-    #[error("input `{input}` = {value} {unit}: {allowed}")]
+    #[error("input `{input}` = {shown} {unit}: {allowed}", shown = Sig6(*.value))]
     Input {
         input: String,
         value: f64,
@@ -240,3 +240,57 @@ pub enum AssemblyError {
 
 /// Shorthand for results of the twin.
 pub type Result<T, E = TwinError> = std::result::Result<T, E>;
+
+/// A number as messages print it: 6 significant digits, trailing zeros dropped, exponent form
+/// beyond [1e-4, 1e6) (`1e308`, not its 309 digits).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sig6(pub f64);
+
+impl std::fmt::Display for Sig6 {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = self.0;
+        if !v.is_finite() || v == 0.0 {
+            return write!(f, "{v}");
+        }
+        let trim = |s: &str| -> String {
+            if s.contains('.') {
+                s.trim_end_matches('0').trim_end_matches('.').to_owned()
+            } else {
+                s.to_owned()
+            }
+        };
+        let a = v.abs();
+        if (1e-4..1e6).contains(&a) {
+            let decimals = (5 - a.log10().floor() as i32).max(0) as usize;
+            write!(f, "{}", trim(&format!("{v:.decimals$}")))
+        } else {
+            let s = format!("{v:.5e}");
+            match s.split_once('e') {
+                Some((m, e)) => write!(f, "{}e{e}", trim(m)),
+                None => write!(f, "{s}"),
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Sig6;
+
+    #[test]
+    fn six_significant_digits() {
+        for (v, want) in [
+            (1e308, "1e308"),
+            (0.0382, "0.0382"),
+            (22.181, "22.181"),
+            (1234567.0, "1.23457e6"),
+            (-3.25e-7, "-3.25e-7"),
+            (0.1 + 0.2, "0.3"),
+            (5e7, "5e7"),
+            (0.0, "0"),
+            (100.0, "100"),
+        ] {
+            assert_eq!(Sig6(v).to_string(), want, "{v}");
+        }
+    }
+}

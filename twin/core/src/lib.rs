@@ -44,6 +44,7 @@
 //! # Ok::<(), twin::TwinError>(())
 //! ```
 
+pub mod derived;
 pub mod dopri5;
 pub mod error;
 pub mod fluid;

@@ -54,6 +54,10 @@ pub struct ShaftParams {
     /// chain's highest, which sets the step.
     #[serde(default = "default_bearing_stiffness")]
     pub bearing_stiffness: f64,
+    /// k_c: axial stiffness of the motor coupling, in series with the shaft's upper span in the
+    /// derived K_ZZ [N/m] (default 1e6: the bench's small helical-beam coupling, not measured).
+    #[serde(default = "default_coupling_axial_stiffness")]
+    pub coupling_axial_stiffness: f64,
     /// c_b: lateral damping of the bottom bearing of the segmented shaft [N s/m]. Default 0.
     #[serde(default)]
     pub bearing_damping: f64,
@@ -64,6 +68,13 @@ pub struct ShaftParams {
     /// that what a sharp blow puts into it dies away.
     #[serde(default = "default_material_damping")]
     pub material_damping: f64,
+}
+
+/// k_c of the bench's coupling [N/m] (`presets::BENCH_COUPLING_AXIAL_STIFFNESS`).
+pub const DEFAULT_COUPLING_AXIAL_STIFFNESS: f64 = 1.0e6;
+
+fn default_coupling_axial_stiffness() -> f64 {
+    DEFAULT_COUPLING_AXIAL_STIFFNESS
 }
 
 fn default_material_damping() -> f64 {
@@ -404,6 +415,10 @@ pub const FIELD_UNITS: &[(&str, &str)] = &[
         "s — β, segmented shaft's stiffness-proportional bending damping (default 1e-6)",
     ),
     (
+        "shaft.coupling_axial_stiffness",
+        "N/m — k_c, motor coupling in series with the upper span in the derived K_ZZ (default 1e6)",
+    ),
+    (
         "shaft.bearing_damping",
         "N s/m — c_b, bottom bearing damping of the segmented shaft (default 0)",
     ),
@@ -413,7 +428,7 @@ pub const FIELD_UNITS: &[(&str, &str)] = &[
     ),
     ("disc.polar_inertia", "kg m² — J_D"),
     ("disc.radius", "m — R_d"),
-    ("disc.thickness", "m"),
+    ("disc.thickness", "m — t, thickness of the disc along the shaft"),
     ("disc.height", "m — disc mid-plane above the bottom support"),
     ("disc.density", "kg/m³ — ρ of the disc (modal analysis)"),
     ("imbalance.mass", "kg — m_u"),
@@ -509,7 +524,7 @@ pub const FIELD_UNITS: &[(&str, &str)] = &[
         "m — floor height relative to the bottom support",
     ),
     ("rock.side", "m — square sample's side"),
-    ("rock.height", "m"),
+    ("rock.height", "m — height of the rock sample"),
     ("rock.gap", "m — bit to rock top face at rest"),
     (
         "bit.weight_model",

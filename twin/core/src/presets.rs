@@ -52,6 +52,7 @@ pub fn paper() -> RigParams {
             shear_modulus: steel::SHEAR_MODULUS,
             density: steel::DENSITY,
             bearing_stiffness: crate::params::DEFAULT_BEARING_STIFFNESS,
+            coupling_axial_stiffness: BENCH_COUPLING_AXIAL_STIFFNESS,
             bearing_damping: 0.0,
             material_damping: 1.0e-6,
         },
@@ -194,8 +195,9 @@ pub mod steel {
 
 /// Axial stiffness assumed for the bench's flexible motor coupling [N/m]. Not measured: an
 /// order-of-magnitude value for a small helical-beam coupling. It is in series with the shaft's
-/// upper span and dominates the bench's axial spring; override `shaft.axial_stiffness` if known.
-pub const BENCH_COUPLING_AXIAL_STIFFNESS: f64 = 1.0e6;
+/// upper span and dominates the bench's axial spring; set `shaft.coupling_axial_stiffness` (or
+/// `shaft.axial_stiffness`) if known.
+pub const BENCH_COUPLING_AXIAL_STIFFNESS: f64 = crate::params::DEFAULT_COUPLING_AXIAL_STIFFNESS;
 
 /// Moment of inertia assumed for the bench's motor rotor and coupling [kg m²]. Not given by the paper;
 /// it matters only for a free or torque-driven motor.
@@ -205,93 +207,39 @@ pub const BENCH_MOTOR_INERTIA: f64 = 3.0e-4;
 /// (assumed; the paper gives only the 3.2 g mass).
 pub const BENCH_IMBALANCE_RADIUS: f64 = 0.030;
 
-/// Lateral shape of a pinned–pinned Euler–Bernoulli shaft under a point load at `a` from the bottom,
-/// normalised to 1 at the load: the static deflection y(z)/y(a) (z from the bottom, length `l`).
-///
-/// This is the lumped model's shape function: it places the rub screw and the bit on the shaft and
-/// gives the shaft's participating mass.
-pub fn pinned_static_shape(z: f64, a: f64, l: f64) -> f64 {
-    // y(z) ∝ b z (l² − b² − z²) for z ≤ a, with b = l − a; mirrored beyond the load.
-    let deflection = |z: f64, a: f64| {
-        let b = l - a;
-        b * z * (l * l - b * b - z * z)
-    };
-    let z = z.clamp(0.0, l);
-    let at_load = deflection(a, a);
-    if at_load == 0.0 {
-        return 0.0;
-    }
-    if z <= a {
-        deflection(z, a) / at_load
-    } else {
-        deflection(l - z, l - a) / at_load
-    }
-}
-
-/// The shaft's participating mass at the disc: ∫ ρA φ(z)² dz with φ the static shape (Rayleigh).
-/// For a midspan disc this is 17/35 of the shaft's mass.
-pub fn shaft_participating_mass(mass_per_length: f64, a: f64, l: f64) -> f64 {
-    // Composite Simpson on 2000 intervals: the integrand is a polynomial of degree 6 per span,
-    // integrated to ≈1e-12 relative.
-    let n = 2000;
-    let h = l / n as f64;
-    let f = |z: f64| {
-        let phi = pinned_static_shape(z, a, l);
-        phi * phi
-    };
-    let mut sum = f(0.0) + f(l);
-    for i in 1..n {
-        let w = if i % 2 == 1 { 4.0 } else { 2.0 };
-        sum += w * f(i as f64 * h);
-    }
-    mass_per_length * sum * h / 3.0
-}
-
 /// The lab bench of Section 4 (a rotor-kit rig): 560 mm × 10 mm steel shaft, 75 × 35 mm steel disc at
 /// 280 mm, 3.2 g set-screw imbalance, rub screw at 240 mm, 84.5 × 25 × 25 cm tank, pinned ends.
 ///
-/// Derived: K0 = 3EIL/(a²b²) (a point load at a from one pinned end, b = L − a; 48EI/L³ at
-/// midspan), M = disc mass + the shaft's participating mass (Rayleigh, static shape), J_D = ½ m R²,
-/// K_T = GJ/(L − a) (the span between the motor and the disc), K_ZZ = EA/(L − a) in series with the
-/// coupling (the bottom journal bearing does not hold the shaft axially). Damping ratios are borrowed
-/// from Table 1.
+/// Its lumped quantities are derived from this geometry ([`crate::derived`]): K0 = 3EIL/(a²b²),
+/// M = disc mass + the shaft's participating mass, J_D = ½ m R², K_T = GJ/(L − a), K_ZZ = EA/(L − a)
+/// in series with the coupling. Damping ratios are borrowed from Table 1.
 pub fn bench() -> RigParams {
     use steel::*;
     let length = 0.560;
-    let diameter = 0.010;
-    let disc_radius = 0.0375;
-    let disc_thickness = 0.035;
-    let a = 0.280;
-    let b = length - a;
-    let area = PI * diameter * diameter / 4.0;
-    let second_moment = PI * diameter.powi(4) / 64.0;
-    let polar_moment = PI * diameter.powi(4) / 32.0;
-    let disc_mass = DENSITY * PI * disc_radius * disc_radius * disc_thickness;
-    let shaft_mass_per_length = DENSITY * area;
-    let k0 = 3.0 * YOUNG_MODULUS * second_moment * length / (a * a * b * b);
-    let k_span = YOUNG_MODULUS * area / b;
-    let k_axial = 1.0 / (1.0 / k_span + 1.0 / BENCH_COUPLING_AXIAL_STIFFNESS);
-    RigParams {
+    let mut rig = RigParams {
         shaft: ShaftParams {
             length,
-            diameter,
-            lateral_stiffness: k0,
-            axial_stiffness: k_axial,
-            torsional_stiffness: SHEAR_MODULUS * polar_moment / b,
-            youngs_modulus: steel::YOUNG_MODULUS,
+            diameter: 0.010,
+            // derived below
+            lateral_stiffness: 0.0,
+            axial_stiffness: 0.0,
+            torsional_stiffness: 0.0,
+            youngs_modulus: YOUNG_MODULUS,
             shear_modulus: SHEAR_MODULUS,
-            density: steel::DENSITY,
+            density: DENSITY,
             bearing_stiffness: crate::params::DEFAULT_BEARING_STIFFNESS,
+            coupling_axial_stiffness: BENCH_COUPLING_AXIAL_STIFFNESS,
             bearing_damping: 0.0,
             material_damping: 1.0e-6,
         },
         disc: DiscParams {
-            mass: disc_mass + shaft_participating_mass(shaft_mass_per_length, a, length),
-            polar_inertia: 0.5 * disc_mass * disc_radius * disc_radius,
-            radius: disc_radius,
-            thickness: disc_thickness,
-            height: a,
-            density: steel::DENSITY,
+            // derived below
+            mass: 0.0,
+            polar_inertia: 0.0,
+            radius: 0.0375,
+            thickness: 0.035,
+            height: 0.280,
+            density: DENSITY,
         },
         imbalance: ImbalanceParams {
             mass: 3.2e-3,
@@ -358,12 +306,55 @@ pub fn bench() -> RigParams {
         },
         environment: EnvironmentParams { gravity: GRAVITY },
         hammer: None,
-    }
+    };
+    let lumped = crate::derived::Lumped::from_geometry(&rig);
+    lumped.apply(&mut rig, |_| false);
+    rig
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::derived::{pinned_static_shape, shaft_participating_mass};
+
+    /// The bench preset is its geometry's: every lumped value derives back bit for bit.
+    #[test]
+    fn the_bench_preset_is_its_geometry() {
+        let bench = crate::presets::bench();
+        assert_eq!(
+            crate::derived::Lumped::from_geometry(&bench),
+            crate::derived::Lumped::of(&bench)
+        );
+    }
+
+    /// Closed forms: a 20 % thicker shaft is 1.2⁴ as stiff laterally and in torsion; the disc at
+    /// midspan gives 48 E I / L³ and 17/35 of the shaft's mass.
+    #[test]
+    fn closed_forms() {
+        let mut rig = crate::presets::bench();
+        let base = crate::derived::Lumped::from_geometry(&rig);
+        rig.shaft.diameter *= 1.2;
+        let thick = crate::derived::Lumped::from_geometry(&rig);
+        let scale = 1.2f64.powi(4);
+        assert!((thick.lateral_stiffness / base.lateral_stiffness / scale - 1.0).abs() < 1e-14);
+        assert!((thick.torsional_stiffness / base.torsional_stiffness / scale - 1.0).abs() < 1e-14);
+        let l = rig.shaft.length;
+        rig.disc.height = 0.5 * l;
+        let mid = crate::derived::Lumped::from_geometry(&rig);
+        let i = PI * rig.shaft.diameter.powi(4) / 64.0;
+        let k = 48.0 * rig.shaft.youngs_modulus * i / l.powi(3);
+        assert!(
+            (mid.lateral_stiffness / k - 1.0).abs() < 1e-14,
+            "{}",
+            mid.lateral_stiffness
+        );
+        let d = &rig.disc;
+        let disc = d.density * PI * d.radius * d.radius * d.thickness;
+        let shaft = rig.shaft.density * PI * rig.shaft.diameter.powi(2) / 4.0 * l;
+        // measured 1.1e-15 (Simpson's rule on 2000 intervals of a degree-6 polynomial)
+        assert!(((mid.mass - disc) / (17.0 / 35.0 * shaft) - 1.0).abs() < 1e-12);
+        assert!((mid.polar_inertia - 0.5 * disc * d.radius * d.radius).abs() < 1e-18);
+    }
 
     #[test]
     fn paper_torsional_stiffness_reproduces_f02() {

@@ -388,6 +388,9 @@ pub struct Scenario {
     pub live: LiveSpec,
     /// The scenario text as written (stored in the recording).
     pub text: String,
+    /// The rig fields the scenario writes, by path (`disc.mass`): the others come from the preset
+    /// or, for the lumped quantities, from the geometry ([`crate::derived`]).
+    pub set_fields: std::collections::BTreeSet<String>,
 }
 
 /// Top-level keys that are not rig tables.
@@ -472,8 +475,16 @@ impl Scenario {
         })?;
         let mut merged = toml::Table::try_from(&base)
             .map_err(|e| syntax(SyntaxError::PresetDoesNotSerialise(e)))?;
+        let mut set_fields = std::collections::BTreeSet::new();
+        leaf_paths(&doc, "", &mut set_fields);
         merge_tables(&mut merged, doc, "").map_err(syntax)?;
-        let rig: RigParams = deserialize_at(toml::Value::Table(merged), "").map_err(syntax)?;
+        let mut rig: RigParams = deserialize_at(toml::Value::Table(merged), "").map_err(syntax)?;
+        // One parameter set: the lumped quantities follow the geometry the scenario describes,
+        // unless it (or a preset that states them) sets them.
+        if !crate::derived::preset_states_lumped(&preset) {
+            crate::derived::derive_checked(&rig, |field| set_fields.contains(field))?
+                .apply(&mut rig, |field| set_fields.contains(field));
+        }
 
         Ok(Scenario {
             name,
@@ -484,7 +495,49 @@ impl Scenario {
             simulation,
             live,
             text: text.to_owned(),
+            set_fields,
         })
+    }
+
+    /// The lumped quantities: the value the dynamics use, the geometry's, and where the value
+    /// comes from (for `rig check`).
+    pub fn lumped_lines(&self) -> Vec<crate::derived::LumpedLine> {
+        use crate::derived::{Lumped, LumpedLine, Source, LUMPED_FIELDS};
+        let derived = Lumped::from_geometry(&self.rig).values();
+        let value = Lumped::of(&self.rig).values();
+        LUMPED_FIELDS
+            .iter()
+            .enumerate()
+            .map(|(i, &field)| LumpedLine {
+                field,
+                value: value[i],
+                derived: derived[i],
+                source: if self.set_fields.contains(field) {
+                    Source::Scenario
+                } else if crate::derived::preset_states_lumped(&self.preset) {
+                    Source::Preset
+                } else {
+                    Source::Derived
+                },
+            })
+            .collect()
+    }
+}
+
+/// The dotted paths of `table`'s leaves (values that are not tables).
+fn leaf_paths(table: &toml::Table, prefix: &str, out: &mut std::collections::BTreeSet<String>) {
+    for (key, value) in table {
+        let path = if prefix.is_empty() {
+            key.clone()
+        } else {
+            format!("{prefix}.{key}")
+        };
+        match value {
+            toml::Value::Table(t) => leaf_paths(t, &path, out),
+            _ => {
+                out.insert(path);
+            }
+        }
     }
 }
 
@@ -562,6 +615,41 @@ impl SegmentedSolver {
 
 #[cfg(test)]
 mod tests {
+    /// A scenario that changes the shaft changes its lumped quantities; a value it sets stays, and
+    /// is reported beside the geometry's; the paper's Table 1 values stay as the preset states them.
+    #[test]
+    fn scenarios_derive_what_they_do_not_set() {
+        use crate::derived::{Source, WARN_ABOVE};
+        let base = crate::presets::bench();
+        let text = "preset = \"bench\"\n[shaft]\ndiameter = 0.012\ntorsional_stiffness = 50.0\n";
+        let s = Scenario::from_toml(text, "t.toml", "t").unwrap();
+        let scale = 1.2f64.powi(4);
+        assert!(
+            (s.rig.shaft.lateral_stiffness / base.shaft.lateral_stiffness / scale - 1.0).abs()
+                < 1e-14
+        );
+        assert_eq!(s.rig.shaft.torsional_stiffness, 50.0);
+        let lines = s.lumped_lines();
+        let t = lines
+            .iter()
+            .find(|l| l.field == "shaft.torsional_stiffness")
+            .unwrap();
+        assert_eq!(t.source, Source::Scenario);
+        assert!((t.derived / (base.shaft.torsional_stiffness * scale) - 1.0).abs() < 1e-14);
+        assert!(t.relative_difference().abs() > WARN_ABOVE);
+        let k = lines
+            .iter()
+            .find(|l| l.field == "shaft.lateral_stiffness")
+            .unwrap();
+        assert_eq!((k.source, k.relative_difference()), (Source::Derived, 0.0));
+        let paper = Scenario::from_toml("preset = \"paper\"\n", "p.toml", "p").unwrap();
+        assert_eq!(paper.rig, crate::presets::paper());
+        assert!(paper
+            .lumped_lines()
+            .iter()
+            .all(|l| l.source == Source::Preset));
+    }
+
     use super::*;
 
     fn parse(text: &str) -> Result<Scenario> {

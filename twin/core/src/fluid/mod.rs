@@ -13,9 +13,9 @@
 
 pub mod hydro;
 
+use crate::derived::pinned_static_shape;
 use crate::error::{Result, TwinError};
 use crate::params::{FluidModel, Medium, RigParams, TankShape};
-use crate::presets::pinned_static_shape;
 use hydro::{CylTank, HydroError, SloshModes};
 
 /// The fluid's effect on the lumped rig.

@@ -5,9 +5,9 @@
 //! places on the shaft and the linearised natural frequencies. `Drive` and `SimSettings` are the
 //! validated drive and simulation. The dynamics (`multibody`, `reference`) only read them.
 
+use crate::derived::pinned_static_shape;
 use crate::error::{Result, TwinError};
 use crate::params::*;
-use crate::presets::pinned_static_shape;
 use crate::scenario::{InitialSpec, ModelKind, Scenario};
 use crate::state::LumpedState;
 use geometry::{RigDimensions, RigGeometry, TankKind};
@@ -508,21 +508,35 @@ impl RigModel {
                 ),
             ),
         };
+        // A contact stiffer than the shaft's spring it acts with is named; else the spring is,
+        // which the user may have made the stiffer (`shaft.lateral_stiffness = 1e10`).
+        let lateral = "the lateral shaft spring (shaft.lateral_stiffness)";
+        let lumped = matches!(bodies, ContactBodies::Lumped);
+        let casing_name = if lumped && k_lat >= ring {
+            format!("{lateral}, with the casing contact on {}", casing.0)
+        } else {
+            format!(
+                "the casing contact (casing.contact.stiffness) on {}",
+                casing.0
+            )
+        };
+        let s2 = self.rub_screw_shape * self.rub_screw_shape;
+        let screw_name = if lumped && k_lat >= s2 * p.rub_screw.contact.stiffness {
+            format!("{lateral}, with the rub-screw contact on {}", screw.0)
+        } else {
+            format!(
+                "the rub-screw contact (rub_screw.contact.stiffness) on {}",
+                screw.0
+            )
+        };
+        let rock_name = if k_ax >= p.bit.rock_stiffness {
+            "the axial shaft spring (shaft.axial_stiffness), with the rock contact under the bit"
+        } else {
+            "the rock contact under the bit (bit.rock_stiffness)"
+        };
         vec![
-            (
-                format!(
-                    "the casing contact (casing.contact.stiffness) on {}",
-                    casing.0
-                ),
-                casing.1,
-            ),
-            (
-                format!(
-                    "the rub-screw contact (rub_screw.contact.stiffness) on {}",
-                    screw.0
-                ),
-                screw.1,
-            ),
+            (casing_name, casing.1),
+            (screw_name, screw.1),
             (
                 "the lateral shaft spring (shaft.lateral_stiffness)".to_owned(),
                 (k_lat / self.moving_mass).sqrt(),
@@ -532,7 +546,7 @@ impl RigModel {
                 (k_ax / self.moving_mass).sqrt(),
             ),
             (
-                "the rock contact under the bit (bit.rock_stiffness)".to_owned(),
+                rock_name.to_owned(),
                 match p.bit.weight_model {
                     WeightModel::Rock => ((k_ax + p.bit.rock_stiffness) / self.moving_mass).sqrt(),
                     _ => 0.0,

@@ -168,12 +168,20 @@ impl RunSpec {
                 field,
                 value,
                 allowed,
-            } => TwinError::OutOfRange {
-                field: field.to_owned(),
-                value,
-                unit: "m",
-                allowed,
-            },
+                also,
+            } => {
+                // The field of the relation that the scenario wrote, if it wrote one but `field`.
+                let (field, value) = std::iter::once((field, value))
+                    .chain(also)
+                    .find(|(f, _)| scenario.set_fields.contains(*f))
+                    .unwrap_or((field, value));
+                TwinError::OutOfRange {
+                    field: field.to_owned(),
+                    value,
+                    unit: "m",
+                    allowed,
+                }
+            }
         })?;
         let drive = Drive::new(&scenario.drive)?;
         let s = &scenario.simulation;

@@ -60,11 +60,11 @@ mod rapier;
 pub use articulated::ArticulatedShaft;
 pub use rapier::SegmentedMultibody;
 
+use crate::derived::pinned_static_shape;
 use crate::error::{AssemblyError, Result, TwinError};
 use crate::forces::spin_friction::{FrictionOutcome, SpinFriction};
 use crate::forces::PointImpulse;
 use crate::model::{shaft_spec, Drive, RigModel};
-use crate::presets::pinned_static_shape;
 use crate::stations::{LumpedState, Station, StationSet, WrenchSet};
 use nalgebra::Vector3;
 use twin_modal::{SegmentInertia, Segmented};

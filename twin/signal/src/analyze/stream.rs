@@ -590,16 +590,31 @@ impl WindowedAnalysis {
                 ));
                 None
             }
-            (Some(fit), Some(w)) => {
-                let rx = HarmonicRatios::from_lines(&fit.lines(0)?)?;
-                let ry = HarmonicRatios::from_lines(&fit.lines(1)?)?;
-                let full = FullSpectrum {
-                    freq_hz: self.full.freq_hz.clone(),
-                    amplitude: self.full.amplitudes(count),
-                    phase_rad: self.full.first_phase.clone(),
-                };
-                Some(order_figures(rx, ry, w, &full, df)?)
-            }
+            (Some(fit), Some(w)) => match (fit.lines(0), fit.lines(1)) {
+                (Err(AnalysisError::SingularFit { .. }), _)
+                | (_, Err(AnalysisError::SingularFit { .. })) => {
+                    // Too few revolutions for the joint fit of the orders: analysed without them.
+                    let span = (self.stats.samples.max(1) - 1) as f64 * self.stats.dt;
+                    notes.push(format!(
+                        "the record holds {:.3} revolutions at its mean speed {:.6} rad/s over {:.6} s: \
+                         too few to tell the orders apart, so no order figures and no whirl",
+                        w * span / (2.0 * std::f64::consts::PI),
+                        w,
+                        span
+                    ));
+                    None
+                }
+                (x, y) => {
+                    let rx = HarmonicRatios::from_lines(&x?)?;
+                    let ry = HarmonicRatios::from_lines(&y?)?;
+                    let full = FullSpectrum {
+                        freq_hz: self.full.freq_hz.clone(),
+                        amplitude: self.full.amplitudes(count),
+                        phase_rad: self.full.first_phase.clone(),
+                    };
+                    Some(order_figures(rx, ry, w, &full, df)?)
+                }
+            },
         };
         let seg = self.segment;
         let trend = TrendReport {

@@ -1,0 +1,309 @@
+//! The lumped (5-DOF) quantities from the shaft's and the disc's geometry and materials: one
+//! parameter set, derived once. A scenario that changes the shaft or the disc changes its K0, K_ZZ,
+//! K_T, M and J_D with them, unless it sets them itself; a value set (by the scenario, or by a
+//! preset that states it, as Table 1 does) is an override, shown beside the derived one by
+//! `rig check`.
+//!
+//! The shaft is pinned at its bottom support and at the motor coupling (the FE model's and the
+//! segmented chain's ends), the disc a point load at `a` = `disc.height` from the bottom, `b = L − a`:
+//!
+//! - K0 = 3 E I L / (a² b²), the static stiffness at the load (48 E I / L³ at midspan);
+//! - K_ZZ = E A / b in series with the motor coupling's `shaft.coupling_axial_stiffness` (the
+//!   bottom journal bearing does not hold the shaft axially);
+//! - K_T = G J / b, the span between the motor and the disc;
+//! - M = ρ_d π R² t (the disc) + ∫ ρ A φ(z)² dz (the shaft's participating mass, Rayleigh, with
+//!   the static shape φ of the point load, [`pinned_static_shape`]);
+//! - J_D = ½ ρ_d π R² t R², the disc's polar moment of inertia.
+//!
+//! with I = π D⁴/64, J = π D⁴/32, A = π D²/4.
+
+use crate::error::{Result, Sig6, TwinError};
+use crate::params::RigParams;
+use std::f64::consts::PI;
+
+/// The lumped quantities (SI units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lumped {
+    /// K0 [N/m].
+    pub lateral_stiffness: f64,
+    /// K_ZZ [N/m].
+    pub axial_stiffness: f64,
+    /// K_T [N m/rad].
+    pub torsional_stiffness: f64,
+    /// M \[kg\].
+    pub mass: f64,
+    /// J_D [kg m²].
+    pub polar_inertia: f64,
+}
+
+/// The scenario paths of the lumped quantities, in [`Lumped::values`]' order.
+pub const LUMPED_FIELDS: [&str; 5] = [
+    "shaft.lateral_stiffness",
+    "shaft.axial_stiffness",
+    "shaft.torsional_stiffness",
+    "disc.mass",
+    "disc.polar_inertia",
+];
+
+/// Where a lumped value comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Source {
+    /// Derived from the geometry (neither the preset nor the scenario sets it).
+    Derived,
+    /// Stated by the preset (the paper's Table 1).
+    Preset,
+    /// Set by the scenario.
+    Scenario,
+}
+
+impl Source {
+    /// As printed.
+    pub fn name(self) -> &'static str {
+        match self {
+            Source::Derived => "derived",
+            Source::Preset => "set by the preset",
+            Source::Scenario => "set by the scenario",
+        }
+    }
+}
+
+/// One lumped quantity: its value, the geometry's and where the value comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LumpedLine {
+    /// Scenario path, `shaft.lateral_stiffness`.
+    pub field: &'static str,
+    /// The value the dynamics use.
+    pub value: f64,
+    /// The value the geometry gives.
+    pub derived: f64,
+    /// Where `value` comes from.
+    pub source: Source,
+}
+
+impl LumpedLine {
+    /// `(value − derived) / derived`.
+    pub fn relative_difference(&self) -> f64 {
+        (self.value - self.derived) / self.derived
+    }
+}
+
+/// A set value further than this from the derived one is warned about.
+pub const WARN_ABOVE: f64 = 0.01;
+
+impl Lumped {
+    /// The lumped quantities of `rig`'s shaft and disc geometry and materials (module docs).
+    pub fn from_geometry(rig: &RigParams) -> Self {
+        let s = &rig.shaft;
+        let d = &rig.disc;
+        let (length, diameter) = (s.length, s.diameter);
+        let a = d.height;
+        let b = length - a;
+        let area = PI * diameter * diameter / 4.0;
+        let second_moment = PI * diameter.powi(4) / 64.0;
+        let polar_moment = PI * diameter.powi(4) / 32.0;
+        let disc_mass = d.density * PI * d.radius * d.radius * d.thickness;
+        let k_span = s.youngs_modulus * area / b;
+        Lumped {
+            lateral_stiffness: 3.0 * s.youngs_modulus * second_moment * length / (a * a * b * b),
+            axial_stiffness: 1.0 / (1.0 / k_span + 1.0 / s.coupling_axial_stiffness),
+            torsional_stiffness: s.shear_modulus * polar_moment / b,
+            mass: disc_mass + shaft_participating_mass(s.density * area, a, length),
+            polar_inertia: 0.5 * disc_mass * d.radius * d.radius,
+        }
+    }
+
+    /// The values in [`LUMPED_FIELDS`]' order.
+    pub fn values(&self) -> [f64; 5] {
+        [
+            self.lateral_stiffness,
+            self.axial_stiffness,
+            self.torsional_stiffness,
+            self.mass,
+            self.polar_inertia,
+        ]
+    }
+
+    /// The lumped values `rig` holds.
+    pub fn of(rig: &RigParams) -> Self {
+        Lumped {
+            lateral_stiffness: rig.shaft.lateral_stiffness,
+            axial_stiffness: rig.shaft.axial_stiffness,
+            torsional_stiffness: rig.shaft.torsional_stiffness,
+            mass: rig.disc.mass,
+            polar_inertia: rig.disc.polar_inertia,
+        }
+    }
+
+    /// Writes the quantities whose field `keep` refuses into `rig`.
+    pub fn apply(&self, rig: &mut RigParams, keep: impl Fn(&str) -> bool) {
+        let slots: [&mut f64; 5] = [
+            &mut rig.shaft.lateral_stiffness,
+            &mut rig.shaft.axial_stiffness,
+            &mut rig.shaft.torsional_stiffness,
+            &mut rig.disc.mass,
+            &mut rig.disc.polar_inertia,
+        ];
+        for ((slot, value), field) in slots.into_iter().zip(self.values()).zip(LUMPED_FIELDS) {
+            if !keep(field) {
+                *slot = value;
+            }
+        }
+    }
+}
+
+/// The geometry fields each lumped quantity (in [`LUMPED_FIELDS`]' order) is derived from, with
+/// their units.
+const INPUTS: [&[(&str, &str)]; 5] = [
+    &[
+        ("shaft.youngs_modulus", "Pa"),
+        ("shaft.diameter", "m"),
+        ("shaft.length", "m"),
+        ("disc.height", "m"),
+    ],
+    &[
+        ("shaft.youngs_modulus", "Pa"),
+        ("shaft.diameter", "m"),
+        ("shaft.length", "m"),
+        ("disc.height", "m"),
+        ("shaft.coupling_axial_stiffness", "N/m"),
+    ],
+    &[
+        ("shaft.shear_modulus", "Pa"),
+        ("shaft.diameter", "m"),
+        ("shaft.length", "m"),
+        ("disc.height", "m"),
+    ],
+    &[
+        ("disc.radius", "m"),
+        ("disc.thickness", "m"),
+        ("disc.density", "kg/m³"),
+        ("shaft.diameter", "m"),
+        ("shaft.density", "kg/m³"),
+        ("shaft.length", "m"),
+        ("disc.height", "m"),
+    ],
+    &[
+        ("disc.radius", "m"),
+        ("disc.thickness", "m"),
+        ("disc.density", "kg/m³"),
+    ],
+];
+
+/// The value of a geometry field of [`INPUTS`].
+fn input(rig: &RigParams, field: &str) -> f64 {
+    let (s, d) = (&rig.shaft, &rig.disc);
+    match field {
+        "shaft.youngs_modulus" => s.youngs_modulus,
+        "shaft.shear_modulus" => s.shear_modulus,
+        "shaft.diameter" => s.diameter,
+        "shaft.length" => s.length,
+        "shaft.density" => s.density,
+        "shaft.coupling_axial_stiffness" => s.coupling_axial_stiffness,
+        "disc.height" => d.height,
+        "disc.radius" => d.radius,
+        "disc.thickness" => d.thickness,
+        "disc.density" => d.density,
+        _ => f64::NAN,
+    }
+}
+
+/// The lumped quantities the scenario does not set (`is_set` refuses), derived from its geometry;
+/// a geometry field that cannot give them is refused by its own name (never by the lumped field
+/// it feeds): each must be finite and positive, the disc between the supports, and what they give
+/// finite and positive.
+pub fn derive_checked(rig: &RigParams, is_set: impl Fn(&str) -> bool) -> Result<Lumped> {
+    let needed: Vec<usize> = (0..5).filter(|&i| !is_set(LUMPED_FIELDS[i])).collect();
+    for &i in &needed {
+        for &(field, unit) in INPUTS[i] {
+            let v = input(rig, field);
+            let (ok, allowed) = if field == "disc.height" {
+                (
+                    v > 0.0 && v < rig.shaft.length,
+                    format!("between the supports (0, {} m)", Sig6(rig.shaft.length)),
+                )
+            } else {
+                (v > 0.0, "finite and > 0".to_owned())
+            };
+            if !(ok && v.is_finite()) {
+                return Err(TwinError::OutOfRange {
+                    field: field.to_owned(),
+                    value: v,
+                    unit,
+                    allowed,
+                });
+            }
+        }
+    }
+    let lumped = Lumped::from_geometry(rig);
+    let values = lumped.values();
+    for &i in &needed {
+        let v = values[i];
+        if !(v.is_finite() && v > 0.0) {
+            let inputs = INPUTS[i];
+            let (field, unit) = inputs
+                .iter()
+                .copied()
+                .find(|(f, _)| is_set(f))
+                .unwrap_or(inputs[0]);
+            return Err(TwinError::OutOfRange {
+                field: field.to_owned(),
+                value: input(rig, field),
+                unit,
+                allowed: format!(
+                    "a value that gives a finite, positive {} (it gives {}; or set {} itself)",
+                    LUMPED_FIELDS[i],
+                    Sig6(v),
+                    LUMPED_FIELDS[i]
+                ),
+            });
+        }
+    }
+    Ok(lumped)
+}
+
+/// Whether the preset states its lumped quantities (Table 1) rather than deriving them.
+pub fn preset_states_lumped(preset: &str) -> bool {
+    preset == "paper"
+}
+
+/// Lateral shape of a pinned–pinned Euler–Bernoulli shaft under a point load at `a` from the bottom,
+/// normalised to 1 at the load: the static deflection y(z)/y(a) (z from the bottom, length `l`).
+///
+/// This is the lumped model's shape function: it places the rub screw and the bit on the shaft and
+/// gives the shaft's participating mass.
+pub fn pinned_static_shape(z: f64, a: f64, l: f64) -> f64 {
+    // y(z) ∝ b z (l² − b² − z²) for z ≤ a, with b = l − a; mirrored beyond the load.
+    let deflection = |z: f64, a: f64| {
+        let b = l - a;
+        b * z * (l * l - b * b - z * z)
+    };
+    let z = z.clamp(0.0, l);
+    let at_load = deflection(a, a);
+    if at_load == 0.0 {
+        return 0.0;
+    }
+    if z <= a {
+        deflection(z, a) / at_load
+    } else {
+        deflection(l - z, l - a) / at_load
+    }
+}
+
+/// The shaft's participating mass at the disc: ∫ ρA φ(z)² dz with φ the static shape (Rayleigh).
+/// For a midspan disc this is 17/35 of the shaft's mass.
+pub fn shaft_participating_mass(mass_per_length: f64, a: f64, l: f64) -> f64 {
+    // Composite Simpson on 2000 intervals: the integrand is a polynomial of degree 6 per span,
+    // integrated to ≈1e-12 relative.
+    let n = 2000;
+    let h = l / n as f64;
+    let f = |z: f64| {
+        let phi = pinned_static_shape(z, a, l);
+        phi * phi
+    };
+    let mut sum = f(0.0) + f(l);
+    for i in 1..n {
+        let w = if i % 2 == 1 { 4.0 } else { 2.0 };
+        sum += w * f(i as f64 * h);
+    }
+    mass_per_length * sum * h / 3.0
+}
