@@ -57,6 +57,9 @@ pub fn parse_targets(text: &str) -> Result<Vec<Target>> {
     Ok(out)
 }
 
+/// Samples in contact below which `--fit clearance` finds no casing.
+const MIN_CONTACT_SAMPLES: usize = 100;
+
 /// One fit's estimates, SI.
 #[derive(Clone, Debug, Serialize)]
 pub struct Estimates {
@@ -66,6 +69,8 @@ pub struct Estimates {
     pub stiffness_n_per_m: [f64; 2],
     /// Lateral damping coefficient c [N s/m].
     pub damping_n_s_per_m: [f64; 2],
+    /// Its damping ratio ζ = c / (2 √(k m)) \[-\] and the standard error c's gives it.
+    pub damping_ratio: [f64; 2],
     /// Unbalance m_u e [kg m].
     pub unbalance_kg_m: [f64; 2],
     /// Unbalance angle \[rad\].
@@ -86,6 +91,10 @@ fn estimates(fit: &LateralFit) -> Estimates {
         mass_kg: [p.mass, e.mass],
         stiffness_n_per_m: [p.stiffness, e.stiffness],
         damping_n_s_per_m: [p.damping, e.damping],
+        damping_ratio: {
+            let critical = 2.0 * (p.stiffness * p.mass).max(0.0).sqrt();
+            [p.damping / critical, e.damping / critical]
+        },
         unbalance_kg_m: [p.unbalance, e.unbalance],
         unbalance_angle_rad: [p.unbalance_phase, e.unbalance_phase],
         probe_offset_m: [fit.probe.offset_x, fit.probe.offset_y],
@@ -234,6 +243,26 @@ pub fn run(
             },
         )?;
         let c = contact_fit::fit_contact_passes(&probes, &a.params, &a.probe, &options)?;
+        // A casing is identified when its stiffness is resolved (beyond two standard errors),
+        // felt (at least a hundredth of the shaft's own: softer, its force past δ is lost in
+        // the shaft's) and touched for long enough (MIN_CONTACT_SAMPLES: the few samples of a
+        // noisy orbit's tail past a hinge are not a rub). A record without contact fails one:
+        // the bench's run-up at 30 dB gave 47 samples, the same without noise K_s = 1e-4 k.
+        if c.stiffness < 2.0 * c.stiffness_se
+            || c.stiffness < 0.01 * a.params.stiffness
+            || c.contact_samples < MIN_CONTACT_SAMPLES
+        {
+            anyhow::bail!(
+                "--fit clearance: no contact in the record: the casing cannot be identified \
+                 (K_s = {:.6e} ± {:.2e} N/m from {} samples past δ = {:.6e} m, against the shaft's \
+                 k = {:.6e} N/m; allowed: a record whose rotor touches the casing)",
+                c.stiffness,
+                c.stiffness_se,
+                c.contact_samples,
+                c.clearance,
+                a.params.stiffness
+            );
+        }
         Some(CasingEstimate {
             clearance_m: [c.clearance, c.clearance_se],
             stiffness_n_per_m: [c.stiffness, c.stiffness_se],
@@ -254,10 +283,24 @@ pub fn run(
         params.damping.lateral_coefficient = Some(fitted.damping);
     }
     if wants(Target::Unbalance) {
-        if params.imbalance.mass > 0.0 {
-            params.imbalance.radius = fitted.unbalance / params.imbalance.mass;
+        // The fit gives m_u e; it goes back as a mass at the scenario's radius, M giving back
+        // what m_u takes so that the lateral mass M + m_u stays the one fitted. The radius moves
+        // only when the disc requires it: none set, or a mass that M cannot give.
+        let radius = if params.imbalance.radius > 0.0 {
+            params.imbalance.radius
         } else {
-            params.imbalance.mass = fitted.unbalance / params.imbalance.radius.max(1e-3);
+            0.8 * params.disc.radius
+        };
+        let mass = fitted.unbalance / radius;
+        let taken = mass - params.imbalance.mass;
+        if params.disc.mass - taken > 0.5 * params.disc.mass {
+            params.imbalance.mass = mass;
+            params.imbalance.radius = radius;
+            params.disc.mass -= taken;
+        } else {
+            params.imbalance.radius =
+                (fitted.unbalance / params.imbalance.mass.max(1e-12)).min(params.disc.radius);
+            params.imbalance.mass = fitted.unbalance / params.imbalance.radius;
         }
         params.imbalance.angle = fitted.unbalance_phase;
     }
@@ -304,9 +347,17 @@ pub fn run(
         drive: &'a DriveSpec,
         simulation: &'a twin::scenario::SimulationSpec,
     }
+    // The record's operating conditions: its speed profile, duration and sample rate, so that
+    // `rig run` of the calibrated scenario is the recorded experiment (in the base's model).
+    let mut simulation = rerun_scenario.simulation.clone();
+    simulation.model = scenario.simulation.model;
+    if simulation.model == twin::ModelKind::Segmented {
+        // the chain's own step, sampled at the record's rate
+        simulation.dt = scenario.simulation.dt;
+    }
     let run_tables = toml::to_string_pretty(&Run {
-        drive: &scenario.drive,
-        simulation: &scenario.simulation,
+        drive: &rerun_scenario.drive,
+        simulation: &simulation,
     })
     .context("serialising the drive and the simulation")?;
     let mut header = format!(
@@ -554,11 +605,13 @@ pub fn run_cli(
         report.scenario, report.probes, report.fitted
     );
     println!(
-        "  stiffness k  {:.6e} ± {:.2e} N/m\n  damping c    {:.6e} ± {:.2e} N s/m\n  mass         {:.6e} ± {:.2e} kg\n  unbalance    {:.6e} ± {:.2e} kg m at {:.4} rad\n  conditioning {:.3e} (scaled)",
+        "  stiffness k  {:.6e} ± {:.2e} N/m\n  damping c    {:.6e} ± {:.2e} N s/m (ζ = {:.6} ± {:.2e})\n  mass         {:.6e} ± {:.2e} kg\n  unbalance    {:.6e} ± {:.2e} kg m at {:.4} rad\n  conditioning {:.3e} (scaled)",
         e.stiffness_n_per_m[0],
         e.stiffness_n_per_m[1],
         e.damping_n_s_per_m[0],
         e.damping_n_s_per_m[1],
+        e.damping_ratio[0],
+        e.damping_ratio[1],
         e.mass_kg[0],
         e.mass_kg[1],
         e.unbalance_kg_m[0],

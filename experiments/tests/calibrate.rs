@@ -137,6 +137,34 @@ fn calibrate_recovers_the_twins_parameters() {
     let msg = String::from_utf8_lossy(&o.stderr);
     assert!(msg.contains("cannot be identified"), "{msg}");
     assert!(!dir.path().join("x.toml").exists());
+    // A casing asked of a record that never touches it (5 mm of clearance): refused, not
+    // invented (before: δ = 1.3 mm and a K_s of 1e-4 of the shaft's from the noise).
+    let o = rig(
+        &[
+            "calibrate",
+            "probes.csv",
+            "--scenario",
+            "base.toml",
+            "--fit",
+            "k0,damping,unbalance,clearance",
+            "--out",
+            "y.toml",
+        ],
+        dir.path(),
+    );
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{msg}{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    assert!(
+        msg.contains("no contact in the record: the casing cannot be identified"),
+        "{msg}"
+    );
+    assert_eq!(msg.trim().lines().count(), 1, "{msg}");
+    assert!(!dir.path().join("y.toml").exists());
 }
 
 /// Asserts that the report's stiffness, damping and unbalance are within `tol` of the truth's.
@@ -374,4 +402,141 @@ fn calibrate_streams_the_file_and_fits_as_the_record_in_memory() {
     println!("streamed file vs the record in memory: {worst:.1e} relative at most");
     // measured 0
     assert!(worst < 1e-12, "{worst:e}");
+}
+
+/// A record made outside the twin: a Jeffcott rotor (m ẍ + c ẋ + k x = m_u e (φ̇² cos φ + φ̈ sin φ),
+/// the same in y) integrated here with RK4 at 10 µs, run up 0 → 1600 rpm in 6 s and held to 8 s,
+/// sampled at 2 kHz with 30 dB of noise. The calibrated scenario takes the record's speed profile,
+/// duration and sample rate, so that `rig run` of it is the recorded experiment; the imbalance
+/// goes back as a mass at the base's radius.
+#[test]
+fn the_calibrated_scenario_replays_a_record_made_outside_the_twin() {
+    let dir = tempfile::tempdir().unwrap();
+    let bench = twin::presets::bench();
+    // the truth: the bench's lumped rotor with k × 1.1, ζ = 0.035 and m_u e = 1.22e-4 kg m (3.2 g
+    // at 38 mm: beyond the disc's 37.5 mm if the radius had to carry it)
+    let m = bench.disc.mass + bench.imbalance.mass;
+    let k = 1.1 * bench.shaft.lateral_stiffness;
+    let c = 2.0 * 0.035 * (k * m).sqrt();
+    let mue = 1.22e-4;
+    let alpha = 1600.0 * std::f64::consts::TAU / 60.0 / 6.0; // rad/s²
+    let speed = |t: f64| alpha * t.min(6.0);
+    let accel = |t: f64| if t < 6.0 { alpha } else { 0.0 };
+    let angle = |t: f64| {
+        if t < 6.0 {
+            0.5 * alpha * t * t
+        } else {
+            0.5 * alpha * 36.0 + 6.0 * alpha * (t - 6.0)
+        }
+    };
+    let f = |t: f64, s: [f64; 4]| {
+        let (w, a, p) = (speed(t), accel(t), angle(t));
+        let fx = mue * (w * w * p.cos() + a * p.sin());
+        let fy = mue * (w * w * p.sin() - a * p.cos());
+        [
+            s[2],
+            s[3],
+            (fx - c * s[2] - k * s[0]) / m,
+            (fy - c * s[3] - k * s[1]) / m,
+        ]
+    };
+    let h = 1e-5;
+    let mut s = [0.0f64; 4];
+    let mut truth: Vec<(f64, f64, f64)> = Vec::new();
+    for i in 0..=800_000u32 {
+        let t = i as f64 * h;
+        if i % 50 == 0 {
+            truth.push((t, s[0], s[1]));
+        }
+        let k1 = f(t, s);
+        let add = |a: [f64; 4], b: [f64; 4], g: f64| std::array::from_fn(|j| a[j] + g * b[j]);
+        let k2 = f(t + 0.5 * h, add(s, k1, 0.5 * h));
+        let k3 = f(t + 0.5 * h, add(s, k2, 0.5 * h));
+        let k4 = f(t + h, add(s, k3, h));
+        s = std::array::from_fn(|j| s[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]));
+    }
+    let rms =
+        (truth.iter().map(|v| v.1 * v.1 + v.2 * v.2).sum::<f64>() / truth.len() as f64).sqrt();
+    let sigma = rms / 10f64.powf(30.0 / 20.0) / std::f64::consts::SQRT_2;
+    let mut noise = Noise(0x1234_5678_9ABC_DEF1);
+    let mut csv = String::from("time,x,y,speed_rad_s\n");
+    for &(t, x, y) in &truth {
+        let (nx, ny) = (sigma * noise.normal(), sigma * noise.normal());
+        writeln!(csv, "{t:e},{:e},{:e},{:e}", x + nx, y + ny, speed(t)).unwrap();
+    }
+    std::fs::write(dir.path().join("outside.csv"), csv).unwrap();
+    // the base: the bench at constant speed for 1 s (not the record's experiment)
+    std::fs::write(dir.path().join("base.toml"), "preset = \"bench\"\n").unwrap();
+    let o = rig(
+        &[
+            "calibrate",
+            "outside.csv",
+            "--scenario",
+            "base.toml",
+            "--fit",
+            "k0,damping,unbalance",
+            "--out",
+            "cal.toml",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    println!("{}", String::from_utf8_lossy(&o.stdout));
+    let text = std::fs::read_to_string(dir.path().join("cal.toml")).unwrap();
+    let cal = twin::Scenario::from_toml(&text, "cal.toml", "cal").unwrap();
+    // the imbalance at the base's radius, M + m_u the fitted lateral mass
+    assert_eq!(cal.rig.imbalance.radius, bench.imbalance.radius);
+    let fitted_mue = cal.rig.imbalance.mass * cal.rig.imbalance.radius;
+    // measured 1.22e-4 → 1.21977e-4 (−1.9e-4)
+    assert!((fitted_mue / mue - 1.0).abs() < 2e-3, "{fitted_mue}");
+    assert!(
+        ((cal.rig.disc.mass + cal.rig.imbalance.mass) / m - 1.0).abs() < 1e-12,
+        "{}",
+        cal.rig.disc.mass
+    );
+    // rig run of the calibrated scenario is the recorded experiment
+    let o = rig(
+        &[
+            "run",
+            "cal.toml",
+            "--quiet",
+            "--out",
+            "rerun.rrd",
+            "--csv",
+            "rerun.csv",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rerun = std::fs::read_to_string(dir.path().join("rerun.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = rerun
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').take(3).map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), truth.len());
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("cal.json")).unwrap())
+            .unwrap();
+    // the offset the fit found (none was put in) is the probes', not the rotor's
+    let off = &report["equation_error"]["probe_offset_m"];
+    let (ox, oy) = (off[0].as_f64().unwrap(), off[1].as_f64().unwrap());
+    let err = (rows
+        .iter()
+        .zip(&truth)
+        .map(|(r, t)| (r[1] + ox - t.1).powi(2) + (r[2] + oy - t.2).powi(2))
+        .sum::<f64>()
+        / truth.len() as f64)
+        .sqrt();
+    let relative = err / rms;
+    let in_command = report["rerun_relative_rms"].as_f64().unwrap();
+    println!(
+        "rig run of the calibrated scenario against the noise-free record: relative RMS {relative:.4e}; \
+         against the noisy record (in rig calibrate): {in_command:.4e}; noise {:.4e}",
+        10f64.powf(-30.0 / 20.0)
+    );
+    // measured 5.4e-3 against the noise-free record, and 0.0321 against the noisy one, whose
+    // noise alone is 0.0316 (the base scenario's own drive, 1600 rpm for 1 s, gave 2.04)
+    assert!(relative < 0.02, "{relative}");
+    assert!(in_command < 0.036, "{in_command}");
 }
