@@ -177,6 +177,16 @@ pub fn run(
         other => other?,
     };
     let scan = probes.scan().clone();
+    if let Some([lowest, _]) = scan.speed_range_rad_s.filter(|r| r[0] < 0.0) {
+        // Named as the record's, not as the drive it would feed (`drive.points[..]`).
+        anyhow::bail!(
+            "{}: speed column `{}` down to {} rad/s: allowed ≥ 0 (the calibrated twin's motor \
+             follows the record's speed, turning one way)",
+            probes_path.display(),
+            scan.columns.speed_column.as_deref().unwrap_or("speed"),
+            twin::error::Sig6(lowest)
+        );
+    }
     let info = *probes.info();
     let resampled = scan.sampling == Sampling::Resampled;
     // The fits and the recording count time from 0 at the first row; a resampled record's

@@ -119,6 +119,30 @@ fn write_summary(
         "  whirl           {} (whirl index {:+.3} over the spectrum window)",
         s.whirl.direction, s.whirl.index
     )?;
+    if let Some(st) = &s.steady_state {
+        let lines = |l: &[[f64; 2]]| {
+            if l.is_empty() {
+                return "none within 60 dB".to_owned();
+            }
+            l.iter()
+                .map(|[f, a]| format!("{f:+.2} Hz {a:.3e} m"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        writeln!(
+            out,
+            "  steady state    {:.2}–{:.2} s at {:.2} rad/s: 1X {:.4e} m at {:.4} rad, backward 1X {:.3e} m ({} whirl)\n                  lines forward {}; backward {}",
+            st.window_s[0],
+            st.window_s[1],
+            st.speed_rad_s,
+            st.one_x_m,
+            st.one_x_phase_rad,
+            st.backward_one_x_m,
+            st.whirl,
+            lines(&st.forward_lines),
+            lines(&st.backward_lines)
+        )?;
+    }
     if s.drive.on_bottom_fraction > 0.0 {
         writeln!(
             out,

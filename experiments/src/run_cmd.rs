@@ -157,11 +157,64 @@ struct RunSink<'a> {
     duration: f64,
     /// Whether the live viewer's loss was already said.
     live_lost_said: bool,
+    /// The disc's orbit over the last window, for the summary's steady state.
+    steady: Option<twin_signal::online::OnlineAnalyzer>,
+}
+
+/// The steady state's window: at most this long \[s\], and at most half the run.
+const STEADY_WINDOW_S: f64 = 1.0;
+
+/// The analyzer of the run's last window (`None` for a run too short for 16 samples of it).
+fn steady_analyzer(duration: f64, sample_dt: f64) -> Option<twin_signal::online::OnlineAnalyzer> {
+    let window = STEADY_WINDOW_S.min(0.5 * duration);
+    twin_signal::online::OnlineAnalyzer::new(
+        sample_dt,
+        twin_signal::online::OnlineConfig {
+            window_s: window,
+            hop_s: window,
+            ..twin_signal::online::OnlineConfig::default()
+        },
+    )
+}
+
+/// The steady state of the last window (`None` when it never filled).
+fn steady_state(
+    analyzer: &mut twin_signal::online::OnlineAnalyzer,
+) -> Option<twin::summary::SteadyState> {
+    let ind = analyzer.indicators_now()?;
+    let spectrum = analyzer.full_spectrum(f64::INFINITY)?;
+    let (forward_lines, backward_lines) = spectrum.lines(3);
+    let window = analyzer.window_samples() as f64 * analyzer.dt();
+    Some(twin::summary::SteadyState {
+        window_s: [ind.t - window, ind.t],
+        speed_rad_s: ind.speed_rad_s,
+        one_x_m: ind.one_x_m,
+        one_x_phase_rad: ind.one_x_phase_rad,
+        backward_one_x_m: ind.backward_1x_m,
+        whirl: if ind.one_x_m >= ind.backward_1x_m {
+            "forward"
+        } else {
+            "backward"
+        },
+        forward_lines,
+        backward_lines,
+    })
 }
 
 impl SampleSink for RunSink<'_> {
     fn samples(&mut self, chunk: &Signals) -> ControlFlow<()> {
         self.stats.absorb(chunk);
+        if let Some(a) = self.steady.as_mut() {
+            for k in 0..chunk.len() {
+                let _ = a.push(
+                    chunk.time[k],
+                    chunk.x[k],
+                    chunk.y[k],
+                    chunk.phi_rate[k],
+                    (0.0, 0.0),
+                );
+            }
+        }
         let written = self
             .recorder
             .record(chunk)
@@ -334,6 +387,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         bar: &bar,
         duration: spec.sim().duration(),
         live_lost_said: false,
+        steady: steady_analyzer(spec.sim().duration(), sample_dt),
     };
     let chunk = ((CHUNK_S / sample_dt).round() as usize).max(1);
     let started = std::time::Instant::now();
@@ -359,6 +413,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         recorder,
         csv,
         error,
+        steady,
         ..
     } = sink;
     if let Some(e) = error {
@@ -366,6 +421,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         return Err(run_error(e));
     }
     let mut summary = stats.summary(&spec, &output);
+    summary.steady_state = steady.and_then(|mut a| steady_state(&mut a));
     let interrupted = interrupts.which().filter(|_| output.stopped);
     if let Some((signal, _)) = interrupted {
         summary.failure = Some(format!(

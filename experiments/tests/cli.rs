@@ -341,6 +341,86 @@ fn check_shows_the_lumped_quantities_and_warns_of_mistakes() {
     assert!(msg.contains("a record of at least 774 samples"), "{msg}");
     assert_eq!(msg.trim().lines().count(), 1, "{msg}");
     assert!(!dir.path().join("c.toml").exists());
+    // A negative speed is the record's, not the calibrated drive's `drive.points[..]`
+    let mut csv = String::from("time,x,y,speed_rad_s\n");
+    for i in 0..2000 {
+        let t = i as f64 * 1e-3;
+        let w = if i == 700 { -5.0 } else { 150.0 };
+        csv.push_str(&format!(
+            "{t},{:e},{:e},{w}\n",
+            1e-4 * (150.0 * t).cos(),
+            1e-4 * (150.0 * t).sin()
+        ));
+    }
+    std::fs::write(dir.path().join("negative.csv"), csv).unwrap();
+    let o = rig(
+        &[
+            "calibrate",
+            "negative.csv",
+            "--scenario",
+            "base.toml",
+            "--out",
+            "n.toml",
+        ],
+        dir.path(),
+    );
+    let msg = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{msg}");
+    assert!(
+        msg.contains("speed column `speed_rad_s` down to -5 rad/s"),
+        "{msg}"
+    );
+    assert!(!msg.contains("drive.points"), "{msg}");
+    assert!(!dir.path().join("n.toml").exists());
+}
+
+/// The summary's steady state of the default run-up, held at 1600 rpm: the 1X is the lumped
+/// rotor's closed form m_u e ω² / |k − m ω² + i c ω|, the whirl forward, and the full spectrum's
+/// one forward line is that 1X at the spin frequency.
+#[test]
+fn the_summary_gives_the_steady_state() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = rig(&["run", "--out", "d.rrd", "--quiet"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("d.json")).unwrap()).unwrap();
+    let st = &s["steady_state"];
+    println!("{st}");
+    let scenario = twin::Scenario::from_toml(
+        &std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/default.toml"),
+        )
+        .unwrap(),
+        "default.toml",
+        "default",
+    )
+    .unwrap();
+    let spec = twin::RunSpec::new(&scenario, None).unwrap();
+    let rig = spec.rig();
+    let p = rig.params();
+    let w = 1600.0 * std::f64::consts::TAU / 60.0;
+    let (m, c, k) = (
+        rig.lateral_mass(),
+        rig.lateral_damping(),
+        rig.lateral_stiffness(0.0),
+    );
+    let want = p.imbalance.mass * p.imbalance.radius * w * w / (k - m * w * w).hypot(c * w);
+    let one_x = st["one_x_m"].as_f64().unwrap();
+    let rel = one_x / want - 1.0;
+    println!("1X {one_x:e} m against the closed form {want:e} m: {rel:+.3e}");
+    // measured +1.4e-3 (the 5-DOF rotor's gravity sag and torsion against the planar closed form)
+    assert!(rel.abs() < 1.4e-2, "{rel}");
+    assert_eq!(st["whirl"], "forward");
+    let line = &st["forward_lines"][0];
+    assert!(
+        (line[0].as_f64().unwrap() - w / std::f64::consts::TAU).abs() < 1e-3,
+        "{line}"
+    );
+    assert!(
+        (line[1].as_f64().unwrap() / one_x - 1.0).abs() < 1e-3,
+        "{line}"
+    );
+    assert_eq!(st["backward_lines"].as_array().unwrap().len(), 0, "{st}");
 }
 
 #[test]

@@ -97,6 +97,33 @@ pub struct RunSummary {
     /// The figures this run could not give, each with the reason (a run too short for a
     /// spectrum has no dominant lines, spectrum window or whirl); empty when all are there.
     pub missing: Vec<String>,
+    /// The steady state over the run's last window (filled by `rig run` from the disc's
+    /// orbit); absent for a run too short for it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub steady_state: Option<SteadyState>,
+}
+
+/// The disc's orbit over the run's last window: its 1X, its whirl and the lines of its full
+/// spectrum (the orbit `X + iY`: forward whirl at positive frequencies, backward at negative).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SteadyState {
+    /// The window \[s\].
+    pub window_s: [f64; 2],
+    /// Mean disc speed over it [rad/s].
+    pub speed_rad_s: f64,
+    /// Forward 1X amplitude \[m\].
+    pub one_x_m: f64,
+    /// Its phase against the disc angle integrated from its speed, 0 at t = 0 \[rad\].
+    pub one_x_phase_rad: f64,
+    /// Backward 1X amplitude \[m\].
+    pub backward_one_x_m: f64,
+    /// `forward` when the forward 1X is the larger, else `backward`.
+    pub whirl: &'static str,
+    /// The strongest forward lines of the full spectrum, strongest first: (f \[Hz\], amplitude
+    /// \[m\]).
+    pub forward_lines: Vec<[f64; 2]>,
+    /// The strongest backward lines (f < 0 \[Hz\], amplitude \[m\]).
+    pub backward_lines: Vec<[f64; 2]>,
 }
 
 /// The drive's and the bit's figures.
@@ -512,6 +539,7 @@ impl RunStats {
             completed: output.failure.is_none() && !output.stopped,
             failure: output.failure.as_ref().map(|e| e.report()),
             missing,
+            steady_state: None,
         }
     }
 }

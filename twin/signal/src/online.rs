@@ -123,6 +123,53 @@ pub struct OnlineAnalyzer {
     fft_buffer: Vec<rustfft::num_complex::Complex<f64>>,
 }
 
+impl FullSpectrum {
+    /// Its `n` strongest lines at positive frequencies and at negative ones, strongest first:
+    /// (f \[Hz\], amplitude \[m\]). A line is a local maximum within 60 dB of the strongest, its
+    /// frequency and amplitude refined from its bin and its larger neighbour (the window's bins
+    /// are 1/window apart: a line between two bins reads up to 15 % low on either).
+    pub fn lines(&self, n: usize) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+        let a = &self.amplitude_m;
+        let top = a.iter().fold(0.0f64, |m, &v| m.max(v));
+        let df = match self.freq_hz.as_slice() {
+            [f0, f1, ..] => f1 - f0,
+            _ => 0.0,
+        };
+        let mut peaks: Vec<[f64; 2]> = (1..a.len().saturating_sub(1))
+            .filter(|&k| {
+                a[k] > a[k - 1] && a[k] >= a[k + 1] && a[k] > 1e-3 * top && self.freq_hz[k] != 0.0
+            })
+            .map(|k| {
+                // Grandke's interpolation for the Hann window: from the larger neighbour's ratio
+                // α, the offset δ = ±(2α − 1)/(α + 1) bins, and the window's response
+                // sinc(δ)/(1 − δ²) at it; exact for a lone tone.
+                let (right, ratio) = if a[k + 1] >= a[k - 1] {
+                    (1.0, a[k + 1] / a[k])
+                } else {
+                    (-1.0, a[k - 1] / a[k])
+                };
+                let d = right * ((2.0 * ratio - 1.0) / (ratio + 1.0)).clamp(0.0, 0.5);
+                let response = if d == 0.0 {
+                    1.0
+                } else {
+                    (PI * d).sin() / (PI * d) / (1.0 - d * d)
+                };
+                [self.freq_hz[k] + d * df, a[k] / response]
+            })
+            .collect();
+        peaks.sort_by(|p, q| q[1].total_cmp(&p[1]));
+        let pick = |forward: bool| {
+            peaks
+                .iter()
+                .filter(|p| (p[0] > 0.0) == forward)
+                .take(n)
+                .copied()
+                .collect()
+        };
+        (pick(true), pick(false))
+    }
+}
+
 /// A planned transform (its own `Debug`: rustfft's has none).
 #[derive(Clone)]
 struct Planned(std::sync::Arc<dyn rustfft::Fft<f64>>);
@@ -231,6 +278,11 @@ impl OnlineAnalyzer {
         self.capacity
     }
 
+    /// The stream's sampling interval \[s\].
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
     /// Takes the next sample: time `t` \[s\] (increasing; a gap in the stream is allowed, the disc
     /// angle integrates over it), probe position `x`, `y` \[m\], speed [rad/s] and the residual
     /// measured − twin \[m\]. Returns the window's indicators at every hop once the window
@@ -292,6 +344,14 @@ impl OnlineAnalyzer {
             }
         }
         Some(ind)
+    }
+
+    /// The indicators of the window as it stands, once it is full (between hops: at the end of
+    /// a stream); `None` before.
+    pub fn indicators_now(&self) -> Option<Indicators> {
+        let t = self.prev?.0;
+        (self.window.len() == self.capacity)
+            .then(|| self.evaluate(t, self.hop_peak, self.hop_accel))
     }
 
     /// The full spectrum of the window from −`max_hz` to `max_hz` (at most the Nyquist
@@ -590,5 +650,37 @@ mod tests {
         assert!((at(-44.0) - 8e-6).abs() < 1e-15);
         assert!(at(0.0) < 1e-15);
         assert!(at(-26.0) < 1e-15 && at(44.0) < 1e-15);
+    }
+
+    /// A line between two bins comes back at its frequency and amplitude (to the other line's
+    /// leakage); the noise below 60 dB is no line.
+    #[test]
+    fn lines_between_bins() {
+        let dt = 1e-4;
+        let mut a = OnlineAnalyzer::new(
+            dt,
+            OnlineConfig {
+                window_s: 1.0,
+                hop_s: 1.0,
+                ..OnlineConfig::default()
+            },
+        )
+        .unwrap();
+        for i in 0..10_000 {
+            let t = i as f64 * dt;
+            let (p, q) = (2.0 * PI * 26.67 * t, -2.0 * PI * 44.3 * t);
+            let x = 2e-4 * p.cos() + 2e-5 * q.cos();
+            let y = 2e-4 * p.sin() + 2e-5 * q.sin();
+            let _ = a.push(t, x, y, 2.0 * PI * 26.67, (0.0, 0.0));
+        }
+        let (forward, backward) = a.full_spectrum(f64::INFINITY).unwrap().lines(3);
+        println!("{forward:?} {backward:?}");
+        assert_eq!((forward.len(), backward.len()), (1, 1));
+        // measured: 26.67 Hz to 1.3e-7 Hz and 2e-4 m to 2e-8; −44.3 Hz to 1.4e-5 Hz and 2e-5 m
+        // to 2.9e-7 (the forward line's leakage)
+        assert!((forward[0][0] - 26.67).abs() < 1e-6, "{forward:?}");
+        assert!((forward[0][1] / 2e-4 - 1.0).abs() < 2e-7, "{forward:?}");
+        assert!((backward[0][0] + 44.3).abs() < 1e-4, "{backward:?}");
+        assert!((backward[0][1] / 2e-5 - 1.0).abs() < 3e-6, "{backward:?}");
     }
 }
