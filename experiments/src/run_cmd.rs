@@ -338,7 +338,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         scenario.simulation.segmented_solver = solver;
     }
     let spec = RunSpec::new(&scenario, args.model).map_err(input)?;
-    for warning in crate::plausible_mistakes(&spec) {
+    for warning in crate::check_cmd::plausible_mistakes(&spec) {
         eprintln!("warning: {warning}");
     }
     let out = output_path(args.out.clone(), &format!("{}.rrd", spec.name()))?;

@@ -214,32 +214,7 @@ fn the_rub_alarm_comes_the_same_over_udp_and_stdin() {
     );
     assert!((0.0..=0.2).contains(&delay), "{delay}: {s}");
     // stdin: rig replay … --to - | rig live -
-    let mut r = Command::new(RIG)
-        .args(["replay", "rub.csv", "--to", "-", "--rate", "100"])
-        .current_dir(dir.path())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let pipe = r.stdout.take().unwrap();
-    let l = Command::new(RIG)
-        .args([
-            "live",
-            "-",
-            "--scenario",
-            "twin.toml",
-            "--quiet",
-            "--out",
-            "stdin.rrd",
-        ])
-        .current_dir(dir.path())
-        .stdin(pipe)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let o = wait(l, Duration::from_secs(60));
-    assert!(r.wait().unwrap().success());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = piped(dir.path(), "rub.csv", "100", &[], "stdin.rrd");
     let delay = rub_alarm_delay(&o, contact).expect("a residual alarm from stdin");
     println!("stdin: alarm {delay:.4} s after the contact");
     assert!((0.0..=0.2).contains(&delay), "{delay}");
