@@ -350,6 +350,7 @@ fn check(
 
 /// What a run wrote that decides the run table's conditional rows.
 struct RunFacts {
+    segmented: bool,
     cylindrical: bool,
     water: bool,
     sloshing_modes: usize,
@@ -360,7 +361,10 @@ struct RunFacts {
 /// The run table's rows that only some runs write: (path, archetype, whether this run writes
 /// the expanded path). Every other row is written by every run.
 type Condition = fn(&RunFacts, &str) -> bool;
-const CONDITIONAL: [(&str, &str, Condition); 8] = [
+const CONDITIONAL: [(&str, &str, Condition); 9] = [
+    ("/signals/shaft/{station}/{axis}", "Scalars", |f, _| {
+        f.segmented
+    }),
     ("/rig/tank", "Boxes3D", |f, _| !f.cylindrical),
     ("/rig/tank", "Cylinders3D", |f, _| f.cylindrical),
     ("/rig/water", "Boxes3D", |f, _| f.water && !f.cylindrical),
@@ -397,6 +401,7 @@ fn run_and_check(
     twin_recording::write_recording(&path, &spec, &out, &summary).expect("written");
     let p = spec.rig().params();
     let facts = RunFacts {
+        segmented: !out.signals.shaft_nodes.is_empty(),
         cylindrical: p.tank.shape == twin::params::TankShape::Cylindrical,
         water: p.fluid.medium == twin::params::Medium::Water,
         sloshing_modes: out.signals.slosh.len() / 2,

@@ -193,6 +193,15 @@ fn rub_screw_presses_the_segmented_shaft_at_its_height() {
     );
     assert!((node[0] / expected - 1.0).abs() < 5e-3);
     assert!(node[1].abs() < 1e-3 * expected.abs());
+    // The recording's `/signals/shaft/rub_screw` station: the same beam deflection. The screw's
+    // height is a joint of the N = 21 chain, which the weight has lowered by 15 µm: measured
+    // 8.0e-6 from the joint's
+    let station = twin::signals::shaft_station_xy(nodes, a);
+    assert!((station[0] / expected - 1.0).abs() < 5e-3, "{station:?}");
+    assert!(
+        (station[0] / node[0] - 1.0).abs() < 8e-5,
+        "{station:?} {node:?}"
+    );
 }
 
 /// The liquid on the segmented shaft, by strip theory where it is wet: the bench's tank deepened

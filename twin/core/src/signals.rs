@@ -386,3 +386,19 @@ impl Signals {
         }
     }
 }
+/// X and Y \[m\] of the segmented shaft's nodes ((x, y, z), z increasing, as
+/// [`Signals::shaft_nodes`] holds them) at height `z` \[m\]: linear between the two nodes around
+/// it, the end node's beyond the ends.
+pub fn shaft_station_xy(nodes: &[[f64; 3]], z: f64) -> [f64; 2] {
+    match nodes.windows(2).find(|w| z <= w[1][2]) {
+        Some(w) if w[1][2] > w[0][2] => {
+            let f = ((z - w[0][2]) / (w[1][2] - w[0][2])).clamp(0.0, 1.0);
+            [
+                w[0][0] + f * (w[1][0] - w[0][0]),
+                w[0][1] + f * (w[1][1] - w[0][1]),
+            ]
+        }
+        Some(w) => [w[0][0], w[0][1]],
+        None => nodes.last().map_or([0.0, 0.0], |n| [n[0], n[1]]),
+    }
+}

@@ -97,6 +97,9 @@ fn blueprint(scale: f64) -> Blueprint {
                 TimeSeriesView::new("Bit stuck, tachometer")
                     .with_contents(["/signals/drive/stuck", "/signals/drive/tachometer"])
                     .into(),
+                TimeSeriesView::new("Segmented shaft at the rub screw, midspan, the bit [m]")
+                    .with_contents(["/signals/shaft/**"])
+                    .into(),
             ])
             .into(),
         ])

@@ -11,6 +11,7 @@ use twin::signals::Signals;
 pub(super) struct Series {
     styled: bool,
     slosh_styled: bool,
+    stations_styled: bool,
     last_theta: Option<f64>,
 }
 
@@ -99,6 +100,43 @@ impl Series {
             send_scalars(rec, &path, &s.time, channel)?;
         }
         self.slosh_styled |= !s.slosh.is_empty();
+        if s.shaft_nodes.len() == s.len() {
+            self.log_stations(rec, spec, s)?;
+        }
+        Ok(())
+    }
+
+    /// The segmented shaft at the rub screw's height, at midspan and at the bit (its bottom
+    /// end), every sample: X and Y interpolated between the two nodes around each height.
+    fn log_stations(&mut self, rec: &RecordingStream, spec: &RunSpec, s: &Signals) -> RecResult {
+        let p = spec.rig().params();
+        let stations = [
+            ("rub_screw", p.rub_screw.height),
+            ("midspan", 0.5 * p.shaft.length),
+            ("bit", 0.0),
+        ];
+        for (name, height) in stations {
+            let (mut x, mut y) = (Vec::with_capacity(s.len()), Vec::with_capacity(s.len()));
+            for nodes in &s.shaft_nodes {
+                let [a, b] = twin::signals::shaft_station_xy(nodes, height);
+                x.push(a);
+                y.push(b);
+            }
+            for (axis, v, color) in [("x", &x, [220, 60, 60]), ("y", &y, [60, 120, 220])] {
+                let path = format!("/signals/shaft/{name}/{axis}");
+                if !self.stations_styled {
+                    let [r, g, b] = color;
+                    style_series(
+                        rec,
+                        &path,
+                        &format!("shaft at {name}: {axis} [m]"),
+                        rgb(r, g, b),
+                    )?;
+                }
+                send_scalars(rec, &path, &s.time, v)?;
+            }
+        }
+        self.stations_styled = true;
         Ok(())
     }
 }
