@@ -254,6 +254,19 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
     let mut prev_phi = 0.0f64;
     let mut lock = 0.0f64;
     let mut phase_error: Option<[f64; 2]> = None;
+    // The first row, before any file: a stream whose rows do not match its header (a wrong
+    // `--columns`) is refused, not counted row after row as malformed.
+    let mut first_row = Some(rows.next_row(false));
+    if let Some(Err(e @ ProbeError::FieldCount { .. })) = &first_row {
+        return Err(input(anyhow::anyhow!(
+            "{e} (the header is {}: the stream's columns do not match it)",
+            if args.columns.is_some() {
+                "the one --columns gives, line 1"
+            } else {
+                "the stream's first line"
+            }
+        )));
+    }
     let run_error = |e: twin_recording::RecordingError| Failure::Run(e.into());
     let mut recorder =
         LiveRecorder::create(&args.out, spec.name(), &args.live).map_err(run_error)?;
@@ -292,7 +305,8 @@ pub fn run(args: LiveArgs) -> Result<LiveSummary, Failure> {
         }
     };
     let ended = loop {
-        let row = match rows.next_row(false) {
+        let next = first_row.take().unwrap_or_else(|| rows.next_row(false));
+        let row = match next {
             Ok(Some(row)) => row,
             Ok(None) => match interrupts.which() {
                 Some((signal, _)) => break format!("interrupted by {signal}"),

@@ -413,12 +413,18 @@ fn a_dropped_connection_ends_the_run_with_whole_files() {
 }
 
 /// Refusals before any file: an unknown scheme, a host that refuses, a port in use, a stream
-/// without a speed column; one line, exit 2.
+/// without a speed column, rows that do not match the header; one line, exit 2.
 #[test]
 fn bad_sources_are_refused_with_exit_2_and_no_file() {
     let dir = tempfile::tempdir().unwrap();
     twin(dir.path());
     std::fs::write(dir.path().join("nospeed.csv"), "time,x,y\n0,0,0\n").unwrap();
+    // rows of five cells under a header of four: a wrong --columns
+    std::fs::write(
+        dir.path().join("fivewide.csv"),
+        "0,0,0,10,1\n1e-4,0,0,10,1\n",
+    )
+    .unwrap();
     let busy = TcpListener::bind("127.0.0.1:0").unwrap();
     let busy_port = busy.local_addr().unwrap().port();
     let closed = free_port();
@@ -454,6 +460,11 @@ fn bad_sources_are_refused_with_exit_2_and_no_file() {
             "nospeed.csv",
             vec!["--keyphasor-column", "x", "--keyphasor-level", "inf"],
             "--keyphasor-level = inf",
+        ),
+        (
+            "fivewide.csv",
+            vec!["--idle", "0.2", "--columns", "time,x,y,speed_rad_s"],
+            "5 fields, the header has 4; allowed rows of the header's width (the header is the one --columns gives",
         ),
     ] {
         let o = wait(
