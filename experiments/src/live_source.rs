@@ -243,11 +243,10 @@ pub fn open(
     interrupts: &Interrupts,
     dropped: &std::sync::Arc<std::sync::atomic::AtomicU64>,
 ) -> Result<Patient> {
-    let args = options;
     let tick = Some(Duration::from_millis(100));
-    let idle = Duration::from_secs_f64(args.idle_s);
+    let idle = Duration::from_secs_f64(options.idle_s);
     let (inner, idle): (Box<dyn Read + Send>, Option<Duration>) = match source {
-        SourceSpec::Tcp(addr) if args.listen => {
+        SourceSpec::Tcp(addr) if options.listen => {
             let listener = TcpListener::bind(addr)
                 .with_context(|| format!("SOURCE tcp://{addr}: cannot listen there"))?;
             let (stream, _) = listener
@@ -282,7 +281,7 @@ pub fn open(
             (Box::new(FollowFile { file }), Some(idle))
         }
     };
-    let queued = args.drop_when_late && !matches!(source, SourceSpec::Udp(_));
+    let queued = options.drop_when_late && !matches!(source, SourceSpec::Udp(_));
     let inner: Box<dyn Read + Send> = if queued {
         Box::new(Queued::new(QueueFrom::Lines(inner), dropped.clone()))
     } else {

@@ -30,6 +30,30 @@ pub(crate) fn colormap(v: f64) -> [u8; 3] {
     [c(0), c(1), c(2)]
 }
 
+/// An RGB image (`3 · columns · rows` bytes, row-major from the top) of spectra side by side:
+/// column `c` is `columns[c]`, its bin 0 at the bottom; the colour is [`colormap`] of the
+/// amplitude in dB re the largest of all, over `range_db` (black) to 0 dB.
+pub(crate) fn db_image(columns: &[&[f64]], rows: usize, range_db: f64) -> Vec<u8> {
+    let cols = columns.len();
+    let peak = columns
+        .iter()
+        .flat_map(|c| c.iter())
+        .fold(0.0f64, |m, &a| m.max(a));
+    let mut pixels = vec![0u8; 3 * cols * rows];
+    for (c, column) in columns.iter().enumerate() {
+        for (b, &a) in column.iter().enumerate().take(rows) {
+            let db = if peak > 0.0 && a > 0.0 {
+                20.0 * (a / peak).log10()
+            } else {
+                -range_db
+            };
+            let at = 3 * ((rows - 1 - b) * cols + c);
+            pixels[at..at + 3].copy_from_slice(&colormap(1.0 + db / range_db));
+        }
+    }
+    pixels
+}
+
 pub(crate) fn time_column(times: impl IntoIterator<Item = f64>) -> TimeColumn {
     TimeColumn::new_duration_secs(TIMELINE, times)
 }

@@ -11,7 +11,7 @@
 //! cleared), `/orbit/{probes,twin}` the orbits of the last 2000 samples in mm (static, replaced at
 //! every chunk). The schema is `docs/recording-schema.md`'s "Live" table.
 
-use crate::common::{colormap, rgb, send_scalars, style_series, time_column, RecResult, TIMELINE};
+use crate::common::{db_image, rgb, send_scalars, style_series, time_column, RecResult, TIMELINE};
 use crate::rrd_file::{Footer, Live, RecordingName, RrdStream};
 use crate::writer::{PendingFile, RecordingError, GIT_COMMIT, VERSION};
 use rerun::blueprint::{
@@ -47,7 +47,8 @@ pub const TF_EVERY: usize = 20;
 /// The map's colour range below its largest amplitude \[dB\].
 const TF_DB_RANGE: f64 = 60.0;
 
-const SERIES: [(&str, &str, [u8; 3]); 21] = [
+/// The sample series: path, legend, colour.
+const SERIES: [(&str, &str, [u8; 3]); 7] = [
     ("/probes/x", "probe X [m]", [200, 200, 200]),
     ("/probes/y", "probe Y [m]", [150, 150, 150]),
     ("/twin/x", "twin X [m]", [214, 39, 40]),
@@ -55,51 +56,82 @@ const SERIES: [(&str, &str, [u8; 3]); 21] = [
     ("/residual/x", "residual X [m]", [214, 39, 40]),
     ("/residual/y", "residual Y [m]", [31, 119, 180]),
     ("/speed", "measured speed [rad/s]", [90, 90, 90]),
-    ("/indicators/one_x", "1X [m]", [214, 39, 40]),
+];
+
+/// An indicator series: path, legend, colour and its value in a window's indicators.
+type IndicatorSeries = (&'static str, &'static str, [u8; 3], fn(&Indicators) -> f64);
+
+/// The indicator series, styled once and sent 16 windows at a time.
+const INDICATOR_SERIES: [IndicatorSeries; 14] = [
+    ("/indicators/one_x", "1X [m]", [214, 39, 40], |i| i.one_x_m),
     (
         "/indicators/non_synchronous",
         "non-synchronous [m RMS]",
         [120, 70, 30],
+        |i| i.non_synchronous_m,
     ),
-    ("/indicators/half_x", "½X/1X", [148, 103, 189]),
-    ("/indicators/two_x", "2X/1X", [44, 160, 44]),
-    ("/indicators/three_x", "3X/1X", [23, 190, 207]),
+    ("/indicators/half_x", "½X/1X", [148, 103, 189], |i| {
+        i.half_x_ratio
+    }),
+    ("/indicators/two_x", "2X/1X", [44, 160, 44], |i| {
+        i.two_x_ratio
+    }),
+    ("/indicators/three_x", "3X/1X", [23, 190, 207], |i| {
+        i.three_x_ratio
+    }),
     (
         "/indicators/backward",
         "backward/forward 1X",
         [255, 127, 14],
+        |i| i.backward_ratio,
     ),
     (
         "/indicators/residual_peak",
         "residual peak [m]",
         [200, 40, 40],
+        |i| i.residual_peak_m,
     ),
     (
         "/indicators/residual_rms",
         "residual RMS [m]",
         [140, 40, 40],
+        |i| i.residual_rms_m,
     ),
     (
         "/indicators/impact",
         "impact: acceleration crest factor",
         [240, 200, 40],
+        |i| i.impact_crest,
     ),
-    ("/indicators/one_x_twin", "twin's 1X [m]", [31, 119, 180]),
-    ("/indicators/one_x_phase", "1X phase [rad]", [214, 39, 40]),
+    (
+        "/indicators/one_x_twin",
+        "twin's 1X [m]",
+        [31, 119, 180],
+        |i| i.twin_one_x_m,
+    ),
+    (
+        "/indicators/one_x_phase",
+        "1X phase [rad]",
+        [214, 39, 40],
+        |i| i.one_x_phase_rad,
+    ),
     (
         "/indicators/one_x_phase_twin",
         "twin's 1X phase [rad]",
         [31, 119, 180],
+        |i| i.twin_one_x_phase_rad,
     ),
     (
         "/indicators/one_x_amplitude_drift",
         "1X amplitude drift [-]",
         [44, 160, 44],
+        |i| i.one_x_amplitude_drift,
     ),
     (
         "/indicators/one_x_phase_drift",
         "1X phase drift [rad]",
         [255, 127, 14],
+        |i| i.one_x_phase_drift_rad,
     ),
 ];
 
@@ -199,6 +231,9 @@ impl LiveRecorder {
             for (path, label, [r, g, b]) in &SERIES {
                 style_series(rec, path, label, rgb(*r, *g, *b))?;
             }
+            for (path, label, [r, g, b], _) in &INDICATOR_SERIES {
+                style_series(rec, path, label, rgb(*r, *g, *b))?;
+            }
             rec.log_static(
                 "/about",
                 &rerun::TextDocument::from_markdown(format!(
@@ -283,24 +318,12 @@ impl LiveRecorder {
         if cols == 0 || rows == 0 || self.tf.iter().any(|c| c.amplitude_m.len() != rows) {
             return Ok(());
         }
-        let peak = self
-            .tf
+        let spectra: Vec<&[f64]> = self.tf.iter().map(|c| c.amplitude_m.as_slice()).collect();
+        let pixels = db_image(&spectra, rows, TF_DB_RANGE);
+        let peak = spectra
             .iter()
-            .flat_map(|c| c.amplitude_m.iter())
+            .flat_map(|c| c.iter())
             .fold(0.0f64, |m, &a| m.max(a));
-        let mut pixels = vec![0u8; 3 * cols * rows];
-        for (c, col) in self.tf.iter().enumerate() {
-            for (b, &a) in col.amplitude_m.iter().enumerate() {
-                let db = if peak > 0.0 && a > 0.0 {
-                    20.0 * (a / peak).log10()
-                } else {
-                    -TF_DB_RANGE
-                };
-                let y = rows - 1 - b;
-                pixels[3 * (y * cols + c)..3 * (y * cols + c) + 3]
-                    .copy_from_slice(&colormap(1.0 + db / TF_DB_RANGE));
-            }
-        }
         let (first, last) = (
             self.tf.front().map_or(0.0, |c| c.t),
             self.tf.back().map_or(0.0, |c| c.t),
@@ -415,57 +438,11 @@ impl LiveRecorder {
         let rec = self.stream.rec();
         let v = std::mem::take(&mut self.indicators);
         let t: Vec<f64> = v.iter().map(|i| i.t).collect();
-        let col = |f: &dyn Fn(&Indicators) -> f64| v.iter().map(f).collect::<Vec<f64>>();
         (|| -> RecResult {
-            send_scalars(rec, "/indicators/one_x", &t, &col(&|i| i.one_x_m))?;
-            send_scalars(
-                rec,
-                "/indicators/non_synchronous",
-                &t,
-                &col(&|i| i.non_synchronous_m),
-            )?;
-            send_scalars(rec, "/indicators/half_x", &t, &col(&|i| i.half_x_ratio))?;
-            send_scalars(rec, "/indicators/two_x", &t, &col(&|i| i.two_x_ratio))?;
-            send_scalars(rec, "/indicators/three_x", &t, &col(&|i| i.three_x_ratio))?;
-            send_scalars(rec, "/indicators/backward", &t, &col(&|i| i.backward_ratio))?;
-            send_scalars(
-                rec,
-                "/indicators/residual_peak",
-                &t,
-                &col(&|i| i.residual_peak_m),
-            )?;
-            send_scalars(
-                rec,
-                "/indicators/residual_rms",
-                &t,
-                &col(&|i| i.residual_rms_m),
-            )?;
-            send_scalars(rec, "/indicators/impact", &t, &col(&|i| i.impact_crest))?;
-            send_scalars(rec, "/indicators/one_x_twin", &t, &col(&|i| i.twin_one_x_m))?;
-            send_scalars(
-                rec,
-                "/indicators/one_x_phase",
-                &t,
-                &col(&|i| i.one_x_phase_rad),
-            )?;
-            send_scalars(
-                rec,
-                "/indicators/one_x_phase_twin",
-                &t,
-                &col(&|i| i.twin_one_x_phase_rad),
-            )?;
-            send_scalars(
-                rec,
-                "/indicators/one_x_amplitude_drift",
-                &t,
-                &col(&|i| i.one_x_amplitude_drift),
-            )?;
-            send_scalars(
-                rec,
-                "/indicators/one_x_phase_drift",
-                &t,
-                &col(&|i| i.one_x_phase_drift_rad),
-            )?;
+            for (path, _, _, value) in &INDICATOR_SERIES {
+                let column: Vec<f64> = v.iter().map(value).collect();
+                send_scalars(rec, path, &t, &column)?;
+            }
             Ok(())
         })()
         .map_err(|source| RecordingError::from_write(self.stream.target_path(), source))

@@ -6,7 +6,7 @@
 //! `/sweep/waterfall/image` the amplitude spectra of X (columns: speeds, rows: frequency, dB),
 //! `/sweep/notes` how to read them.
 
-use crate::common::colormap;
+use crate::common::db_image;
 use crate::common::rgb;
 use crate::rrd_file::{write_rrd_atomically, Live, RecordingName};
 use crate::writer::{RecordingError, GIT_COMMIT, VERSION};
@@ -70,23 +70,8 @@ pub fn write_sweep_recording(
                 columns.first().map_or(0, |c| c.spectrum.len()),
             );
             if cols > 0 && bins > 0 {
-                let peak = columns
-                    .iter()
-                    .flat_map(|c| c.spectrum.iter())
-                    .fold(0.0f64, |m, &a| m.max(a));
-                let mut pixels = vec![0u8; 3 * cols * bins];
-                for (c, col) in columns.iter().enumerate() {
-                    for (b, &a) in col.spectrum.iter().enumerate().take(bins) {
-                        let db = if peak > 0.0 && a > 0.0 {
-                            20.0 * (a / peak).log10()
-                        } else {
-                            -WATERFALL_DB_RANGE
-                        };
-                        let y = bins - 1 - b;
-                        pixels[3 * (y * cols + c)..3 * (y * cols + c) + 3]
-                            .copy_from_slice(&colormap(1.0 + db / WATERFALL_DB_RANGE));
-                    }
-                }
+                let spectra: Vec<&[f64]> = columns.iter().map(|c| c.spectrum).collect();
+                let pixels = db_image(&spectra, bins, WATERFALL_DB_RANGE);
                 rec.log_static(
                     "/sweep/waterfall/image",
                     &rerun::Image::from_rgb24(pixels, [cols as u32, bins as u32]),
