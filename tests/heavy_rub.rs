@@ -49,8 +49,9 @@ fn max_radius(out: &RunOutput) -> f64 {
 /// (drive work − dissipation − stored change) that closes within 1 % of the drive work; they agree
 /// with each other (measured: frequency within 1.31 %, mean radius within 3.8 %, both at 50 µm)
 /// and whirl within 7 % below √(1 + β) f_n (measured −6.4 % at 300 µm, +0.2 % at 50 µm). The
-/// segmented shaft whirls backward from 50 to 200 µm and at 300 µm; at 250 µm its contact stays
-/// intermittent (a 0.2 mm mean orbit) and the sense of its orbit is not settled in 1 s.
+/// segmented shaft whirls backward at all six clearances (425–796 Hz, 0.59–0.94 mm mean orbit):
+/// its disc rocks against the casing's corners (tilts to 0.05 rad at 200 rad/s, measured), which
+/// the lumped models cannot; the whirl is chaotic and its figures depend on the step.
 fn heavy_rub(clearance: f64) {
     let mut lumped = Vec::new();
     for (name, kind) in [
@@ -88,7 +89,7 @@ fn heavy_rub(clearance: f64) {
         if kind != ModelKind::Segmented {
             assert!(f < 0.0, "{name}: the whirl is not backward ({f} Hz)");
             // Measured: at most 0.09 % (reference), 0.33 % (multibody). The segmented shaft's
-            // balance does not close yet (−8.6 % to +9.6 %): printed, not asserted.
+            // balance does not close yet (−5.2 % to +12.2 %): printed, not asserted.
             assert!(
                 residual.abs() < 0.01,
                 "{name}: the energy balance misses by {residual:+.5} of the drive work"

@@ -61,6 +61,9 @@ pub struct StationKinematics {
     /// \[-\] (zero for the lumped shaft, whose sections stay upright; the segmented shaft's
     /// sections tilt with its bending).
     pub tilt: [f64; 2],
+    /// The horizontal part (x, y) of the section's angular velocity in the world frame [rad/s]:
+    /// its tilting rate (zero for the lumped shaft).
+    pub tilt_rate: [f64; 2],
 }
 
 impl StationKinematics {
@@ -68,6 +71,18 @@ impl StationKinematics {
     pub fn axis(&self) -> Vector3<f64> {
         let [x, y] = self.tilt;
         Vector3::new(x, y, (1.0 - x * x - y * y).max(0.0).sqrt())
+    }
+
+    /// The section's angular velocity in the world frame [rad/s]: the tilting rate and the spin
+    /// rate about its axis (ω·axis = `spin_rate`).
+    pub fn angular_velocity(&self) -> Vector3<f64> {
+        let axis = self.axis();
+        let [wx, wy] = self.tilt_rate;
+        if axis.z <= 0.0 {
+            return axis * self.spin_rate + Vector3::new(wx, wy, 0.0);
+        }
+        let wz = (self.spin_rate - wx * axis.x - wy * axis.y) / axis.z;
+        Vector3::new(wx, wy, wz)
     }
 }
 
@@ -146,6 +161,7 @@ impl LumpedShaft {
             angle: q.theta,
             spin_rate: q.theta_rate,
             tilt: [0.0; 2],
+            tilt_rate: [0.0; 2],
         };
         out[Station::Disc as usize] = StationKinematics {
             position: ez * self.disc_height + q.disc,
@@ -153,6 +169,7 @@ impl LumpedShaft {
             angle: q.phi,
             spin_rate: q.phi_rate,
             tilt: [0.0; 2],
+            tilt_rate: [0.0; 2],
         };
         let s = self.rub_screw_shape;
         out[Station::RubScrew as usize] = StationKinematics {
@@ -165,6 +182,7 @@ impl LumpedShaft {
             angle: q.phi,
             spin_rate: q.phi_rate,
             tilt: [0.0; 2],
+            tilt_rate: [0.0; 2],
         };
         out[Station::Bit as usize] = StationKinematics {
             position: Vector3::new(0.0, 0.0, q.disc.z),
@@ -172,6 +190,7 @@ impl LumpedShaft {
             angle: q.phi,
             spin_rate: q.phi_rate,
             tilt: [0.0; 2],
+            tilt_rate: [0.0; 2],
         };
     }
 

@@ -214,7 +214,9 @@ impl Rub {
     }
 
     /// The station's body: spinning about z, tilted onto the section's axis when it is tilted
-    /// (the segmented shaft), with the spin rate about that axis.
+    /// (the segmented shaft), with the section's whole angular velocity (its spin about that
+    /// axis and its tilting rate: the rim of a rocking disc slides axially at the tilting rate
+    /// times its radius).
     fn body(k: &StationKinematics) -> BodyState {
         let upright = BodyState::spinning(
             to_glam(&k.position),
@@ -229,7 +231,7 @@ impl Rub {
         BodyState {
             rotation: parry3d_f64::math::Rotation::from_rotation_arc(GVector::Z, axis)
                 * upright.rotation,
-            angular_velocity: axis * k.spin_rate,
+            angular_velocity: to_glam(&k.angular_velocity()),
             ..upright
         }
     }
@@ -354,5 +356,45 @@ impl ForceElement for Rub {
             f.force += far.force;
         }
         out.rubs.push((self.pair, f));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+    use super::*;
+    use crate::model::RunSpec;
+    use crate::{ModelKind, Scenario};
+
+    /// A tilted disc rocking at ω_t = (0, w, 0) while it spins at Ω, pressed into the casing at
+    /// its corner: the rim slides with the spin's R Ω circumferentially and −w R axially (ω × r,
+    /// r ≈ R x̂ from the axis), the friction opposes that slip (measured within 0.5 % of both).
+    /// Without the tilting rate in the station's angular velocity the axial slip was zero.
+    #[test]
+    fn a_rocking_disc_slides_axially_at_its_rim() {
+        let text = "preset = \"bench\"\n[casing]\nclearance = 1e-4\n\
+                    [simulation]\nmodel = \"segmented\"\ndt = 1.25e-5\n";
+        let scenario = Scenario::from_toml(text, "test", "test").unwrap();
+        let spec = RunSpec::new(&scenario, Some(ModelKind::Segmented)).unwrap();
+        let rub = Rub::new(spec.rig(), spec.geometry(), RubPair::Casing);
+        let p = spec.rig().params();
+        let (radius, spin, rock) = (p.disc.radius, 160.0, 200.0);
+        let tilt = 0.01f64;
+        let mut stations = StationSet::default();
+        stations[Station::Disc as usize] = StationKinematics {
+            position: Vector3::new(2.0e-4, 0.0, p.disc.height),
+            velocity: Vector3::zeros(),
+            angle: 0.0,
+            spin_rate: spin,
+            tilt: [tilt.sin(), 0.0],
+            tilt_rate: [0.0, rock],
+        };
+        let f = rub.evaluate(&stations);
+        assert!(f.in_contact(), "gap {}", f.gap);
+        let (along, axial) = (f.slip.y, f.slip.z);
+        println!("slip circumferential {along:.5} m/s, axial {axial:.5} m/s");
+        assert!((along / (spin * radius) - 1.0).abs() < 0.02, "{along}");
+        assert!((axial / (-rock * radius) - 1.0).abs() < 0.02, "{axial}");
+        assert!(f.friction.dot(&f.slip) < 0.0);
     }
 }

@@ -146,14 +146,13 @@ pub struct ArticulatedShaft {
     free: Pass,
     unit: Pass,
     /// The responses to unit forces at a point (`PointImpulse::velocity_per_force`, solved down
-    /// to the point's link only) and their world directions.
+    /// to the point's link only).
     point_units: [Pass; 2],
-    point_dirs: [V3; 2],
     /// The resolved contact forces of the step, by link (in its frame, about its origin), which
-    /// `apply_contact_forces` takes into the step in one pass; and what they add to the
-    /// accelerations of the links at and above their own, for the next contacts' predictions.
+    /// `apply_contact_forces` takes into the step in one pass, and the deepest link they load
+    /// (the next contacts' predictions solve down to it).
     contact_load: Vec<Force>,
-    contact_acc: Vec<Motion>,
+    contact_deepest: usize,
     contact_pending: bool,
     /// The prepared step \[s\].
     h: f64,
@@ -265,9 +264,8 @@ impl ArticulatedShaft {
             free: Pass::new(n + TOP),
             unit: Pass::new(n + TOP),
             point_units: [Pass::new(n + TOP), Pass::new(n + TOP)],
-            point_dirs: [V3::zeros(); 2],
             contact_load: vec![Force::default(); n + TOP],
-            contact_acc: vec![Motion::default(); n + TOP],
+            contact_deepest: 0,
             contact_pending: false,
             h: 0.0,
             prepared: false,
@@ -363,12 +361,14 @@ impl ArticulatedShaft {
     fn point_kinematics(&self, k: usize, local: V3, angle: f64) -> StationKinematics {
         let l = &self.links[k];
         let axis = l.world_from_body.column(2).into_owned();
+        let w = l.world_from_body * l.vel.w;
         StationKinematics {
             position: l.origin_in_world + l.world_from_body * local,
             velocity: l.world_from_body * (l.vel.v + l.vel.w.cross(&local)),
             angle,
             spin_rate: l.vel.w.z,
             tilt: [axis.x, axis.y],
+            tilt_rate: [w.x, w.y],
         }
     }
 

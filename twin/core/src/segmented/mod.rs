@@ -386,3 +386,94 @@ pub fn build(
         SegmentedSolver::Rapier => Box::new(SegmentedMultibody::from_layout(layout, dt)?),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+    use super::*;
+    use crate::model::RunSpec;
+    use crate::stations::StationKinematics;
+    use crate::{ModelKind, Scenario};
+    use nalgebra::{Rotation3, Unit};
+
+    type V3 = Vector3<f64>;
+
+    /// The section's rotation from its kinematics: swung onto its axis, turned by its angle.
+    fn rotation(k: &StationKinematics) -> Rotation3<f64> {
+        let swing =
+            Rotation3::rotation_between(&V3::z(), &k.axis()).unwrap_or_else(Rotation3::identity);
+        swing * Rotation3::from_axis_angle(&Unit::new_normalize(V3::z()), k.angle)
+    }
+
+    /// The velocity-level friction's premise: a point of the disc's rim, at the corner of a
+    /// tilted, whirling, spinning disc, ends the step with the velocity `PointImpulse` predicted
+    /// for it (free motion plus the response to the force added). The material point after the
+    /// step is carried by the section's rotation over the step, and its velocity is the station's
+    /// plus ω × its arm (the station's whole angular velocity, tilting rate included). Measured:
+    /// 1.23e-4 m/s for the articulated solver at its 6.3 m/s surface speed (1.33e-2 m/s before
+    /// its prediction took the turn of the body's frame over the step, ω × v h); 1.37e-2 m/s for
+    /// the rapier solver, whose prediction leaves out the step's free motion.
+    #[test]
+    fn a_rim_point_ends_the_step_at_the_predicted_velocity() {
+        let text =
+            "preset = \"bench\"\n[casing]\nclearance = 0.03\n[rub_screw]\nclearance = 0.02\n\
+                    [drive]\nprofile = \"constant\"\nspeed_rpm = 1600.0\n\
+                    [simulation]\nmodel = \"segmented\"\nduration = 0.1\ndt = 1.25e-5\n\
+                    [simulation.initial]\nx = 3e-4\nvx = 0.2\n";
+        let scenario = Scenario::from_toml(text, "test", "test").unwrap();
+        let spec = RunSpec::new(&scenario, Some(ModelKind::Segmented)).unwrap();
+        let (h, omega) = (spec.sim().dt, 1600.0 * std::f64::consts::TAU / 60.0);
+        let p = spec.rig().params();
+        let (radius, half) = (p.disc.radius, 0.5 * p.disc.thickness);
+        for solver in [SegmentedSolver::Articulated, SegmentedSolver::Rapier] {
+            let mut shaft = build(solver, spec.rig(), spec.drive(), h, 21).unwrap();
+            let q0 = LumpedState {
+                disc: V3::new(3e-4, 0.0, 0.0),
+                disc_velocity: V3::new(0.2, 0.0, 0.0),
+                theta_rate: omega,
+                phi_rate: omega,
+                ..LumpedState::default()
+            };
+            shaft.set_state(&q0).unwrap();
+            let mut stations = StationSet::default();
+            let wrenches = WrenchSet::default();
+            let mut worst = 0.0f64;
+            for n in 0..2000 {
+                let next = Some(omega * (n + 1) as f64 * h);
+                shaft.kinematics(&mut stations);
+                shaft.apply(&stations, &wrenches);
+                shaft.begin_step(next, h).unwrap();
+                if n % 100 != 99 {
+                    shaft.step(next, h).unwrap();
+                    continue;
+                }
+                let before = stations[Station::Disc as usize];
+                let axis = before.axis();
+                let radial = (V3::x() - axis * axis.x).normalize();
+                let point = before.position + radial * radius + axis * half;
+                let normal = V3::new(radial.x, radial.y, 0.0).normalize();
+                let dirs = crate::forces::slip_friction::tangent_basis(&normal);
+                let free = shaft.predicted_velocity(Station::Disc, &point);
+                let per = shaft.velocity_per_force(Station::Disc, &point, &dirs);
+                let force = dirs[0] * 40.0 - dirs[1] * 15.0;
+                shaft.add_force(Station::Disc, &point, &force);
+                let predicted = free + per[0] * 40.0 - per[1] * 15.0;
+                shaft.step(next, h).unwrap();
+                shaft.kinematics(&mut stations);
+                let after = stations[Station::Disc as usize];
+                let turn = rotation(&after) * rotation(&before).inverse();
+                let arm = turn * (point - before.position);
+                let actual = after.velocity + after.angular_velocity().cross(&arm);
+                worst = worst.max((actual - predicted).norm());
+            }
+            println!("{solver:?}: worst prediction error {worst:.3e} m/s");
+            // The rapier solver's point motion is the velocity now plus the resolved forces'
+            // (its free motion enters the friction one step later): first order in the step.
+            let bound = match solver {
+                SegmentedSolver::Articulated => 5e-4,
+                SegmentedSolver::Rapier => 2e-2,
+            };
+            assert!(worst < bound, "{solver:?}: {worst} m/s");
+        }
+    }
+}

@@ -377,6 +377,7 @@ impl SegmentedMultibody {
             angle,
             spin_rate: rb.angvel().dot(axis),
             tilt: [axis.x, axis.y],
+            tilt_rate: [rb.angvel().x, rb.angvel().y],
         }
     }
 
@@ -408,6 +409,7 @@ impl SegmentedDynamics for SegmentedMultibody {
             angle: theta,
             spin_rate: theta_rate,
             tilt: [0.0; 2],
+            tilt_rate: [0.0; 2],
         };
         let dp = self.layout.disc_point;
         out[Station::Disc as usize] =

@@ -33,6 +33,7 @@ impl SegmentedDynamics for ArticulatedShaft {
             angle: self.theta,
             spin_rate: self.theta_rate,
             tilt: [0.0; 2],
+            tilt_rate: [0.0; 2],
         };
         let dp = lay.disc_point;
         out[Station::Disc as usize] = self.point_kinematics(
@@ -159,7 +160,7 @@ impl SegmentedDynamics for ArticulatedShaft {
     fn begin_step(&mut self, theta_next: Option<f64>, dt: f64) -> Result<()> {
         self.free_motion(self.motor_acc(theta_next, dt), dt)?;
         self.contact_load.fill(Force::default());
-        self.contact_acc.fill(Motion::default());
+        self.contact_deepest = 0;
         self.contact_pending = false;
         self.h = dt;
         self.prepared = true;

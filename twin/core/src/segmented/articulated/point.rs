@@ -43,25 +43,51 @@ impl ArticulatedShaft {
         self.unit = pass;
         self.contact_pending = false;
     }
+
+    /// The body acceleration of link k from the contact forces resolved so far in the step: one
+    /// pass down to the deepest link that carries one of them or k (exact: no load below it).
+    fn contact_motion(&mut self, k: usize) -> Motion {
+        let last = self.contact_deepest.max(k);
+        let mut pass = std::mem::take(&mut self.unit);
+        pass.u[..=last].fill(V3::zeros());
+        for (pa, load) in pass.pa[..=last].iter_mut().zip(&self.contact_load) {
+            *pa = Force {
+                n: -load.n,
+                f: -load.f,
+            };
+        }
+        let held = self.layout.prescribed.then_some(0.0);
+        self.solve(&mut pass, Motion::default(), held, false, last);
+        let a = pass.acc[k];
+        self.unit = pass;
+        a
+    }
 }
 
-/// The articulated solver's point motion: the step's free accelerations (`begin_step`) give the
-/// predicted velocity, a unit load at the point its response (the articulated inertias of the
-/// step, no velocity terms, base and a prescribed motor at rest; solved down to the point's link
-/// only), and the resolved forces go into the step together (`apply_contact_forces`). A later
-/// contact's prediction sees the earlier forces exactly on its own link and above it; on a link
-/// lower down the chain, in the step only.
+/// The articulated solver's point motion: the step's free accelerations (`begin_step`) and the
+/// contact forces resolved so far (one pass down to the deepest link they or the point load: exact)
+/// give the predicted velocity, a unit load at the point its response (the articulated inertias of
+/// the step, no velocity terms, base and a prescribed motor at rest; solved down to the point's
+/// link only, exact for a load there), and the resolved forces go into the step together
+/// (`apply_contact_forces`). Each contact thus sees the ones before it exactly, and every
+/// friction impulse dissipates.
 impl PointImpulse for ArticulatedShaft {
     fn predicted_velocity(&mut self, station: Station, point: &V3) -> V3 {
         let k = self.station_link(station);
         let r = self.local_point(k, point);
+        let mut a = self.free.acc[k];
+        if self.contact_pending {
+            a = a.add(&self.contact_motion(k));
+        }
         let l = &self.links[k];
-        let a = self.free.acc[k].add(&self.contact_acc[k]);
         let m = Motion {
             w: l.vel.w + a.w * self.h,
             v: l.vel.v + a.v * self.h,
         };
-        self.point_motion(k, &m, &r)
+        // The body's frame turns with it over the step: the point's world velocity changes by
+        // ω × v besides the change of its body-frame components (the spatial acceleration).
+        let now = l.vel.v + l.vel.w.cross(&r);
+        self.point_motion(k, &m, &r) + l.world_from_body * (l.vel.w.cross(&now) * self.h)
     }
 
     fn velocity_per_force(&mut self, station: Station, point: &V3, dirs: &[V3; 2]) -> [V3; 2] {
@@ -90,7 +116,6 @@ impl PointImpulse for ArticulatedShaft {
             );
             self.point_units[i] = pass;
         }
-        self.point_dirs = *dirs;
         out
     }
 
@@ -100,15 +125,7 @@ impl PointImpulse for ArticulatedShaft {
         let f = self.links[k].world_from_body.tr_mul(force);
         let load = &mut self.contact_load[k];
         *load = load.add(&Force { n: r.cross(&f), f });
+        self.contact_deepest = self.contact_deepest.max(k);
         self.contact_pending = true;
-        // The links at and above k, where the truncated unit passes are exact.
-        for i in 0..2 {
-            let c = self.point_dirs[i].dot(force);
-            let unit = &self.point_units[i];
-            for (a, u) in self.contact_acc[..=k].iter_mut().zip(&unit.acc) {
-                a.w += u.w * c;
-                a.v += u.v * c;
-            }
-        }
     }
 }
