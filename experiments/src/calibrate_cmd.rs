@@ -334,9 +334,23 @@ pub fn run(
     let (n, dt) = (info.samples, info.dt);
     let step = (n / 400).max(1);
     let mut points: Vec<[f64; 2]> = Vec::with_capacity(n / step + 2);
-    probes.pass(&mut |k, _, _, speed| {
+    // The record's first stretch (three decay times of the fitted mode, or ten of its periods if
+    // longer; at most 2 s), for the state it starts in.
+    let omega_n = (fitted.stiffness / fitted.mass).sqrt();
+    let zeta = fitted.damping / (2.0 * (fitted.stiffness * fitted.mass).sqrt());
+    let stretch = (3.0 / (zeta * omega_n))
+        .max(10.0 * std::f64::consts::TAU / omega_n)
+        .min(2.0);
+    let head = ((stretch / dt) as usize + 1).min(n);
+    let mut first: [Vec<f64>; 2] = [Vec::with_capacity(head), Vec::with_capacity(head)];
+    let (ox, oy) = (a.probe.offset_x, a.probe.offset_y);
+    probes.pass(&mut |k, x, y, speed| {
         if k % step == 0 || k + 1 == n {
             points.push([k as f64 * dt, speed / twin::model::RPM]);
+        }
+        if k < head {
+            first[0].push(x - ox);
+            first[1].push(y - oy);
         }
         Ok(())
     })?;
@@ -346,6 +360,25 @@ pub fn run(
     rerun_scenario.simulation.sample_dt = Some(dt);
     rerun_scenario.simulation.duration = (n - 1) as f64 * dt;
     rerun_scenario.simulation.model = twin::ModelKind::Multibody;
+    // The state the record starts in: the twin from rest over the first stretch, and the free
+    // response of the fitted mode that makes up the difference (least squares over the stretch).
+    if head >= 2 && zeta < 1.0 {
+        let mut from_rest = rerun_scenario.clone();
+        from_rest.simulation.duration = (head - 1) as f64 * dt;
+        let out = twin::sim::run(&RunSpec::new(&from_rest, None)?, &mut |_| {})
+            .context("running the calibrated twin from rest")?;
+        let s = &out.signals;
+        let residual = |record: &[f64], twin: &[f64]| -> Vec<f64> {
+            record.iter().zip(twin).map(|(r, t)| r - t).collect()
+        };
+        if let (Some([x, vx]), Some([y, vy])) = (
+            twin_calibrate::start_from_residual(&residual(&first[0], &s.x), dt, omega_n, zeta),
+            twin_calibrate::start_from_residual(&residual(&first[1], &s.y), dt, omega_n, zeta),
+        ) {
+            let initial = &mut rerun_scenario.simulation.initial;
+            (initial.x, initial.vx, initial.y, initial.vy) = (x, vx, y, vy);
+        }
+    }
     let rerun_spec = RunSpec::new(&rerun_scenario, None)?;
     let overlay = rerun_alongside(&probes, rerun_spec, (a.probe.offset_x, a.probe.offset_y))?;
     let rerun_relative_rms = overlay.relative_rms();
@@ -357,8 +390,9 @@ pub fn run(
         drive: &'a DriveSpec,
         simulation: &'a twin::scenario::SimulationSpec,
     }
-    // The record's operating conditions: its speed profile, duration and sample rate, so that
-    // `rig run` of the calibrated scenario is the recorded experiment (in the base's model).
+    // The record's operating conditions: its speed profile, duration, sample rate and the state it
+    // starts in, so that `rig run` of the calibrated scenario is the recorded experiment (in the
+    // base's model).
     let mut simulation = rerun_scenario.simulation.clone();
     simulation.model = scenario.simulation.model;
     if simulation.model == twin::ModelKind::Segmented {

@@ -404,17 +404,21 @@ fn calibrate_streams_the_file_and_fits_as_the_record_in_memory() {
     assert!(worst < 1e-12, "{worst:e}");
 }
 
-/// A record made outside the twin: a Jeffcott rotor (m ẍ + c ẋ + k x = m_u e (φ̇² cos φ + φ̈ sin φ),
-/// the same in y) integrated here with RK4 at 10 µs, run up 0 → 1600 rpm in 6 s and held to 8 s,
-/// sampled at 2 kHz with 30 dB of noise. The calibrated scenario takes the record's speed profile,
-/// duration and sample rate, so that `rig run` of it is the recorded experiment; the imbalance
-/// goes back as a mass at the base's radius.
-#[test]
-fn the_calibrated_scenario_replays_a_record_made_outside_the_twin() {
-    let dir = tempfile::tempdir().unwrap();
+/// The truth of a record made outside the twin: a Jeffcott rotor
+/// (m ẍ + c ẋ + k x = m_u e (φ̇² cos φ + φ̈ sin φ), the same in y) integrated here with RK4 at 10 µs, run up 0 → 1600 rpm in 6 s and
+/// held to 8 s: the bench's lumped rotor with k × 1.1, ζ = 0.035 and m_u e = 1.22e-4 kg m (3.2 g
+/// at 38 mm: beyond the disc's 37.5 mm if the radius had to carry it). Written to `outside.csv`
+/// at 2 kHz with 30 dB of noise; returns the noise-free samples (t, x, y), their RMS radius, the
+/// lateral mass and m_u e.
+struct Outside {
+    truth: Vec<(f64, f64, f64)>,
+    rms: f64,
+    mass: f64,
+    mue: f64,
+}
+
+fn outside_record(dir: &std::path::Path) -> Outside {
     let bench = twin::presets::bench();
-    // the truth: the bench's lumped rotor with k × 1.1, ζ = 0.035 and m_u e = 1.22e-4 kg m (3.2 g
-    // at 38 mm: beyond the disc's 37.5 mm if the radius had to carry it)
     let m = bench.disc.mass + bench.imbalance.mass;
     let k = 1.1 * bench.shaft.lateral_stiffness;
     let c = 2.0 * 0.035 * (k * m).sqrt();
@@ -464,7 +468,66 @@ fn the_calibrated_scenario_replays_a_record_made_outside_the_twin() {
         let (nx, ny) = (sigma * noise.normal(), sigma * noise.normal());
         writeln!(csv, "{t:e},{:e},{:e},{:e}", x + nx, y + ny, speed(t)).unwrap();
     }
-    std::fs::write(dir.path().join("outside.csv"), csv).unwrap();
+    std::fs::write(dir.join("outside.csv"), csv).unwrap();
+    Outside {
+        truth,
+        rms,
+        mass: m,
+        mue,
+    }
+}
+
+/// `rig run` of the calibrated scenario `cal.toml` against the noise-free samples `truth` (its
+/// rows in order from the first), with the probe offset the calibration reported: relative RMS
+/// of the twin's orbit error over the RMS radius `rms`, and the number of rows.
+fn rerun_error(dir: &std::path::Path, truth: &[(f64, f64, f64)], rms: f64) -> (f64, usize) {
+    let o = rig(
+        &[
+            "run",
+            "cal.toml",
+            "--quiet",
+            "--out",
+            "rerun.rrd",
+            "--csv",
+            "rerun.csv",
+        ],
+        dir,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rerun = std::fs::read_to_string(dir.join("rerun.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = rerun
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').take(3).map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("cal.json")).unwrap()).unwrap();
+    // the offset the fit found (none was put in) is the probes', not the rotor's
+    let off = &report["equation_error"]["probe_offset_m"];
+    let (ox, oy) = (off[0].as_f64().unwrap(), off[1].as_f64().unwrap());
+    let err = (rows
+        .iter()
+        .zip(truth)
+        .map(|(r, t)| (r[1] + ox - t.1).powi(2) + (r[2] + oy - t.2).powi(2))
+        .sum::<f64>()
+        / rows.len().min(truth.len()) as f64)
+        .sqrt();
+    (err / rms, rows.len())
+}
+
+/// The record of [`outside_record`]. The calibrated scenario takes the record's speed profile,
+/// duration and sample rate, so that `rig run` of it is the recorded experiment; the imbalance
+/// goes back as a mass at the base's radius.
+#[test]
+fn the_calibrated_scenario_replays_a_record_made_outside_the_twin() {
+    let dir = tempfile::tempdir().unwrap();
+    let bench = twin::presets::bench();
+    let Outside {
+        truth,
+        rms,
+        mass: m,
+        mue,
+    } = outside_record(dir.path());
     // the base: the bench at constant speed for 1 s (not the record's experiment)
     std::fs::write(dir.path().join("base.toml"), "preset = \"bench\"\n").unwrap();
     let o = rig(
@@ -495,40 +558,11 @@ fn the_calibrated_scenario_replays_a_record_made_outside_the_twin() {
         cal.rig.disc.mass
     );
     // rig run of the calibrated scenario is the recorded experiment
-    let o = rig(
-        &[
-            "run",
-            "cal.toml",
-            "--quiet",
-            "--out",
-            "rerun.rrd",
-            "--csv",
-            "rerun.csv",
-        ],
-        dir.path(),
-    );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let rerun = std::fs::read_to_string(dir.path().join("rerun.csv")).unwrap();
-    let rows: Vec<Vec<f64>> = rerun
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').take(3).map(|v| v.parse().unwrap()).collect())
-        .collect();
-    assert_eq!(rows.len(), truth.len());
+    let (relative, rows) = rerun_error(dir.path(), &truth, rms);
+    assert_eq!(rows, truth.len());
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("cal.json")).unwrap())
             .unwrap();
-    // the offset the fit found (none was put in) is the probes', not the rotor's
-    let off = &report["equation_error"]["probe_offset_m"];
-    let (ox, oy) = (off[0].as_f64().unwrap(), off[1].as_f64().unwrap());
-    let err = (rows
-        .iter()
-        .zip(&truth)
-        .map(|(r, t)| (r[1] + ox - t.1).powi(2) + (r[2] + oy - t.2).powi(2))
-        .sum::<f64>()
-        / truth.len() as f64)
-        .sqrt();
-    let relative = err / rms;
     let in_command = report["rerun_relative_rms"].as_f64().unwrap();
     println!(
         "rig run of the calibrated scenario against the noise-free record: relative RMS {relative:.4e}; \
@@ -539,4 +573,64 @@ fn the_calibrated_scenario_replays_a_record_made_outside_the_twin() {
     // noise alone is 0.0316 (the base scenario's own drive, 1600 rpm for 1 s, gave 2.04)
     assert!(relative < 0.02, "{relative}");
     assert!(in_command < 0.036, "{in_command}");
+}
+
+/// A window of the same record that starts in motion (4.0–5.5 s: the orbit growing towards the
+/// critical speed, 0.5 mm across): the calibrated scenario starts from the record's state at the
+/// window's first sample (X, Y and their rates: the free response of the fitted mode that makes
+/// up the difference between the record and the twin from rest over the first 0.59 s), so the
+/// rerun follows the record from the start instead of ringing in from rest.
+#[test]
+fn the_calibrated_scenario_starts_from_the_records_state() {
+    let dir = tempfile::tempdir().unwrap();
+    let Outside { truth, .. } = outside_record(dir.path());
+    std::fs::write(dir.path().join("base.toml"), "preset = \"bench\"\n").unwrap();
+    let o = rig(
+        &[
+            "calibrate",
+            "outside.csv",
+            "--from",
+            "4.0",
+            "--to",
+            "5.5",
+            "--scenario",
+            "base.toml",
+            "--fit",
+            "k0,damping,unbalance",
+            "--out",
+            "cal.toml",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let window: Vec<(f64, f64, f64)> = truth
+        .iter()
+        .copied()
+        .filter(|v| v.0 >= 4.0 - 1e-9 && v.0 <= 5.5 + 1e-9)
+        .collect();
+    let rms =
+        (window.iter().map(|v| v.1 * v.1 + v.2 * v.2).sum::<f64>() / window.len() as f64).sqrt();
+    let text = std::fs::read_to_string(dir.path().join("cal.toml")).unwrap();
+    let cal = twin::Scenario::from_toml(&text, "cal.toml", "cal").unwrap();
+    let start = cal.simulation.initial;
+    let (relative, rows) = rerun_error(dir.path(), &window, rms);
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("cal.json")).unwrap())
+            .unwrap();
+    let in_command = report["rerun_relative_rms"].as_f64().unwrap();
+    println!(
+        "window 4.0–5.5 s: initial X {:.4e} m, Y {:.4e} m, Ẋ {:.4e} m/s, Ẏ {:.4e} m/s (record {:.4e}, {:.4e}); \
+         rerun against the noise-free record: relative RMS {relative:.4e} over {rows} rows; \
+         against the noisy record: {in_command:.4e}",
+        start.x, start.y, start.vx, start.vy, window[0].1, window[0].2
+    );
+    assert!(rows + 1 >= window.len(), "{rows} rows");
+    // measured: X and Y 0.3 % and 1.0 % off the noise-free record's first sample; the rerun
+    // 6.26e-3 of the window's RMS from the noise-free record, 2.03e-2 from the noisy one (from
+    // rest, before: 4.80e-2 and 5.17e-2)
+    let scale = window[0].1.hypot(window[0].2);
+    assert!((start.x - window[0].1).abs() < 0.02 * scale, "{}", start.x);
+    assert!((start.y - window[0].2).abs() < 0.02 * scale, "{}", start.y);
+    assert!(relative < 0.03, "{relative}");
+    assert!(in_command < 0.03, "{in_command}");
 }

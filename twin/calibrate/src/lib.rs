@@ -112,6 +112,7 @@ mod record;
 mod simulation;
 mod spec;
 mod spectral;
+mod start;
 mod sums;
 #[cfg(test)]
 mod testkit;
@@ -124,6 +125,7 @@ pub use qp::{solve_lsq, solve_normal, LsqProblem, LsqSolution, QpError};
 pub use simulation::{relative_rms, simulate, Casing, SimulationOptions, SpeedProfile};
 pub use spec::{FitSpec, Known, RunoutModel};
 pub use spectral::{spectral_derivatives, LowPass};
+pub use start::start_from_residual;
 pub use sums::{NeweyWest, NormalEquations};
 /// The probe record the fits read (a [`twin_signal::probes::ProbeRecord`] with a speed column).
 #[doc(no_inline)]
