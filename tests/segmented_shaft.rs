@@ -7,7 +7,7 @@ use rig_tests::*;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 use twin::ModelKind;
-use twin_modal::{modes, FeBeam, Segmented, DEFAULT_SEGMENTS};
+use twin_modal::{modes, FeBeam, FeOptions, Segmented, DEFAULT_SEGMENTS};
 
 /// Hann-windowed DTFT magnitude of `v` (sampled at `dt`) at `f` \[Hz\], by direct summation.
 fn dtft(v: &[f64], dt: f64, f: f64) -> f64 {
@@ -86,7 +86,8 @@ fn hammer_tap_spectrum_shows_the_modal_frequencies() {
     let x: Vec<f64> = nodes.iter().map(|n| n[quarter][0]).collect();
     let shaft = twin::model::shaft_spec(spec.rig());
     let chain = rest_frequencies(&Segmented::new(&shaft, DEFAULT_SEGMENTS).unwrap());
-    let fe = rest_frequencies(&FeBeam::new(&shaft, 32).unwrap());
+    let fe =
+        rest_frequencies(&FeBeam::with_options(&shaft, 32, FeOptions::euler_bernoulli()).unwrap());
     let (mut worst_chain, mut worst_fe) = (0.0f64, 0.0f64);
     for i in 0..3 {
         let f = peak(&x, 1e-4, (0.9 * chain[i], 1.1 * chain[i]));

@@ -1,28 +1,34 @@
-//! Euler–Bernoulli finite-element model of the shaft with a rigid disc at a node.
+//! Finite-element model of the shaft with a rigid disc at a node: Timoshenko beam elements by
+//! default (shear deformation and rotary inertia), Euler–Bernoulli ones as an option
+//! ([`FeOptions::shear`]).
 //!
-//! Hermite-cubic beam elements in the two lateral planes, 4 DOF per node in the order
-//! `[x, θ_y, y, θ_x]`:
+//! Two-node elements in the two lateral planes, 4 DOF per node in the order `[x, θ_y, y, θ_x]`:
 //!
 //! * `x`, `y` \[m\]: lateral displacement of the shaft axis;
-//! * `θ_y` \[rad\]: small rotation about +y, `θ_y = +dx/dz`;
-//! * `θ_x` \[rad\]: small rotation about +x, `θ_x = −dy/dz`.
+//! * `θ_y` \[rad\]: small rotation of the section about +y (`= +dx/dz` without shear);
+//! * `θ_x` \[rad\]: small rotation of the section about +x (`= −dy/dz` without shear).
 //!
 //! The rotations are true rotations about the fixed axes, so that the gyroscopic coupling of a
 //! body spinning at `Ω` about +z with polar inertia `J_p` enters the θ_x row as `+Ω J_p θ̇_y` and
 //! the θ_y row as `−Ω J_p θ̇_x` (`G[θx, θy] = +J_p`, `G[θy, θx] = −J_p`).
 //!
-//! Element matrices (length h) are integrated by 4-point Gauss–Legendre quadrature, exact for
-//! the cubic shape functions:
+//! The displacement and the section's rotation are interpolated interdependently (Kosmatka 1993,
+//! with Φ = 12EI/(κGAh²), κ Cowper's shear coefficient of the solid circle): the element is exact
+//! under end loads and free of shear locking, and at Φ = 0 its shape functions are the Hermite
+//! cubics and their slopes. Element matrices (length h) are integrated by 4-point Gauss–Legendre
+//! quadrature, exact for these polynomials:
 //!
 //! * `M_e = ∫ ρA (N_xᵀN_x + N_yᵀN_y) dz + ∫ ρI (B_αᵀB_α + B_βᵀB_β) dz` (consistent mass; the
 //!   second integral is the optional rotary inertia of the shaft sections);
-//! * `K_e = ∫ EI (N_x''ᵀN_x'' + N_y''ᵀN_y'') dz`;
+//! * `K_e = ∫ EI (B_α'ᵀB_α' + B_β'ᵀB_β') dz + ∫ κGA (Γ_xᵀΓ_x + Γ_yᵀΓ_y) dz` (bending, and the shear
+//!   strains Γ = dw/dz − the section's slope);
 //! * `G_e = ∫ 2ρI (B_αᵀB_β − B_βᵀB_α) dz` (shaft polar inertia per length `ρ I_p = 2ρI`,
 //!   included with the rotary inertia).
 //!
-//! Shear deformation (Timoshenko) is *not* modelled: for this slender shaft (L/d = 56) the
-//! estimate `Δf/f ≈ −½ β² (I/A) E/(κG)` (κ = 0.886, β the mode's wavenumber) gives −0.01 %,
-//! −0.09 % and −0.19 % for the first three modes.
+//! Shear matters little on this slender shaft (L/d = 56): Euler–Bernoulli elements put the
+//! bench rotor's first three modes 0.034 %, 0.054 % and 0.31 % high (22.171, 207.094 and
+//! 406.993 Hz pinned, 64 elements); the element is checked against the closed form of a pinned
+//! Timoshenko beam in the tests.
 //!
 //! Supports: `ShaftSpec::bearing_stiffness = None` removes the `x` and `y` DOFs of the two end
 //! nodes (exact pin, rotations free); `Some(k_b)` adds `k_b` to those diagonal terms instead.
@@ -81,12 +87,27 @@ pub struct FeOptions {
     /// Include the rotary inertia `ρI` and the gyroscopic (polar) inertia `2ρI` of the shaft
     /// sections (the disc's inertias are always included). Default `true`.
     pub shaft_rotary_inertia: bool,
+    /// Timoshenko elements: the shear deformation of the sections, κGA with Cowper's κ for a
+    /// solid circle ([`ShaftSpec::shear_coefficient`]). Default `true`; `false` gives
+    /// Euler–Bernoulli elements.
+    pub shear: bool,
 }
 
 impl Default for FeOptions {
     fn default() -> Self {
         Self {
             shaft_rotary_inertia: true,
+            shear: true,
+        }
+    }
+}
+
+impl FeOptions {
+    /// Euler–Bernoulli elements with the shaft's rotary inertia.
+    pub fn euler_bernoulli() -> Self {
+        Self {
+            shear: false,
+            ..Self::default()
         }
     }
 }
@@ -162,6 +183,7 @@ impl FeBeam {
         let ea = spec.mass_per_length();
         let ei = spec.bending_stiffness();
         let rho_i = spec.density * spec.second_moment();
+        let kga = spec.shear_coefficient() * spec.shear_modulus * spec.area();
         let mut m = DMatrix::zeros(full, full);
         let mut g = DMatrix::zeros(full, full);
         let mut k = DMatrix::zeros(full, full);
@@ -169,14 +191,24 @@ impl FeBeam {
         for e in 0..elements {
             let h = node_z[e + 1] - node_z[e];
             let base = NODE_DOFS * e;
+            // Φ = 12 EI/(κGA h²): the element's bending-to-shear flexibility ratio.
+            let phi = if options.shear {
+                12.0 * ei / (kga * h * h)
+            } else {
+                0.0
+            };
             for (&t, &w) in GAUSS_X.iter().zip(GAUSS_W.iter()) {
                 let xi = 0.5 * (1.0 + t);
                 let dz = 0.5 * h * w;
-                let r = ElementRows::at(xi, h, base);
+                let r = ElementRows::at(xi, h, phi, base);
                 add_outer(&mut m, &r.x, &r.x, ea * dz);
                 add_outer(&mut m, &r.y, &r.y, ea * dz);
                 add_outer(&mut k, &r.curv_x, &r.curv_x, ei * dz);
                 add_outer(&mut k, &r.curv_y, &r.curv_y, ei * dz);
+                if options.shear {
+                    add_outer(&mut k, &r.shear_x, &r.shear_x, kga * dz);
+                    add_outer(&mut k, &r.shear_y, &r.shear_y, kga * dz);
+                }
                 if options.shaft_rotary_inertia {
                     add_outer(&mut m, &r.alpha, &r.alpha, rho_i * dz);
                     add_outer(&mut m, &r.beta, &r.beta, rho_i * dz);
@@ -294,37 +326,48 @@ impl LinearRotor for FeBeam {
 struct ElementRows {
     x: [(usize, f64); 4],
     y: [(usize, f64); 4],
-    /// θ_y = dx/dz.
+    /// θ_y: the section's rotation about +y (= dx/dz without shear).
     beta: [(usize, f64); 4],
-    /// θ_x = −dy/dz.
+    /// θ_x: the section's rotation about +x (= −dy/dz without shear).
     alpha: [(usize, f64); 4],
+    /// dθ_y/dz and its y-plane counterpart: the curvatures.
     curv_x: [(usize, f64); 4],
     curv_y: [(usize, f64); 4],
+    /// The shear strains γ = dw/dz − (the section's slope), in each plane.
+    shear_x: [(usize, f64); 4],
+    shear_y: [(usize, f64); 4],
 }
 
 impl ElementRows {
-    fn at(xi: f64, h: f64, base: usize) -> Self {
+    /// At ξ = z/h of an element of length `h` and shear parameter `phi` (Φ = 12EI/(κGAh²); 0 for
+    /// Euler–Bernoulli): the interdependent interpolation of a Timoshenko element (Kosmatka 1993),
+    /// displacement and section slope each interpolated so that the element is exact under end
+    /// loads; at Φ = 0 the Hermite cubics and their derivative.
+    fn at(xi: f64, h: f64, phi: f64, base: usize) -> Self {
         let (x2, x3) = (xi * xi, xi * xi * xi);
-        // Hermite cubics in ξ with slope DOFs scaled by h: w = N1 w1 + N2 s1 + N3 w2 + N4 s2.
+        let c = 1.0 / (1.0 + phi);
+        // Displacement w = N1 w1 + N2 s1 + N3 w2 + N4 s2 (s the section slopes).
         let n = [
-            1.0 - 3.0 * x2 + 2.0 * x3,
-            h * (xi - 2.0 * x2 + x3),
-            3.0 * x2 - 2.0 * x3,
-            h * (-x2 + x3),
+            c * (2.0 * x3 - 3.0 * x2 - phi * xi + 1.0 + phi),
+            c * h * (x3 - (2.0 + 0.5 * phi) * x2 + (1.0 + 0.5 * phi) * xi),
+            -c * (2.0 * x3 - 3.0 * x2 - phi * xi),
+            c * h * (x3 - (1.0 - 0.5 * phi) * x2 - 0.5 * phi * xi),
         ];
-        // d/dz = (1/h) d/dξ.
-        let dn = [
-            (-6.0 * xi + 6.0 * x2) / h,
-            1.0 - 4.0 * xi + 3.0 * x2,
-            (6.0 * xi - 6.0 * x2) / h,
-            -2.0 * xi + 3.0 * x2,
+        // The section slope s, and its derivative d/dz = (1/h) d/dξ.
+        let slope = [
+            c * 6.0 * (x2 - xi) / h,
+            c * (3.0 * x2 - (4.0 + phi) * xi + 1.0 + phi),
+            -c * 6.0 * (x2 - xi) / h,
+            c * (3.0 * x2 - (2.0 - phi) * xi),
         ];
-        let ddn = [
-            (-6.0 + 12.0 * xi) / (h * h),
-            (-4.0 + 6.0 * xi) / h,
-            (6.0 - 12.0 * xi) / (h * h),
-            (-2.0 + 6.0 * xi) / h,
+        let dslope = [
+            c * 6.0 * (2.0 * xi - 1.0) / (h * h),
+            c * (6.0 * xi - 4.0 - phi) / h,
+            -c * 6.0 * (2.0 * xi - 1.0) / (h * h),
+            c * (6.0 * xi - 2.0 + phi) / h,
         ];
+        // γ = dw/dz − s: constant along the element.
+        let gamma = [-c * phi / h, -0.5 * c * phi, c * phi / h, -0.5 * c * phi];
         // x plane: (w1, s1, w2, s2) = (x_i, θy_i, x_j, θy_j), all signs +.
         let xi_dofs = [base, base + 1, base + 4, base + 5];
         // y plane: (w1, s1, w2, s2) = (y_i, −θx_i, y_j, −θx_j).
@@ -335,10 +378,12 @@ impl ElementRows {
         Self {
             x: px(&n),
             y: py(&n, 1.0),
-            beta: px(&dn),
-            alpha: py(&dn, -1.0),
-            curv_x: px(&ddn),
-            curv_y: py(&ddn, 1.0),
+            beta: px(&slope),
+            alpha: py(&slope, -1.0),
+            curv_x: px(&dslope),
+            curv_y: py(&dslope, 1.0),
+            shear_x: px(&gamma),
+            shear_y: py(&gamma, 1.0),
         }
     }
 }
@@ -426,6 +471,7 @@ mod tests {
             1,
             FeOptions {
                 shaft_rotary_inertia: false,
+                shear: false,
             },
         )
         .unwrap();
@@ -456,6 +502,7 @@ mod tests {
             32,
             FeOptions {
                 shaft_rotary_inertia: false,
+                shear: false,
             },
         )
         .unwrap();
@@ -569,5 +616,102 @@ mod tests {
                 ..
             })
         ));
+    }
+}
+
+#[cfg(test)]
+mod timoshenko_tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+    use super::super::eigen::modes;
+    use super::*;
+
+    /// The closed form of a uniform Timoshenko beam pinned at both ends, mode n: with
+    /// v = V sin kz, θ = Θ cos kz, k = nπ/L, the lower root ω² of
+    /// (ρAω² − κGAk²)(ρIω² − EIk² − κGA) − (κGAk)² = 0 \[rad/s\].
+    fn pinned_timoshenko(spec: &ShaftSpec, n: usize) -> f64 {
+        let (ei, rho_a) = (spec.bending_stiffness(), spec.mass_per_length());
+        let rho_i = spec.density * spec.second_moment();
+        let kga = spec.shear_coefficient() * spec.shear_modulus * spec.area();
+        let k = n as f64 * std::f64::consts::PI / spec.length;
+        // a ω⁴ + b ω² + c = 0
+        let a = rho_a * rho_i;
+        let b = -(rho_a * (ei * k * k + kga) + rho_i * kga * k * k);
+        let c = kga * k * k * (ei * k * k + kga) - (kga * k).powi(2);
+        ((-b - (b * b - 4.0 * a * c).sqrt()) / (2.0 * a)).sqrt()
+    }
+
+    /// One Timoshenko element's stiffness is the textbook one (Przemieniecki):
+    /// EI/((1 + Φ)h³) [12, 6h, −12, 6h; 6h, (4 + Φ)h², −6h, (2 − Φ)h²; …].
+    #[test]
+    fn one_element_stiffness_is_the_textbook_one() {
+        let mut s = bare(0.05, 0.01);
+        s.disc.station = 0.0;
+        s.bearing_stiffness = Some(1.0);
+        let fe = FeBeam::with_options(&s, 1, FeOptions::default()).unwrap();
+        let k = &fe.matrices().stiffness;
+        let (h, ei) = (s.length, s.bending_stiffness());
+        let phi = 12.0 * ei / (s.shear_coefficient() * s.shear_modulus * s.area() * h * h);
+        let c = ei / ((1.0 + phi) * h.powi(3));
+        let scale = 12.0 * c;
+        for (i, j, want) in [
+            (0, 0, 12.0 * c + 1.0),
+            (0, 1, 6.0 * h * c),
+            (0, 4, -12.0 * c),
+            (1, 1, (4.0 + phi) * h * h * c),
+            (1, 5, (2.0 - phi) * h * h * c),
+            (2, 3, -6.0 * h * c),
+        ] {
+            assert!(
+                (k[(i, j)] - want).abs() < 1e-12 * scale,
+                "K[{i},{j}] = {} ≠ {want}",
+                k[(i, j)]
+            );
+        }
+    }
+
+    fn bare(length: f64, diameter: f64) -> ShaftSpec {
+        let mut s = ShaftSpec::bench_rig();
+        s.length = length;
+        s.diameter = diameter;
+        s.disc.mass = 0.0;
+        s.disc.polar_inertia = 0.0;
+        s.disc.diametral_inertia = 0.0;
+        s.disc.station = 0.5 * length;
+        s
+    }
+
+    /// Modes 1–3 of a pinned shaft without its disc against the closed form, 40 elements, for the
+    /// bench's slender shaft (L/d = 56: measured 1.8e-7, 2.8e-6, 1.4e-5, where Euler–Bernoulli
+    /// elements are 2.9e-4, 1.2e-3, 2.6e-3 high) and a stubby one (L/d = 5: 1.7e-5, 2.1e-4,
+    /// 8.0e-4, against 3.4 %, 11.6 %, 21 % high). The error falls 4-fold per halving of the
+    /// elements (80: 3.1e-6 on the bench's mode 3).
+    #[test]
+    fn pinned_shaft_matches_the_timoshenko_closed_form() {
+        const ELEMENTS: usize = 40;
+        for (length, diameter) in [(0.56, 0.01), (0.5, 0.1)] {
+            let spec = bare(length, diameter);
+            let rest = |options: FeOptions| -> Vec<f64> {
+                let fe = FeBeam::with_options(&spec, ELEMENTS, options).unwrap();
+                let mut f: Vec<f64> = modes(&fe, 0.0).unwrap().iter().map(|m| m.omega).collect();
+                f.sort_by(f64::total_cmp);
+                f.chunks(2).map(|p| 0.5 * (p[0] + p[1])).take(3).collect()
+            };
+            let (timoshenko, euler) = (
+                rest(FeOptions::default()),
+                rest(FeOptions::euler_bernoulli()),
+            );
+            for n in 1..=3 {
+                let exact = pinned_timoshenko(&spec, n);
+                let (e_t, e_b) = (timoshenko[n - 1] / exact - 1.0, euler[n - 1] / exact - 1.0);
+                println!(
+                    "L/d = {:.0}, mode {n}: closed form {:.4} Hz; Timoshenko FE {e_t:+.2e}, \
+                     Euler–Bernoulli FE {e_b:+.2e}",
+                    length / diameter,
+                    exact / std::f64::consts::TAU
+                );
+                let bound = if length / diameter > 20.0 { 1e-4 } else { 5e-3 };
+                assert!(e_t.abs() < bound, "mode {n}: {e_t}");
+            }
+        }
     }
 }

@@ -235,7 +235,8 @@ pub struct ShaftSpec {
     pub diameter: f64,
     /// Young's modulus `E` \[Pa\].
     pub youngs_modulus: f64,
-    /// Shear modulus `G` \[Pa\] (validated, but unused: both models are Euler–Bernoulli).
+    /// Shear modulus `G` \[Pa\]: the sections' shear stiffness κGA in the FE model's Timoshenko
+    /// elements (`FeOptions::shear`).
     pub shear_modulus: f64,
     /// Density `ρ` [kg/m³] of the shaft.
     pub density: f64,
@@ -276,6 +277,18 @@ impl ShaftSpec {
     /// Bending stiffness `EI` [N·m²].
     pub fn bending_stiffness(&self) -> f64 {
         self.youngs_modulus * self.second_moment()
+    }
+
+    /// Poisson's ratio of the shaft's material, ν = E/(2G) − 1 \[-\] (isotropic).
+    pub fn poisson_ratio(&self) -> f64 {
+        self.youngs_modulus / (2.0 * self.shear_modulus) - 1.0
+    }
+
+    /// Shear coefficient κ of the solid circular section, Cowper's 6(1 + ν)/(7 + 6ν) \[-\]
+    /// (0.886 for steel).
+    pub fn shear_coefficient(&self) -> f64 {
+        let nu = self.poisson_ratio();
+        6.0 * (1.0 + nu) / (7.0 + 6.0 * nu)
     }
 
     /// Mass per unit length `ρA` [kg/m].

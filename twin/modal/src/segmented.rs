@@ -275,7 +275,7 @@ impl LinearRotor for Segmented {
 #[cfg(test)]
 mod tests {
     use super::super::eigen::{campbell, modes, rpm_to_rad_per_s, Whirl};
-    use super::super::fe_beam::FeBeam;
+    use super::super::fe_beam::{FeBeam, FeOptions};
     use super::*;
     use std::time::Instant;
 
@@ -287,7 +287,11 @@ mod tests {
     }
 
     fn fe_reference() -> Vec<f64> {
-        rest_pairs(&FeBeam::new(&ShaftSpec::bench_rig(), 32).unwrap(), 3)
+        rest_pairs(
+            &FeBeam::with_options(&ShaftSpec::bench_rig(), 32, FeOptions::euler_bernoulli())
+                .unwrap(),
+            3,
+        )
     }
 
     #[test]
@@ -353,7 +357,7 @@ mod tests {
                 1e3 * t.elapsed().as_secs_f64() / reps as f64
             );
         }
-        let fe32 = FeBeam::new(&spec, 32).unwrap();
+        let fe32 = FeBeam::with_options(&spec, 32, FeOptions::euler_bernoulli()).unwrap();
         let t = Instant::now();
         let _ = modes(&fe32, 100.0).unwrap();
         println!(
@@ -379,7 +383,7 @@ mod tests {
     #[test]
     fn gyroscopic_split_of_disc_rocking_pair() {
         let spec = ShaftSpec::bench_rig();
-        let fe = FeBeam::new(&spec, 16).unwrap();
+        let fe = FeBeam::with_options(&spec, 16, FeOptions::euler_bernoulli()).unwrap();
         let seg = Segmented::new(&spec, DEFAULT_SEGMENTS).unwrap();
         let rpm: Vec<f64> = (0..=50).map(|i| 200.0 * i as f64).collect();
         let speeds: Vec<f64> = rpm.iter().map(|&r| rpm_to_rad_per_s(r)).collect();
@@ -412,7 +416,7 @@ mod tests {
     fn first_critical_speed_from_campbell() {
         let spec = ShaftSpec::bench_rig();
         let seg = Segmented::new(&spec, DEFAULT_SEGMENTS).unwrap();
-        let fe = FeBeam::new(&spec, 16).unwrap();
+        let fe = FeBeam::with_options(&spec, 16, FeOptions::euler_bernoulli()).unwrap();
         let speeds: Vec<f64> = (0..=30)
             .map(|i| rpm_to_rad_per_s(100.0 * i as f64))
             .collect();
