@@ -68,7 +68,7 @@ fn default_run_writes_recording_and_summary() {
 #[test]
 fn bad_input_is_refused_with_exit_code_2_and_no_file() {
     let dir = tempfile::tempdir().unwrap();
-    let cases: [(&str, &str, &[&str]); 14] = [
+    let cases: [(&str, &str, &[&str]); 16] = [
         ("not_toml.toml", "preset = \n", &["not valid TOML"]),
         ("unknown_key.toml", "preset = \"bench\"\n[disc]\nmas = 1.0\n", &["disc", "mas"]),
         ("unknown_preset.toml", "preset = \"lab\"\n", &["preset", "lab", "paper, bench"]),
@@ -84,6 +84,8 @@ fn bad_input_is_refused_with_exit_code_2_and_no_file() {
         ("small_tank.toml", "preset = \"bench\"\n[tank]\nwidth = 0.001\n", &["`tank.width` = 0.001 m", "must fit in the tank"]),
         ("huge_disc.toml", "preset = \"bench\"\n[disc]\nradius = 1e308\n", &["`disc.radius` = 1e308 m", "disc.mass"]),
         ("disc_outside.toml", "preset = \"bench\"\n[disc]\nheight = 0.7\n", &["`disc.height` = 0.7 m", "between the supports"]),
+        ("bore_too_wide.toml", "preset = \"bench\"\n[disc]\nbore_diameter = 0.075\n", &["`disc.bore_diameter` = 0.075 m", "outer diameter", "0.075 m"]),
+        ("bore_negative.toml", "preset = \"bench\"\n[disc]\nbore_diameter = -0.01\nmass = 1.3\npolar_inertia = 8e-4\n", &["`disc.bore_diameter` = -0.01 m", "0 (solid)"]),
     ];
     // ... and not the downstream ones (before: casing.contact.stiffness, bit.rock_stiffness,
     // casing.clearance, `disc.mass` = inf, shaft.torsional_stiffness < 0)

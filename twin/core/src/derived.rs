@@ -101,14 +101,16 @@ impl Lumped {
         let area = PI * diameter * diameter / 4.0;
         let second_moment = PI * diameter.powi(4) / 64.0;
         let polar_moment = PI * diameter.powi(4) / 32.0;
-        let disc_mass = d.density * PI * d.radius * d.radius * d.thickness;
+        let disc =
+            twin_modal::DiscSpec::bored(a, d.radius, 0.5 * d.bore_diameter, d.thickness, d.density);
+        let disc_mass = disc.mass;
         let k_span = s.youngs_modulus * area / b;
         Lumped {
             lateral_stiffness: 3.0 * s.youngs_modulus * second_moment * length / (a * a * b * b),
             axial_stiffness: 1.0 / (1.0 / k_span + 1.0 / s.coupling_axial_stiffness),
             torsional_stiffness: s.shear_modulus * polar_moment / b,
             mass: disc_mass + shaft_participating_mass(s.density * area, a, length),
-            polar_inertia: 0.5 * disc_mass * d.radius * d.radius,
+            polar_inertia: disc.polar_inertia,
         }
     }
 
@@ -177,6 +179,7 @@ const INPUTS: [&[(&str, &str)]; 5] = [
         ("disc.radius", "m"),
         ("disc.thickness", "m"),
         ("disc.density", "kg/m³"),
+        ("disc.bore_diameter", "m"),
         ("shaft.diameter", "m"),
         ("shaft.density", "kg/m³"),
         ("shaft.length", "m"),
@@ -186,6 +189,7 @@ const INPUTS: [&[(&str, &str)]; 5] = [
         ("disc.radius", "m"),
         ("disc.thickness", "m"),
         ("disc.density", "kg/m³"),
+        ("disc.bore_diameter", "m"),
     ],
 ];
 
@@ -203,8 +207,26 @@ fn input(rig: &RigParams, field: &str) -> f64 {
         "disc.radius" => d.radius,
         "disc.thickness" => d.thickness,
         "disc.density" => d.density,
+        "disc.bore_diameter" => d.bore_diameter,
         _ => f64::NAN,
     }
+}
+
+/// Refuses a disc bore outside [0, 2R): `disc.bore_diameter` by name.
+pub fn check_bore(disc: &crate::params::DiscParams) -> Result<()> {
+    let (b, r) = (disc.bore_diameter, disc.radius);
+    if b.is_finite() && b >= 0.0 && b < 2.0 * r {
+        return Ok(());
+    }
+    Err(TwinError::OutOfRange {
+        field: "disc.bore_diameter".to_owned(),
+        value: b,
+        unit: "m",
+        allowed: format!(
+            "0 (solid) up to below the disc's outer diameter 2 disc.radius = {} m",
+            Sig6(2.0 * r)
+        ),
+    })
 }
 
 /// The lumped quantities the scenario does not set (`is_set` refuses), derived from its geometry;
@@ -221,6 +243,9 @@ pub fn derive_checked(rig: &RigParams, is_set: impl Fn(&str) -> bool) -> Result<
                     v > 0.0 && v < rig.shaft.length,
                     format!("between the supports (0, {} m)", Sig6(rig.shaft.length)),
                 )
+            } else if field == "disc.bore_diameter" {
+                check_bore(&rig.disc)?;
+                (true, String::new())
             } else {
                 (v > 0.0, "finite and > 0".to_owned())
             };
@@ -306,4 +331,36 @@ pub fn shaft_participating_mass(mass_per_length: f64, a: f64, l: f64) -> f64 {
         sum += w * f(i as f64 * h);
     }
     mass_per_length * sum * h / 3.0
+}
+
+#[cfg(test)]
+mod bore_tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+    use super::*;
+
+    /// A disc bored for the bench's 10 mm shaft: the annulus ρπ(R² − r_b²)t (22 g lighter, the
+    /// shaft's own mass there no longer counted twice) and J_p = m(R² + r_b²)/2, to rounding.
+    #[test]
+    fn a_bored_disc_is_an_annulus() {
+        let mut rig = crate::presets::bench();
+        let solid = Lumped::from_geometry(&rig);
+        rig.disc.bore_diameter = rig.shaft.diameter;
+        let bored = Lumped::from_geometry(&rig);
+        let d = &rig.disc;
+        let (r2, b2) = (
+            d.radius * d.radius,
+            0.25 * d.bore_diameter * d.bore_diameter,
+        );
+        let annulus = d.density * PI * (r2 - b2) * d.thickness;
+        let hole = d.density * PI * b2 * d.thickness;
+        println!(
+            "bore {} m: M {} -> {} kg",
+            d.bore_diameter, solid.mass, bored.mass
+        );
+        assert!(((solid.mass - bored.mass) / hole - 1.0).abs() < 1e-12);
+        assert!((bored.polar_inertia / (0.5 * annulus * (r2 + b2)) - 1.0).abs() < 1e-14);
+        rig.disc.bore_diameter = 2.0 * d.radius;
+        let e = derive_checked(&rig, |_| false).unwrap_err().to_string();
+        assert!(e.contains("disc.bore_diameter"), "{e}");
+    }
 }

@@ -102,8 +102,13 @@ pub struct DiscParams {
     pub thickness: f64,
     /// Height of the disc's mid-plane above the bottom support \[m\].
     pub height: f64,
-    /// ρ: density of the disc [kg/m³] (its true mass ρπR²t and inertia in the modal analysis).
+    /// ρ: density of the disc [kg/m³] (its true mass ρπ(R² − r_b²)t and inertia in the modal
+    /// analysis and the derived lumped quantities).
     pub density: f64,
+    /// d_b = 2r_b: diameter of the disc's bore, through which the shaft passes \[m\] (0, the
+    /// default: a solid disc, whose mass over the shaft's own counts the shaft there twice).
+    #[serde(default)]
+    pub bore_diameter: f64,
 }
 
 /// The imbalance m_u at e, fixed in the disc.
@@ -431,6 +436,10 @@ pub const FIELD_UNITS: &[(&str, &str)] = &[
     ("disc.thickness", "m — t, thickness of the disc along the shaft"),
     ("disc.height", "m — disc mid-plane above the bottom support"),
     ("disc.density", "kg/m³ — ρ of the disc (modal analysis)"),
+    (
+        "disc.bore_diameter",
+        "m — d_b, the disc's bore for the shaft (0: solid)",
+    ),
     ("imbalance.mass", "kg — m_u"),
     ("imbalance.radius", "m — |e|"),
     ("imbalance.angle", "rad — direction of e in the disc frame"),

@@ -63,6 +63,7 @@ pub fn paper() -> RigParams {
             thickness: 0.025,
             height: 0.5 * length,
             density: steel::DENSITY,
+            bore_diameter: 0.0,
         },
         imbalance: ImbalanceParams {
             mass: 0.25,
@@ -240,6 +241,7 @@ pub fn bench() -> RigParams {
             thickness: 0.035,
             height: 0.280,
             density: DENSITY,
+            bore_diameter: 0.0,
         },
         imbalance: ImbalanceParams {
             mass: 3.2e-3,

@@ -213,12 +213,26 @@ impl DiscSpec {
     /// disc, which is within the rounding of the quoted 1.21 kg), `J_p = m R²/2`,
     /// `J_d = m (3R² + t²)/12`.
     pub fn solid(station: f64, radius: f64, thickness: f64, density: f64) -> Self {
-        let mass = density * PI * radius * radius * thickness;
+        Self::bored(station, radius, 0.0, thickness, density)
+    }
+
+    /// A cylindrical disc of outer radius `R` \[m\] with a bore of radius `r_b` \[m\] (< R),
+    /// thickness `t` \[m\] and density `ρ` [kg/m³] centred at `station` \[m\]: the annulus
+    /// `m = ρ π (R² − r_b²) t`, `J_p = m (R² + r_b²)/2`, `J_d = m (3(R² + r_b²) + t²)/12`.
+    pub fn bored(
+        station: f64,
+        radius: f64,
+        bore_radius: f64,
+        thickness: f64,
+        density: f64,
+    ) -> Self {
+        let (r2, b2) = (radius * radius, bore_radius * bore_radius);
+        let mass = density * PI * (r2 - b2) * thickness;
         Self {
             station,
             mass,
-            polar_inertia: 0.5 * mass * radius * radius,
-            diametral_inertia: mass * (3.0 * radius * radius + thickness * thickness) / 12.0,
+            polar_inertia: 0.5 * mass * (r2 + b2),
+            diametral_inertia: mass * (3.0 * (r2 + b2) + thickness * thickness) / 12.0,
             radius,
             thickness,
         }

@@ -5,7 +5,7 @@
 //! places on the shaft and the linearised natural frequencies. `Drive` and `SimSettings` are the
 //! validated drive and simulation. The dynamics (`multibody`, `reference`) only read them.
 
-use crate::derived::pinned_static_shape;
+use crate::derived::{check_bore, pinned_static_shape};
 use crate::error::{Result, TwinError};
 use crate::params::*;
 use crate::scenario::{InitialSpec, ModelKind, Scenario};
@@ -152,6 +152,7 @@ impl RigModel {
         positive("disc.density", p.disc.density, "kg/m³")?;
         positive("disc.polar_inertia", p.disc.polar_inertia, "kg m²")?;
         let disc_radius = positive("disc.radius", p.disc.radius, "m")?;
+        check_bore(&p.disc)?;
         positive("disc.thickness", p.disc.thickness, "m")?;
         let disc_height = p.disc.height;
         if !(disc_height.is_finite() && disc_height > 0.0 && disc_height < length) {
@@ -590,9 +591,10 @@ pub fn shaft_spec(rig: &RigModel) -> twin_modal::ShaftSpec {
         youngs_modulus: p.shaft.youngs_modulus,
         shear_modulus: p.shaft.shear_modulus,
         density: p.shaft.density,
-        disc: twin_modal::DiscSpec::solid(
+        disc: twin_modal::DiscSpec::bored(
             p.disc.height,
             p.disc.radius,
+            0.5 * p.disc.bore_diameter,
             p.disc.thickness,
             p.disc.density,
         ),
