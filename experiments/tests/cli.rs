@@ -280,7 +280,13 @@ fn check_shows_the_lumped_quantities_and_warns_of_mistakes() {
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8(o.stdout).unwrap();
     println!("{out}");
-    let k0 = twin::presets::bench().shaft.lateral_stiffness * 1.2f64.powi(4);
+    // the shaft's bending 1.2⁴ as stiff, in series with the unchanged bottom bearing
+    let bench = twin::presets::bench();
+    let (a, l) = (bench.disc.height, bench.shaft.length);
+    let bearing = ((l - a) / l).powi(2) / bench.shaft.bearing_stiffness;
+    let k0 = 1.0
+        / (1.0 / ((1.0 / (1.0 / bench.shaft.lateral_stiffness - bearing)) * 1.2f64.powi(4))
+            + bearing);
     let line = out
         .lines()
         .find(|l| l.contains("shaft.lateral_stiffness"))

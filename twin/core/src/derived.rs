@@ -7,7 +7,10 @@
 //! The shaft is pinned at its bottom support and at the motor coupling (the FE model's and the
 //! segmented chain's ends), the disc a point load at `a` = `disc.height` from the bottom, `b = L − a`:
 //!
-//! - K0 = 3 E I L / (a² b²), the static stiffness at the load (48 E I / L³ at midspan);
+//! - K0: the static stiffness at the load, the shaft's 3 E I L / (a² b²) (48 E I / L³ at
+//!   midspan) in series with the bottom bearing's `shaft.bearing_stiffness` k_b (the segmented
+//!   chain's): 1/K0 = a² b²/(3 E I L) + (b/L)²/k_b, the bearing yielding by its reaction b/L and the
+//!   disc following by b/L of that (the motor coupling holds the top laterally);
 //! - K_ZZ = E A / b in series with the motor coupling's `shaft.coupling_axial_stiffness` (the
 //!   bottom journal bearing does not hold the shaft axially);
 //! - K_T = G J / b, the span between the motor and the disc;
@@ -105,8 +108,10 @@ impl Lumped {
             twin_modal::DiscSpec::bored(a, d.radius, 0.5 * d.bore_diameter, d.thickness, d.density);
         let disc_mass = disc.mass;
         let k_span = s.youngs_modulus * area / b;
+        let bending = 3.0 * s.youngs_modulus * second_moment * length / (a * a * b * b);
+        let bearing = (b / length).powi(2) / s.bearing_stiffness;
         Lumped {
-            lateral_stiffness: 3.0 * s.youngs_modulus * second_moment * length / (a * a * b * b),
+            lateral_stiffness: 1.0 / (1.0 / bending + bearing),
             axial_stiffness: 1.0 / (1.0 / k_span + 1.0 / s.coupling_axial_stiffness),
             torsional_stiffness: s.shear_modulus * polar_moment / b,
             mass: disc_mass + shaft_participating_mass(s.density * area, a, length),
@@ -161,6 +166,7 @@ const INPUTS: [&[(&str, &str)]; 5] = [
         ("shaft.diameter", "m"),
         ("shaft.length", "m"),
         ("disc.height", "m"),
+        ("shaft.bearing_stiffness", "N/m"),
     ],
     &[
         ("shaft.youngs_modulus", "Pa"),
@@ -203,6 +209,7 @@ fn input(rig: &RigParams, field: &str) -> f64 {
         "shaft.length" => s.length,
         "shaft.density" => s.density,
         "shaft.coupling_axial_stiffness" => s.coupling_axial_stiffness,
+        "shaft.bearing_stiffness" => s.bearing_stiffness,
         "disc.height" => d.height,
         "disc.radius" => d.radius,
         "disc.thickness" => d.thickness,

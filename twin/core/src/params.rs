@@ -47,8 +47,9 @@ pub struct ShaftParams {
     pub shear_modulus: f64,
     /// ρ: density of the shaft [kg/m³].
     pub density: f64,
-    /// k_b: lateral stiffness of the bottom bearing of the segmented shaft [N/m] (a force
-    /// element; the top end is pinned to the motor by a joint). The default 5e7 N/m is pinned for
+    /// k_b: lateral stiffness of the bottom bearing [N/m]: a force element of the segmented
+    /// shaft (the top end is pinned to the motor by a joint), and in series with the shaft in the
+    /// derived K0 (`derived`: 1.3e-4 of the bench's at the default). The default 5e7 N/m is pinned for
     /// the bench (1e7 N/m at both ends of the linear chain lowers the first three frequencies by
     /// 0.07 / 0.28 / 0.68 %, 1e8 N/m by 0.007 / 0.03 / 0.07 %), and its mode stays below the
     /// chain's highest, which sets the step.
@@ -413,7 +414,7 @@ pub const FIELD_UNITS: &[(&str, &str)] = &[
     ("shaft.density", "kg/m³ — ρ of the shaft"),
     (
         "shaft.bearing_stiffness",
-        "N/m — k_b, bottom bearing of the segmented shaft (default 5e7: pinned)",
+        "N/m — k_b, bottom bearing (the segmented shaft's; in series in the derived K0; default 5e7)",
     ),
     (
         "shaft.material_damping",

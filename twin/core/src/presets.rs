@@ -329,8 +329,9 @@ mod tests {
         );
     }
 
-    /// Closed forms: a 20 % thicker shaft is 1.2⁴ as stiff laterally and in torsion; the disc at
-    /// midspan gives 48 E I / L³ and 17/35 of the shaft's mass.
+    /// Closed forms: a 20 % thicker shaft is 1.2⁴ as stiff in torsion, and laterally before the
+    /// bottom bearing in series; the disc at midspan gives 48 E I / L³ (with the bearing) and
+    /// 17/35 of the shaft's mass.
     #[test]
     fn closed_forms() {
         let mut rig = crate::presets::bench();
@@ -338,13 +339,24 @@ mod tests {
         rig.shaft.diameter *= 1.2;
         let thick = crate::derived::Lumped::from_geometry(&rig);
         let scale = 1.2f64.powi(4);
-        assert!((thick.lateral_stiffness / base.lateral_stiffness / scale - 1.0).abs() < 1e-14);
+        let (a, l) = (rig.disc.height, rig.shaft.length);
+        let bearing = ((l - a) / l).powi(2) / rig.shaft.bearing_stiffness;
+        let bending = |k0: f64| 1.0 / (1.0 / k0 - bearing);
+        assert!(
+            (bending(thick.lateral_stiffness) / bending(base.lateral_stiffness) / scale - 1.0)
+                .abs()
+                < 1e-12
+        );
         assert!((thick.torsional_stiffness / base.torsional_stiffness / scale - 1.0).abs() < 1e-14);
         let l = rig.shaft.length;
         rig.disc.height = 0.5 * l;
         let mid = crate::derived::Lumped::from_geometry(&rig);
         let i = PI * rig.shaft.diameter.powi(4) / 64.0;
-        let k = 48.0 * rig.shaft.youngs_modulus * i / l.powi(3);
+        // 48EI/L³ in series with the bottom bearing, which takes half the load at midspan and
+        // moves the disc by half its own yield: 1/K0 = L³/(48EI) + 1/(4 k_b)
+        let k = 1.0
+            / (l.powi(3) / (48.0 * rig.shaft.youngs_modulus * i)
+                + 0.25 / rig.shaft.bearing_stiffness);
         assert!(
             (mid.lateral_stiffness / k - 1.0).abs() < 1e-14,
             "{}",

@@ -624,9 +624,17 @@ mod tests {
         let text = "preset = \"bench\"\n[shaft]\ndiameter = 0.012\ntorsional_stiffness = 50.0\n";
         let s = Scenario::from_toml(text, "t.toml", "t").unwrap();
         let scale = 1.2f64.powi(4);
+        // the shaft's bending 1.2⁴ as stiff, the bottom bearing in series unchanged
+        let (a, l) = (base.disc.height, base.shaft.length);
+        let bearing = ((l - a) / l).powi(2) / base.shaft.bearing_stiffness;
+        let bending = |k0: f64| 1.0 / (1.0 / k0 - bearing);
         assert!(
-            (s.rig.shaft.lateral_stiffness / base.shaft.lateral_stiffness / scale - 1.0).abs()
-                < 1e-14
+            (bending(s.rig.shaft.lateral_stiffness)
+                / bending(base.shaft.lateral_stiffness)
+                / scale
+                - 1.0)
+                .abs()
+                < 1e-12
         );
         assert_eq!(s.rig.shaft.torsional_stiffness, 50.0);
         let lines = s.lumped_lines();
