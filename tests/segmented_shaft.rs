@@ -74,8 +74,9 @@ fn tap_run() -> &'static (twin::RunSpec, twin::sim::RunOutput) {
 /// casing and the screw out of reach; 0.5 s sampled at 10 kHz. The node at a quarter of the span
 /// moves in all three modes. The peaks of its spectrum sit on the modal analysis of the same chain
 /// within 0.2 % (the shaft hangs from the motor: its weight's tension stiffens the first mode by
-/// about 0.1 %, which the linear chain leaves out; the bottom bearing's 5e7 N/m softens the third by
-/// 0.05 %) and on the Euler–Bernoulli FE reference within 1 %.
+/// about 0.1 %, which the linear chain leaves out; the bottom bearing's 5e7 N/m is in all three)
+/// and on the Euler–Bernoulli FE reference within 1 % (measured 5.7e-3, the chain's own error on
+/// the third mode at N = 21).
 #[test]
 fn hammer_tap_spectrum_shows_the_modal_frequencies() {
     let (spec, out) = tap_run();

@@ -67,9 +67,13 @@ pub fn run(
     let mut text = String::new();
     let label = match model {
         ModalModel::Segmented => format!("segmented shaft, N = {segments}"),
-        ModalModel::Fe => format!("Euler–Bernoulli FE, {FE_ELEMENTS} elements"),
+        ModalModel::Fe => format!("Timoshenko FE, {FE_ELEMENTS} elements"),
     };
-    writeln!(text, "{name}: {label}, pinned ends")?;
+    writeln!(
+        text,
+        "{name}: {label}, pinned at the top, the bottom bearing {} N/m",
+        twin::error::Sig6(rig.params().shaft.bearing_stiffness)
+    )?;
     let at_rest = twin_modal::modes(rotor.as_ref(), 0.0)?;
     writeln!(text, "\nat rest:")?;
     // Modes come in x/y pairs at rest: list each frequency once.

@@ -750,8 +750,9 @@ fn modes_prints_frequencies_and_writes_the_campbell_diagram() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let text = String::from_utf8_lossy(&o.stdout).into_owned();
-    assert!(text.contains("mode 1:     22.200 Hz"), "{text}");
-    assert!(text.contains("1X × mode 1 (B): 1332.0 rpm"), "{text}");
+    // the chain on the bottom bearing's 5e7 N/m (pinned: 22.200 Hz, 1332.0 rpm)
+    assert!(text.contains("mode 1:     22.198 Hz"), "{text}");
+    assert!(text.contains("1X × mode 1 (B): 1331.9 rpm"), "{text}");
     assert_eq!(
         files_in(&dir.path().join("m")),
         [

@@ -30,8 +30,8 @@
 //! 406.993 Hz pinned, 64 elements); the element is checked against the closed form of a pinned
 //! Timoshenko beam in the tests.
 //!
-//! Supports: `ShaftSpec::bearing_stiffness = None` removes the `x` and `y` DOFs of the two end
-//! nodes (exact pin, rotations free); `Some(k_b)` adds `k_b` to those diagonal terms instead.
+//! Supports (`ShaftSpec::bearings`, bottom then top): `None` removes the `x` and `y` DOFs of that
+//! end node (exact pin, rotation free); `Some(k_b)` adds `k_b` to those diagonal terms instead.
 
 use super::{
     add_gyroscopic, add_outer, select_columns, select_square, LateralMap, LinearRotor, ModalError,
@@ -235,10 +235,10 @@ impl FeBeam {
         // Supports.
         let ends = [0, nodes - 1];
         let mut constrained = vec![false; full];
-        for &node in &ends {
+        for (&node, bearing) in ends.iter().zip(spec.bearings) {
             for which in [NodeDof::X, NodeDof::Y] {
                 let i = dof(node, which);
-                match spec.bearing_stiffness {
+                match bearing {
                     Some(kb) => k[(i, i)] += kb,
                     None => constrained[i] = true,
                 }
@@ -465,7 +465,7 @@ mod tests {
         s.disc.polar_inertia = 0.0;
         s.disc.diametral_inertia = 0.0;
         s.disc.station = 0.0;
-        s.bearing_stiffness = Some(1.0);
+        s.bearings = [Some(1.0); 2];
         let fe = FeBeam::with_options(
             &s,
             1,
@@ -560,7 +560,7 @@ mod tests {
     fn stiff_bearings_approach_exact_pin() {
         let mut spec = ShaftSpec::bench_rig();
         let pinned = rest_pairs(&FeBeam::new(&spec, 16).unwrap(), 3);
-        spec.bearing_stiffness = Some(1e9);
+        spec.bearings = [Some(1e9); 2];
         let sprung = rest_pairs(&FeBeam::new(&spec, 16).unwrap(), 3);
         for i in 0..3 {
             assert!(sprung[i] < pinned[i] * (1.0 + 1e-12));
@@ -646,7 +646,7 @@ mod timoshenko_tests {
     fn one_element_stiffness_is_the_textbook_one() {
         let mut s = bare(0.05, 0.01);
         s.disc.station = 0.0;
-        s.bearing_stiffness = Some(1.0);
+        s.bearings = [Some(1.0); 2];
         let fe = FeBeam::with_options(&s, 1, FeOptions::default()).unwrap();
         let k = &fe.matrices().stiffness;
         let (h, ei) = (s.length, s.bending_stiffness());

@@ -23,8 +23,8 @@
 //!   for a midspan disc). Coordinates: the lateral displacements `[x_i, y_i]` of the N + 1
 //!   segment end points.
 //!
-//! Supports ([`ShaftSpec::bearing_stiffness`]): `None` = exactly pinned (end lateral DOFs
-//! removed, rotation free); `Some(k_b)` = isotropic lateral springs at both ends (1e9 N/m
+//! Supports ([`ShaftSpec::bearings`], bottom then top): `None` = exactly pinned (the end's lateral
+//! DOFs removed, rotation free); `Some(k_b)` = an isotropic lateral spring at that end (1e9 N/m
 //! reproduces the pin to < 1e-3).
 //!
 //! # Sign conventions
@@ -256,9 +256,10 @@ pub struct ShaftSpec {
     pub density: f64,
     /// The rigid disc.
     pub disc: DiscSpec,
-    /// Lateral stiffness `k_b` [N/m] of each of the two end bearings (isotropic: the same in x
-    /// and y); `None` = exactly pinned (lateral displacement constrained to zero, rotation free).
-    pub bearing_stiffness: Option<f64>,
+    /// Lateral stiffness `k_b` [N/m] of the bearing at the bottom (z = 0) and at the top (z = L)
+    /// (isotropic: the same in x and y); `None` = exactly pinned (lateral displacement
+    /// constrained to zero, rotation free).
+    pub bearings: [Option<f64>; 2],
 }
 
 impl ShaftSpec {
@@ -274,7 +275,7 @@ impl ShaftSpec {
             shear_modulus: 76.9e9,
             density,
             disc: DiscSpec::solid(0.280, 0.0375, 0.035, density),
-            bearing_stiffness: None,
+            bearings: [None, None],
         }
     }
 
@@ -336,8 +337,10 @@ impl ShaftSpec {
         non_negative("disc.diametral_inertia", d.diametral_inertia, "kg m^2")?;
         non_negative("disc.radius", d.radius, "m")?;
         non_negative("disc.thickness", d.thickness, "m")?;
-        if let Some(k) = self.bearing_stiffness {
-            positive("bearing_stiffness", k, "N/m")?;
+        for (k, field) in self.bearings.iter().zip(["bearings[0]", "bearings[1]"]) {
+            if let Some(k) = *k {
+                positive(field, k, "N/m")?;
+            }
         }
         Ok(())
     }
@@ -477,11 +480,11 @@ mod tests {
         ));
         assert!(e.to_string().contains("0.56"), "{e}");
         let mut s = ShaftSpec::bench_rig();
-        s.bearing_stiffness = Some(0.0);
+        s.bearings = [None, Some(0.0)];
         assert!(matches!(
             s.validate(),
             Err(ModalError::OutOfRange {
-                field: "bearing_stiffness",
+                field: "bearings[1]",
                 ..
             })
         ));

@@ -31,9 +31,9 @@
 //! is the same whether rapier applies it in the body frames (spinning) or in the fixed frame.
 //! No spring at the two ends: pinned = zero end moment.
 //!
-//! **Supports.** `bearing_stiffness = None`: `x_0 = y_0 = x_N = y_N = 0` exactly (those
-//! coordinates are removed; rotation free), needs `N ≥ 2`. `Some(k_b)`: lateral springs `k_b`
-//! at nodes 0 and N — what a rapier chain whose top end is held by a stiff spring (or a
+//! **Supports.** `bearings = [None, None]`: `x_0 = y_0 = x_N = y_N = 0` exactly (those
+//! coordinates are removed; rotation free), needs `N ≥ 2`. `Some(k_b)`: a lateral spring `k_b`
+//! at node 0 (bottom) or N (top) — what a rapier chain whose top end is held by a stiff spring (or a
 //! compliant joint) to the motor does.
 
 use super::{
@@ -80,7 +80,7 @@ impl Segmented {
     /// segment pinned at both ends cannot move).
     pub fn new(spec: &ShaftSpec, segments: usize) -> ModalResult<Self> {
         spec.validate()?;
-        let pinned = spec.bearing_stiffness.is_none();
+        let pinned = spec.bearings.iter().all(Option::is_none);
         let min = if pinned { 2 } else { 1 };
         if segments < min {
             return Err(ModalError::InvalidCount {
@@ -158,9 +158,9 @@ impl Segmented {
         // Supports.
         let ends = [0, n_seg];
         let mut constrained = vec![false; full];
-        for &node in &ends {
+        for (&node, bearing) in ends.iter().zip(spec.bearings) {
             for i in [ix(node), iy(node)] {
-                match spec.bearing_stiffness {
+                match bearing {
                     Some(kb) => k[(i, i)] += kb,
                     None => constrained[i] = true,
                 }
@@ -444,7 +444,7 @@ mod tests {
     fn stiff_bearings_match_pinned() {
         let mut spec = ShaftSpec::bench_rig();
         let pinned = rest_pairs(&Segmented::new(&spec, 9).unwrap(), 3);
-        spec.bearing_stiffness = Some(1e9);
+        spec.bearings = [Some(1e9); 2];
         let sprung = rest_pairs(&Segmented::new(&spec, 9).unwrap(), 3);
         for i in 0..3 {
             assert!((sprung[i] - pinned[i]).abs() / pinned[i] < 1e-3, "mode {i}");

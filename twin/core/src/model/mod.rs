@@ -598,7 +598,8 @@ pub fn shaft_spec(rig: &RigModel) -> twin_modal::ShaftSpec {
             p.disc.thickness,
             p.disc.density,
         ),
-        bearing_stiffness: None,
+        // The bottom bearing (the segmented chain's spring); the motor coupling pins the top.
+        bearings: [Some(p.shaft.bearing_stiffness), None],
     }
 }
 
