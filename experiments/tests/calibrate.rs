@@ -477,6 +477,26 @@ fn outside_record(dir: &std::path::Path) -> Outside {
     }
 }
 
+/// `rig calibrate outside.csv` (with `range`, e.g. `--from`, `--to`) fitting k0, damping and
+/// unbalance on a base that is the bench at constant speed for 1 s (not the record's experiment),
+/// into `cal.toml`; prints what it says.
+fn calibrate_outside(dir: &std::path::Path, range: &[&str]) {
+    std::fs::write(dir.join("base.toml"), "preset = \"bench\"\n").unwrap();
+    let mut args = vec!["calibrate", "outside.csv"];
+    args.extend_from_slice(range);
+    args.extend_from_slice(&[
+        "--scenario",
+        "base.toml",
+        "--fit",
+        "k0,damping,unbalance",
+        "--out",
+        "cal.toml",
+    ]);
+    let o = rig(&args, dir);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    println!("{}", String::from_utf8_lossy(&o.stdout));
+}
+
 /// `rig run` of the calibrated scenario `cal.toml` against the noise-free samples `truth` (its
 /// rows in order from the first), with the probe offset the calibration reported: relative RMS
 /// of the twin's orbit error over the RMS radius `rms`, and the number of rows.
@@ -528,23 +548,7 @@ fn the_calibrated_scenario_replays_a_record_made_outside_the_twin() {
         mass: m,
         mue,
     } = outside_record(dir.path());
-    // the base: the bench at constant speed for 1 s (not the record's experiment)
-    std::fs::write(dir.path().join("base.toml"), "preset = \"bench\"\n").unwrap();
-    let o = rig(
-        &[
-            "calibrate",
-            "outside.csv",
-            "--scenario",
-            "base.toml",
-            "--fit",
-            "k0,damping,unbalance",
-            "--out",
-            "cal.toml",
-        ],
-        dir.path(),
-    );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    println!("{}", String::from_utf8_lossy(&o.stdout));
+    calibrate_outside(dir.path(), &[]);
     let text = std::fs::read_to_string(dir.path().join("cal.toml")).unwrap();
     let cal = twin::Scenario::from_toml(&text, "cal.toml", "cal").unwrap();
     // the imbalance at the base's radius, M + m_u the fitted lateral mass
@@ -584,25 +588,7 @@ fn the_calibrated_scenario_replays_a_record_made_outside_the_twin() {
 fn the_calibrated_scenario_starts_from_the_records_state() {
     let dir = tempfile::tempdir().unwrap();
     let Outside { truth, .. } = outside_record(dir.path());
-    std::fs::write(dir.path().join("base.toml"), "preset = \"bench\"\n").unwrap();
-    let o = rig(
-        &[
-            "calibrate",
-            "outside.csv",
-            "--from",
-            "4.0",
-            "--to",
-            "5.5",
-            "--scenario",
-            "base.toml",
-            "--fit",
-            "k0,damping,unbalance",
-            "--out",
-            "cal.toml",
-        ],
-        dir.path(),
-    );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    calibrate_outside(dir.path(), &["--from", "4.0", "--to", "5.5"]);
     let window: Vec<(f64, f64, f64)> = truth
         .iter()
         .copied()
