@@ -380,7 +380,7 @@ pub fn run(
         }
     }
     let rerun_spec = RunSpec::new(&rerun_scenario, None)?;
-    let overlay = rerun_alongside(&probes, rerun_spec, (a.probe.offset_x, a.probe.offset_y))?;
+    let overlay = rerun_alongside(&probes, rerun_spec, (ox, oy))?;
     let rerun_relative_rms = overlay.relative_rms();
 
     // Files: the scenario, the report, the overlay recording.

@@ -242,6 +242,7 @@ pub fn check_bore(disc: &crate::params::DiscParams) -> Result<()> {
 /// finite and positive.
 pub fn derive_checked(rig: &RigParams, is_set: impl Fn(&str) -> bool) -> Result<Lumped> {
     let needed: Vec<usize> = (0..5).filter(|&i| !is_set(LUMPED_FIELDS[i])).collect();
+    check_bore(&rig.disc)?;
     for &i in &needed {
         for &(field, unit) in INPUTS[i] {
             let v = input(rig, field);
@@ -251,8 +252,8 @@ pub fn derive_checked(rig: &RigParams, is_set: impl Fn(&str) -> bool) -> Result<
                     format!("between the supports (0, {} m)", Sig6(rig.shaft.length)),
                 )
             } else if field == "disc.bore_diameter" {
-                check_bore(&rig.disc)?;
-                (true, String::new())
+                // [0, 2R): checked once, above
+                continue;
             } else {
                 (v > 0.0, "finite and > 0".to_owned())
             };
