@@ -164,6 +164,23 @@ pub fn plausible_mistakes(spec: &RunSpec) -> Vec<String> {
             twin::error::Sig6(p.casing.contact.stiffness * (r0 - p.casing.clearance))
         ));
     }
+    let bearings = [Some(p.shaft.bottom_bearing()), p.shaft.top_bearing()];
+    let lumped = !matches!(spec.sim().model(), twin::ModelKind::Segmented);
+    for (b, end) in bearings.iter().zip(["bottom", "top"]) {
+        let Some(b) = b.filter(|b| lumped && b.is_anisotropic()) else {
+            continue;
+        };
+        out.push(format!(
+            "the {end} bearing differs along x and y (k {} / {} N/m, c {} / {} N s/m), but the \
+             lumped shaft is isotropic: its K0 takes the bearing's mean compliance, {} N/m, and \
+             no bearing damping (the segmented model and `rig modes` take both axes)",
+            twin::error::Sig6(b.stiffness[0]),
+            twin::error::Sig6(b.stiffness[1]),
+            twin::error::Sig6(b.damping[0]),
+            twin::error::Sig6(b.damping[1]),
+            twin::error::Sig6(b.mean_stiffness()),
+        ));
+    }
     let steps = spec.sim().steps();
     if steps > MANY_STEPS {
         out.push(format!(

@@ -52,6 +52,16 @@ pub struct ModesReport {
     pub text: String,
 }
 
+/// A bearing's stiffness as `rig modes` names it: one figure when isotropic, else x and y.
+fn bearing_text(b: &twin::params::BearingAxes) -> String {
+    let [kx, ky] = b.stiffness.map(twin::error::Sig6);
+    if b.stiffness[0] == b.stiffness[1] {
+        format!("{kx} N/m")
+    } else {
+        format!("k_xx {kx} / k_yy {ky} N/m")
+    }
+}
+
 /// Runs the modal analysis and writes `DIR/NAME.campbell.{csv,svg,rrd}`.
 #[allow(clippy::too_many_arguments)]
 pub fn run(
@@ -69,27 +79,29 @@ pub fn run(
         ModalModel::Segmented => format!("segmented shaft, N = {segments}"),
         ModalModel::Fe => format!("Timoshenko FE, {FE_ELEMENTS} elements"),
     };
+    let shaft = &rig.params().shaft;
+    let top = match shaft.top_bearing() {
+        Some(t) => format!("the top bearing {}", bearing_text(&t)),
+        None => "pinned at the top".to_owned(),
+    };
     writeln!(
         text,
-        "{name}: {label}, pinned at the top, the bottom bearing {} N/m",
-        twin::error::Sig6(rig.params().shaft.bearing_stiffness)
+        "{name}: {label}, the bottom bearing {}, {top}",
+        bearing_text(&shaft.bottom_bearing())
     )?;
     let at_rest = twin_modal::modes(rotor.as_ref(), 0.0)?;
     writeln!(text, "\nat rest:")?;
-    // Modes come in x/y pairs at rest: list each frequency once.
-    let mut last: Option<f64> = None;
+    // An isotropic rotor's modes come in x/y pairs at rest: each frequency listed once.
+    let same = |a: f64, b: f64| (a - b).abs() <= 1e-6 * b.max(1.0);
     let mut listed = 0;
-    for m in &at_rest {
-        let repeated = last.is_some_and(|f| (m.frequency_hz - f).abs() <= 1e-6 * f.max(1.0));
-        if !repeated && listed < CAMPBELL_MODES {
-            listed += 1;
-            writeln!(
-                text,
-                "  mode {listed}: {:>10.3} Hz (an x/y pair)",
-                m.frequency_hz
-            )?;
-        }
-        last = Some(m.frequency_hz);
+    let mut i = 0;
+    while i < at_rest.len() && listed < CAMPBELL_MODES {
+        let f = at_rest[i].frequency_hz;
+        let pair = at_rest.get(i + 1).is_some_and(|m| same(m.frequency_hz, f));
+        listed += 1;
+        let kind = if pair { "an x/y pair" } else { "one plane" };
+        writeln!(text, "  mode {listed}: {f:>10.3} Hz ({kind})")?;
+        i += if pair { 2 } else { 1 };
     }
     let speeds: Vec<f64> = (0..steps)
         .map(|i| {

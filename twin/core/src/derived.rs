@@ -9,8 +9,10 @@
 //!
 //! - K0: the static stiffness at the load, the shaft's 3 E I L / (a² b²) (48 E I / L³ at
 //!   midspan) in series with the bottom bearing's `shaft.bearing_stiffness` k_b (the segmented
-//!   chain's): 1/K0 = a² b²/(3 E I L) + (b/L)²/k_b, the bearing yielding by its reaction b/L and the
-//!   disc following by b/L of that (the motor coupling holds the top laterally);
+//!   chain's) and a top bearing's `shaft.top_bearing_stiffness` k_t (none: the motor coupling
+//!   pins the top): 1/K0 = a² b²/(3 E I L) + (b/L)²/k_b + (a/L)²/k_t, each bearing yielding by
+//!   its reaction (b/L, a/L) and the disc following by as much of that; a bearing that differs
+//!   along x and y enters with its mean compliance (the lumped shaft is isotropic);
 //! - K_ZZ = E A / b in series with the motor coupling's `shaft.coupling_axial_stiffness` (the
 //!   bottom journal bearing does not hold the shaft axially);
 //! - K_T = G J / b, the span between the motor and the disc;
@@ -109,7 +111,11 @@ impl Lumped {
         let disc_mass = disc.mass;
         let k_span = s.youngs_modulus * area / b;
         let bending = 3.0 * s.youngs_modulus * second_moment * length / (a * a * b * b);
-        let bearing = (b / length).powi(2) / s.bearing_stiffness;
+        // Each bearing yields by its share of the load at the disc (b/L at the bottom, a/L at the
+        // top) over its stiffness; x and y compliances averaged for the isotropic lumped shaft.
+        let top = s.top_bearing().map_or(0.0, |t| 1.0 / t.mean_stiffness());
+        let bearing =
+            (b / length).powi(2) / s.bottom_bearing().mean_stiffness() + (a / length).powi(2) * top;
         Lumped {
             lateral_stiffness: 1.0 / (1.0 / bending + bearing),
             axial_stiffness: 1.0 / (1.0 / k_span + 1.0 / s.coupling_axial_stiffness),
@@ -167,6 +173,9 @@ const INPUTS: [&[(&str, &str)]; 5] = [
         ("shaft.length", "m"),
         ("disc.height", "m"),
         ("shaft.bearing_stiffness", "N/m"),
+        ("shaft.bearing_stiffness_y", "N/m"),
+        ("shaft.top_bearing_stiffness", "N/m"),
+        ("shaft.top_bearing_stiffness_y", "N/m"),
     ],
     &[
         ("shaft.youngs_modulus", "Pa"),
@@ -199,10 +208,11 @@ const INPUTS: [&[(&str, &str)]; 5] = [
     ],
 ];
 
-/// The value of a geometry field of [`INPUTS`].
-fn input(rig: &RigParams, field: &str) -> f64 {
+/// The value of a geometry field of [`INPUTS`]; `None` for an optional field the scenario leaves
+/// out (a top bearing: pinned).
+fn input(rig: &RigParams, field: &str) -> Option<f64> {
     let (s, d) = (&rig.shaft, &rig.disc);
-    match field {
+    Some(match field {
         "shaft.youngs_modulus" => s.youngs_modulus,
         "shaft.shear_modulus" => s.shear_modulus,
         "shaft.diameter" => s.diameter,
@@ -210,12 +220,68 @@ fn input(rig: &RigParams, field: &str) -> f64 {
         "shaft.density" => s.density,
         "shaft.coupling_axial_stiffness" => s.coupling_axial_stiffness,
         "shaft.bearing_stiffness" => s.bearing_stiffness,
+        "shaft.bearing_stiffness_y" => s.bottom_bearing().stiffness[1],
+        "shaft.top_bearing_stiffness" => s.top_bearing_stiffness?,
+        "shaft.top_bearing_stiffness_y" => s.top_bearing()?.stiffness[1],
         "disc.height" => d.height,
         "disc.radius" => d.radius,
         "disc.thickness" => d.thickness,
         "disc.density" => d.density,
         "disc.bore_diameter" => d.bore_diameter,
         _ => f64::NAN,
+    })
+}
+
+/// The bearings' fields: stiffnesses finite and > 0 (a bearing of no stiffness along an axis
+/// leaves that end free, and a shaft held only at its other end swings as a rigid body),
+/// dampings finite and ≥ 0; a `_y` of the top bearing only with its `top_bearing_stiffness`.
+pub fn check_bearings(s: &crate::params::ShaftParams) -> Result<()> {
+    let out_of_range = |field: &str, value: f64, unit: &'static str, allowed: &str| {
+        Err(TwinError::OutOfRange {
+            field: field.to_owned(),
+            value,
+            unit,
+            allowed: allowed.to_owned(),
+        })
+    };
+    let stiff = |field: &str, k: f64| {
+        if k.is_finite() && k > 0.0 {
+            return Ok(());
+        }
+        out_of_range(
+            field,
+            k,
+            "N/m",
+            "must be finite and > 0 (0 leaves that end free along that axis: a shaft held only at \
+             its other end swings as a rigid body)",
+        )
+    };
+    let damper = |field: &str, c: f64| {
+        if c.is_finite() && c >= 0.0 {
+            return Ok(());
+        }
+        out_of_range(field, c, "N s/m", "must be finite and ≥ 0")
+    };
+    stiff("shaft.bearing_stiffness", s.bearing_stiffness)?;
+    if let Some(k) = s.bearing_stiffness_y {
+        stiff("shaft.bearing_stiffness_y", k)?;
+    }
+    damper("shaft.bearing_damping", s.bearing_damping)?;
+    if let Some(c) = s.bearing_damping_y {
+        damper("shaft.bearing_damping_y", c)?;
+    }
+    if let Some(k) = s.top_bearing_stiffness {
+        stiff("shaft.top_bearing_stiffness", k)?;
+    }
+    match (s.top_bearing_stiffness, s.top_bearing_stiffness_y) {
+        (Some(_), Some(k)) => stiff("shaft.top_bearing_stiffness_y", k),
+        (None, Some(k)) => out_of_range(
+            "shaft.top_bearing_stiffness_y",
+            k,
+            "N/m",
+            "needs shaft.top_bearing_stiffness (k_t,xx); without it the top is pinned",
+        ),
+        _ => Ok(()),
     }
 }
 
@@ -243,9 +309,12 @@ pub fn check_bore(disc: &crate::params::DiscParams) -> Result<()> {
 pub fn derive_checked(rig: &RigParams, is_set: impl Fn(&str) -> bool) -> Result<Lumped> {
     let needed: Vec<usize> = (0..5).filter(|&i| !is_set(LUMPED_FIELDS[i])).collect();
     check_bore(&rig.disc)?;
+    check_bearings(&rig.shaft)?;
     for &i in &needed {
         for &(field, unit) in INPUTS[i] {
-            let v = input(rig, field);
+            let Some(v) = input(rig, field) else {
+                continue;
+            };
             let (ok, allowed) = if field == "disc.height" {
                 (
                     v > 0.0 && v < rig.shaft.length,
@@ -280,7 +349,7 @@ pub fn derive_checked(rig: &RigParams, is_set: impl Fn(&str) -> bool) -> Result<
                 .unwrap_or(inputs[0]);
             return Err(TwinError::OutOfRange {
                 field: field.to_owned(),
-                value: input(rig, field),
+                value: input(rig, field).unwrap_or(f64::NAN),
                 unit,
                 allowed: format!(
                     "a value that gives a finite, positive {} (it gives {}; or set {} itself)",

@@ -62,6 +62,23 @@ pub struct ShaftParams {
     /// c_b: lateral damping of the bottom bearing of the segmented shaft [N s/m]. Default 0.
     #[serde(default)]
     pub bearing_damping: f64,
+    /// k_b,yy: the bottom bearing's stiffness along y where it differs from x [N/m]; then
+    /// `bearing_stiffness` is k_b,xx. Absent (the default): isotropic.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bearing_stiffness_y: Option<f64>,
+    /// c_b,yy: the bottom bearing's damping along y where it differs from x [N s/m]; then
+    /// `bearing_damping` is c_b,xx. Absent (the default): isotropic.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bearing_damping_y: Option<f64>,
+    /// k_t: lateral stiffness of a bearing at the top (z = L, the motor coupling) [N/m], k_t,xx
+    /// where `top_bearing_stiffness_y` is set. Absent (the default): the top is pinned exactly.
+    /// In series with the shaft in the derived K0 and in the modal models; the segmented
+    /// dynamics pin the top and refuse a top bearing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub top_bearing_stiffness: Option<f64>,
+    /// k_t,yy: the top bearing's stiffness along y where it differs from x [N/m].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub top_bearing_stiffness_y: Option<f64>,
     /// β: the segmented shaft's material (internal, stiffness-proportional) damping \[s\]: each
     /// bending joint damps its relative rotation rate with β EI/ℓ, a damping ratio βω/2 in a mode
     /// of ω. The default 1e-6 s gives the bench's first three modes 7e-5 / 6e-4 / 1.3e-3 (steel's
@@ -69,6 +86,57 @@ pub struct ShaftParams {
     /// that what a sharp blow puts into it dies away.
     #[serde(default = "default_material_damping")]
     pub material_damping: f64,
+}
+
+/// A bearing's lateral springs and dampers along the fixed axes x and y (no moment).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BearingAxes {
+    /// [k_xx, k_yy] [N/m].
+    pub stiffness: [f64; 2],
+    /// [c_xx, c_yy] [N s/m].
+    pub damping: [f64; 2],
+}
+
+impl BearingAxes {
+    /// The compliance along x and y averaged, as one isotropic stiffness [N/m]: what the
+    /// isotropic lumped shaft takes (its K0 in series with the bearing).
+    pub fn mean_stiffness(&self) -> f64 {
+        let [x, y] = self.stiffness;
+        if x == y {
+            return x;
+        }
+        2.0 / (1.0 / x + 1.0 / y)
+    }
+
+    /// Whether x and y differ.
+    pub fn is_anisotropic(&self) -> bool {
+        self.stiffness[0] != self.stiffness[1] || self.damping[0] != self.damping[1]
+    }
+}
+
+impl ShaftParams {
+    /// The bottom bearing (z = 0): `bearing_stiffness`, `bearing_damping` and their `_y`.
+    pub fn bottom_bearing(&self) -> BearingAxes {
+        BearingAxes {
+            stiffness: [
+                self.bearing_stiffness,
+                self.bearing_stiffness_y.unwrap_or(self.bearing_stiffness),
+            ],
+            damping: [
+                self.bearing_damping,
+                self.bearing_damping_y.unwrap_or(self.bearing_damping),
+            ],
+        }
+    }
+
+    /// The top bearing (z = L), `None` when the top is pinned exactly (no
+    /// `top_bearing_stiffness`).
+    pub fn top_bearing(&self) -> Option<BearingAxes> {
+        self.top_bearing_stiffness.map(|k| BearingAxes {
+            stiffness: [k, self.top_bearing_stiffness_y.unwrap_or(k)],
+            damping: [0.0; 2],
+        })
+    }
 }
 
 /// k_c of the bench's coupling [N/m] (`presets::BENCH_COUPLING_AXIAL_STIFFNESS`).
@@ -429,6 +497,22 @@ pub const FIELD_UNITS: &[(&str, &str)] = &[
         "N s/m — c_b, bottom bearing damping of the segmented shaft (default 0)",
     ),
     (
+        "shaft.bearing_stiffness_y",
+        "N/m — k_b,yy where it differs from k_b,xx = shaft.bearing_stiffness (default: isotropic)",
+    ),
+    (
+        "shaft.bearing_damping_y",
+        "N s/m — c_b,yy where it differs from c_b,xx = shaft.bearing_damping (default: isotropic)",
+    ),
+    (
+        "shaft.top_bearing_stiffness",
+        "N/m — k_t, top bearing at the motor coupling, in series in the derived K0 and the modal models (default: pinned)",
+    ),
+    (
+        "shaft.top_bearing_stiffness_y",
+        "N/m — k_t,yy where it differs from k_t,xx = shaft.top_bearing_stiffness (default: isotropic)",
+    ),
+    (
         "disc.mass",
         "kg — M, lumped moving mass (disc + shaft's participating mass)",
     ),
@@ -586,6 +670,10 @@ mod tests {
         let mut p = crate::presets::paper();
         p.damping.lateral_coefficient = Some(1.0);
         p.damping.torsional_coefficient = Some(1.0);
+        p.shaft.bearing_stiffness_y = Some(1.0);
+        p.shaft.bearing_damping_y = Some(1.0);
+        p.shaft.top_bearing_stiffness = Some(1.0);
+        p.shaft.top_bearing_stiffness_y = Some(1.0);
         p.hammer = Some(HammerParams {
             station: HammerStation::Disc,
             impulse: 1.0,

@@ -54,6 +54,10 @@ pub fn paper() -> RigParams {
             bearing_stiffness: crate::params::DEFAULT_BEARING_STIFFNESS,
             coupling_axial_stiffness: BENCH_COUPLING_AXIAL_STIFFNESS,
             bearing_damping: 0.0,
+            bearing_stiffness_y: None,
+            bearing_damping_y: None,
+            top_bearing_stiffness: None,
+            top_bearing_stiffness_y: None,
             material_damping: 1.0e-6,
         },
         disc: DiscParams {
@@ -231,6 +235,10 @@ pub fn bench() -> RigParams {
             bearing_stiffness: crate::params::DEFAULT_BEARING_STIFFNESS,
             coupling_axial_stiffness: BENCH_COUPLING_AXIAL_STIFFNESS,
             bearing_damping: 0.0,
+            bearing_stiffness_y: None,
+            bearing_damping_y: None,
+            top_bearing_stiffness: None,
+            top_bearing_stiffness_y: None,
             material_damping: 1.0e-6,
         },
         disc: DiscParams {

@@ -236,10 +236,10 @@ impl FeBeam {
         let ends = [0, nodes - 1];
         let mut constrained = vec![false; full];
         for (&node, bearing) in ends.iter().zip(spec.bearings) {
-            for which in [NodeDof::X, NodeDof::Y] {
+            for (which, axis) in [NodeDof::X, NodeDof::Y].into_iter().zip(0..) {
                 let i = dof(node, which);
                 match bearing {
-                    Some(kb) => k[(i, i)] += kb,
+                    Some(b) => k[(i, i)] += b.axes()[axis],
                     None => constrained[i] = true,
                 }
             }
@@ -392,6 +392,7 @@ impl ElementRows {
 mod tests {
     use super::super::eigen::modes;
     use super::*;
+    use crate::Bearing;
 
     /// Distinct (pair-averaged) frequencies at rest, in Hz: at Ω = 0 every mode is a
     /// degenerate x/y pair.
@@ -465,7 +466,7 @@ mod tests {
         s.disc.polar_inertia = 0.0;
         s.disc.diametral_inertia = 0.0;
         s.disc.station = 0.0;
-        s.bearings = [Some(1.0); 2];
+        s.bearings = [Some(Bearing::isotropic(1.0)); 2];
         let fe = FeBeam::with_options(
             &s,
             1,
@@ -560,12 +561,47 @@ mod tests {
     fn stiff_bearings_approach_exact_pin() {
         let mut spec = ShaftSpec::bench_rig();
         let pinned = rest_pairs(&FeBeam::new(&spec, 16).unwrap(), 3);
-        spec.bearings = [Some(1e9); 2];
+        spec.bearings = [Some(Bearing::isotropic(1e9)); 2];
         let sprung = rest_pairs(&FeBeam::new(&spec, 16).unwrap(), 3);
         for i in 0..3 {
             assert!(sprung[i] < pinned[i] * (1.0 + 1e-12));
             assert!((sprung[i] - pinned[i]).abs() / pinned[i] < 1e-3, "mode {i}");
         }
+    }
+
+    /// Unequal k_xx and k_yy split each pair at rest into an x mode and a y mode: the sorted
+    /// spectrum is the union of the isotropic rotor's on k_xx and its on k_yy, each mode planar.
+    #[test]
+    fn unequal_bearing_axes_split_the_pairs_into_planar_modes() {
+        let mut spec = ShaftSpec::bench_rig();
+        let (kxx, kyy) = (2e5, 8e5);
+        let mut with = |k: Bearing| {
+            spec.bearings = [Some(k); 2];
+            modes(&FeBeam::new(&spec, 16).unwrap(), 0.0).unwrap()
+        };
+        let x = with(Bearing::isotropic(kxx));
+        let y = with(Bearing::isotropic(kyy));
+        let split = with(Bearing { kxx, kyy });
+        let mut expected: Vec<f64> = (0..3)
+            .flat_map(|i| [x[2 * i].frequency_hz, y[2 * i].frequency_hz])
+            .collect();
+        expected.sort_by(f64::total_cmp);
+        for (i, f) in expected.iter().enumerate() {
+            let m = &split[i];
+            // Measured: 5.4e-14 and a whirl ratio of 3.4e-12 at most.
+            assert!(
+                (m.frequency_hz - f).abs() / f < 1e-12,
+                "mode {i}: {} {f}",
+                m.frequency_hz
+            );
+            assert!(
+                m.whirl_ratio.abs() < 1e-10,
+                "mode {i} planar: {}",
+                m.whirl_ratio
+            );
+        }
+        // The soft bearings lower mode 1 measurably: 2e5 N/m against 8e5 N/m.
+        assert!(expected[1] / expected[0] > 1.01, "{expected:?}");
     }
 
     #[test]
@@ -624,6 +660,7 @@ mod timoshenko_tests {
     #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
     use super::super::eigen::modes;
     use super::*;
+    use crate::Bearing;
 
     /// The closed form of a uniform Timoshenko beam pinned at both ends, mode n: with
     /// v = V sin kz, θ = Θ cos kz, k = nπ/L, the lower root ω² of
@@ -646,7 +683,7 @@ mod timoshenko_tests {
     fn one_element_stiffness_is_the_textbook_one() {
         let mut s = bare(0.05, 0.01);
         s.disc.station = 0.0;
-        s.bearings = [Some(1.0); 2];
+        s.bearings = [Some(Bearing::isotropic(1.0)); 2];
         let fe = FeBeam::with_options(&s, 1, FeOptions::default()).unwrap();
         let k = &fe.matrices().stiffness;
         let (h, ei) = (s.length, s.bending_stiffness());

@@ -24,8 +24,9 @@
 //!   segment end points.
 //!
 //! Supports ([`ShaftSpec::bearings`], bottom then top): `None` = exactly pinned (the end's lateral
-//! DOFs removed, rotation free); `Some(k_b)` = an isotropic lateral spring at that end (1e9 N/m
-//! reproduces the pin to < 1e-3).
+//! DOFs removed, rotation free); `Some(Bearing { kxx, kyy })` = lateral springs at that end along
+//! x and y (1e9 N/m reproduces the pin to < 1e-3). Unequal k_xx and k_yy split each x/y pair at
+//! rest into two planar modes, whose whirl label follows the sign of the (then tiny) `Im(X Ȳ)`.
 //!
 //! # Sign conventions
 //!
@@ -256,10 +257,31 @@ pub struct ShaftSpec {
     pub density: f64,
     /// The rigid disc.
     pub disc: DiscSpec,
-    /// Lateral stiffness `k_b` [N/m] of the bearing at the bottom (z = 0) and at the top (z = L)
-    /// (isotropic: the same in x and y); `None` = exactly pinned (lateral displacement
-    /// constrained to zero, rotation free).
-    pub bearings: [Option<f64>; 2],
+    /// The bearing at the bottom (z = 0) and at the top (z = L); `None` = exactly pinned
+    /// (lateral displacement constrained to zero, rotation free).
+    pub bearings: [Option<Bearing>; 2],
+}
+
+/// A bearing's lateral springs on the shaft's end node, along the fixed axes x and y (rotation
+/// free: a bearing carries no moment).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bearing {
+    /// k_xx [N/m].
+    pub kxx: f64,
+    /// k_yy [N/m].
+    pub kyy: f64,
+}
+
+impl Bearing {
+    /// The same stiffness `k` [N/m] in x and y.
+    pub fn isotropic(k: f64) -> Self {
+        Bearing { kxx: k, kyy: k }
+    }
+
+    /// [k_xx, k_yy] [N/m].
+    pub fn axes(&self) -> [f64; 2] {
+        [self.kxx, self.kyy]
+    }
 }
 
 impl ShaftSpec {
@@ -337,9 +359,15 @@ impl ShaftSpec {
         non_negative("disc.diametral_inertia", d.diametral_inertia, "kg m^2")?;
         non_negative("disc.radius", d.radius, "m")?;
         non_negative("disc.thickness", d.thickness, "m")?;
-        for (k, field) in self.bearings.iter().zip(["bearings[0]", "bearings[1]"]) {
-            if let Some(k) = *k {
-                positive(field, k, "N/m")?;
+        let fields = [
+            ["bearings[0].kxx", "bearings[0].kyy"],
+            ["bearings[1].kxx", "bearings[1].kyy"],
+        ];
+        for (bearing, names) in self.bearings.iter().zip(fields) {
+            if let Some(b) = bearing {
+                for (k, field) in b.axes().into_iter().zip(names) {
+                    positive(field, k, "N/m")?;
+                }
             }
         }
         Ok(())
@@ -480,11 +508,11 @@ mod tests {
         ));
         assert!(e.to_string().contains("0.56"), "{e}");
         let mut s = ShaftSpec::bench_rig();
-        s.bearings = [None, Some(0.0)];
+        s.bearings = [None, Some(Bearing { kxx: 1e8, kyy: 0.0 })];
         assert!(matches!(
             s.validate(),
             Err(ModalError::OutOfRange {
-                field: "bearings[1]",
+                field: "bearings[1].kyy",
                 ..
             })
         ));

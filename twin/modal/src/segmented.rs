@@ -159,9 +159,9 @@ impl Segmented {
         let ends = [0, n_seg];
         let mut constrained = vec![false; full];
         for (&node, bearing) in ends.iter().zip(spec.bearings) {
-            for i in [ix(node), iy(node)] {
+            for (i, axis) in [ix(node), iy(node)].into_iter().zip(0..) {
                 match bearing {
-                    Some(kb) => k[(i, i)] += kb,
+                    Some(b) => k[(i, i)] += b.axes()[axis],
                     None => constrained[i] = true,
                 }
             }
@@ -277,6 +277,7 @@ mod tests {
     use super::super::eigen::{campbell, modes, rpm_to_rad_per_s, Whirl};
     use super::super::fe_beam::{FeBeam, FeOptions};
     use super::*;
+    use crate::Bearing;
     use std::time::Instant;
 
     fn rest_pairs(rotor: &dyn LinearRotor, count: usize) -> Vec<f64> {
@@ -444,7 +445,7 @@ mod tests {
     fn stiff_bearings_match_pinned() {
         let mut spec = ShaftSpec::bench_rig();
         let pinned = rest_pairs(&Segmented::new(&spec, 9).unwrap(), 3);
-        spec.bearings = [Some(1e9); 2];
+        spec.bearings = [Some(Bearing::isotropic(1e9)); 2];
         let sprung = rest_pairs(&Segmented::new(&spec, 9).unwrap(), 3);
         for i in 0..3 {
             assert!((sprung[i] - pinned[i]).abs() / pinned[i] < 1e-3, "mode {i}");

@@ -5,7 +5,7 @@
 //! places on the shaft and the linearised natural frequencies. `Drive` and `SimSettings` are the
 //! validated drive and simulation. The dynamics (`multibody`, `reference`) only read them.
 
-use crate::derived::{check_bore, pinned_static_shape};
+use crate::derived::{check_bearings, check_bore, pinned_static_shape};
 use crate::error::{Result, TwinError};
 use crate::params::*;
 use crate::scenario::{InitialSpec, ModelKind, Scenario};
@@ -134,14 +134,13 @@ impl RigModel {
         positive("shaft.youngs_modulus", p.shaft.youngs_modulus, "Pa")?;
         positive("shaft.shear_modulus", p.shaft.shear_modulus, "Pa")?;
         positive("shaft.density", p.shaft.density, "kg/m³")?;
-        positive("shaft.bearing_stiffness", p.shaft.bearing_stiffness, "N/m")?;
+        check_bearings(&p.shaft)?;
         if let Some(h) = &p.hammer {
             finite("hammer.impulse", h.impulse, "N s")?;
             finite("hammer.angle", h.angle, "rad")?;
             non_negative("hammer.time", h.time, "s")?;
             within("hammer.duration", h.duration, "s", 1.0e-6, 1.0)?;
         }
-        non_negative("shaft.bearing_damping", p.shaft.bearing_damping, "N s/m")?;
         within(
             "shaft.material_damping",
             p.shaft.material_damping,
@@ -582,7 +581,8 @@ pub enum ContactBodies {
 }
 
 /// The flexible shaft of a rig for the modal analysis (`modal`): its length, diameter and material,
-/// the disc as a solid steel cylinder ρπR²t at its height, pinned ends.
+/// the disc (bored) at its height, the bottom bearing and the top one (pinned without
+/// `shaft.top_bearing_stiffness`).
 pub fn shaft_spec(rig: &RigModel) -> twin_modal::ShaftSpec {
     let p = rig.params();
     twin_modal::ShaftSpec {
@@ -598,8 +598,12 @@ pub fn shaft_spec(rig: &RigModel) -> twin_modal::ShaftSpec {
             p.disc.thickness,
             p.disc.density,
         ),
-        // The bottom bearing (the segmented chain's spring); the motor coupling pins the top.
-        bearings: [Some(p.shaft.bearing_stiffness), None],
+        bearings: [Some(p.shaft.bottom_bearing()), p.shaft.top_bearing()].map(|b| {
+            b.map(|b| twin_modal::Bearing {
+                kxx: b.stiffness[0],
+                kyy: b.stiffness[1],
+            })
+        }),
     }
 }
 

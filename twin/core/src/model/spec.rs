@@ -273,6 +273,18 @@ impl RunSpec {
     /// any physical interest) must stay below `SEGMENTED_OMEGA_DT` = 1.6. Returns the mass of
     /// one segment \[kg\], for the contacts' check.
     fn check_segmented_step(&self) -> Result<f64> {
+        let shaft = &self.rig.params().shaft;
+        if let Some(k) = shaft.top_bearing_stiffness {
+            return Err(TwinError::OutOfRange {
+                field: "shaft.top_bearing_stiffness".to_owned(),
+                value: k,
+                unit: "N/m",
+                allowed: "not with simulation.model = \"segmented\", whose dynamics pin the top \
+                          to the motor (leave it out; the lumped models take it in K0, `rig modes` \
+                          in the modal models)"
+                    .to_owned(),
+            });
+        }
         let spec = shaft_spec(&self.rig);
         let segmented = |source| TwinError::SegmentedShaft {
             segments: self.sim.segments,
@@ -284,7 +296,8 @@ impl RunSpec {
             .last()
             .map_or(0.0, |m| m.omega);
         let seg = chain.segment_inertia();
-        let bearing = (self.rig.params().shaft.bearing_stiffness * seg.length * seg.length
+        let [kxx, kyy] = shaft.bottom_bearing().stiffness;
+        let bearing = (kxx.max(kyy) * seg.length * seg.length
             / (seg.transverse_inertia + 0.25 * seg.mass * seg.length * seg.length))
             .sqrt();
         let (element, omega) = if top >= bearing {
@@ -293,7 +306,10 @@ impl RunSpec {
                 top,
             )
         } else {
-            ("the bottom bearing (shaft.bearing_stiffness)", bearing)
+            (
+                "the bottom bearing (shaft.bearing_stiffness, shaft.bearing_stiffness_y)",
+                bearing,
+            )
         };
         if omega * self.sim.dt > SEGMENTED_OMEGA_DT {
             return Err(TwinError::StepTooCoarse {
