@@ -235,6 +235,20 @@ fn annotated_table(
         };
         let _ = writeln!(out, "{line:<w$}  # {unit}{derived}", w = width + 3);
     }
+    // The optional fields the preset leaves out, listed so that a user sees them.
+    if !prefix.is_empty() {
+        for (path, unit) in twin::params::FIELD_UNITS {
+            let Some(key) = path
+                .strip_prefix(prefix)
+                .and_then(|rest| rest.strip_prefix('.'))
+                .filter(|key| !key.contains('.') && !table.contains_key(*key))
+            else {
+                continue;
+            };
+            let line = format!("# {key} (optional, not set)");
+            let _ = writeln!(out, "{line:<w$}  # {unit}", w = width + 3);
+        }
+    }
     for (key, value) in table {
         if let Some(t) = value.as_table() {
             let path = if prefix.is_empty() {

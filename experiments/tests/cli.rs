@@ -260,6 +260,12 @@ fn preset_prints_a_scenario_that_round_trips() {
             .find(|l| l.trim_start_matches("# ").starts_with("lateral_stiffness"))
             .unwrap();
         assert_eq!(k0.starts_with("# "), name == "bench", "{k0}");
+        // the optional fields the preset leaves out are listed too, with their units
+        let top = text
+            .lines()
+            .find(|l| l.starts_with("# top_bearing_stiffness (optional, not set)"))
+            .unwrap_or_else(|| panic!("{name}: no top bearing line"));
+        assert!(top.contains("N/m — k_t"), "{top}");
         assert!(
             k0.contains(if name == "bench" {
                 "derived"
