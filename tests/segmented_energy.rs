@@ -35,10 +35,10 @@ const BETA: f64 = 1e-6;
 /// bit off the rock, the casing and the rub screw out of reach, and the motor free: it turns at
 /// `rpm` from the start and no torque acts on it. The 3.2 g imbalance and a 0.2 mm initial offset
 /// of the disc set the bending modes ringing.
-fn scenario(rpm: f64, beta: f64, duration: f64, dt: f64, sample_dt: f64) -> String {
+fn scenario(rpm: f64, beta: f64, duration: f64, dt: f64, sample_dt: f64, shaft: &str) -> String {
     format!(
         "preset = \"bench\"\n\
-         [shaft]\nmaterial_damping = {beta}\nbearing_damping = 0.0\n\
+         [shaft]\nmaterial_damping = {beta}\nbearing_damping = 0.0\n{shaft}\
          [damping]\nlateral_ratio = 0.0\naxial_ratio = 0.0\ntorsional_ratio = 0.0\n\
          [environment]\ngravity = 0.0\n\
          [bit]\nweight_model = \"none\"\n\
@@ -85,9 +85,14 @@ fn line(r: &[f64], v: &[f64]) -> (f64, f64) {
 }
 
 fn measure(label: &str, rpm: f64, beta: f64, duration: f64, dt: f64) -> Figures {
+    measure_with(label, rpm, beta, duration, dt, "")
+}
+
+/// [`measure`] with more `[shaft]` lines.
+fn measure_with(label: &str, rpm: f64, beta: f64, duration: f64, dt: f64, shaft: &str) -> Figures {
     let sample_dt = 2.5e-5;
     let (_, out) = run_toml(
-        &scenario(rpm, beta, duration, dt, sample_dt),
+        &scenario(rpm, beta, duration, dt, sample_dt, shaft),
         ModelKind::Segmented,
     );
     let s = &out.signals;
@@ -254,4 +259,67 @@ fn segmented_energy_at_10000_rpm() {
     assert!(g.fit_drift.abs() < 4e-5, "drift {:e}", g.fit_drift);
     assert!(g.end_drift.abs() < 4.5e-5, "drift {:e}", g.end_drift);
     assert!(g.oscillation < 2.2e-4, "oscillation {:e}", g.oscillation);
+}
+
+/// A top bearing (`shaft.top_bearing_stiffness`, the top joint's lateral spring and damper,
+/// implicit) in the energy and the dissipation: the shaft at rest ringing from its 0.2 mm offset
+/// (spread along the pinned shape, so the top's own mode on the bearing rings too), every other
+/// damper off, 0.5 s, sampled at every step.
+///
+/// The implicit spring acts with the end-of-step offset, F = −k q(t + h): it loses about k Δq²
+/// a step (on average over an oscillation; for one oscillator exactly ½ h² k (v v′ + ω² q q′)),
+/// a numerical loss that falls with the step only where the motion is resolved (it damps the
+/// top's fast mode on the bearing, as implicit Euler damps the chain's torsion). Sampled at every
+/// step, Δq is the top's own move, so the loss is known, and the energy plus the dampers' work
+/// plus that loss is as constant as the pinned shaft's energy (whose implicit torsion and axial
+/// springs are not counted), with the bearing's damper off and on. Measured, largest deviation
+/// relative to E0: pinned 1.13e-3; the bearing 1.25e-3 (its loss 2.56e-2), and with its damper
+/// 1.12e-3 (the damper took 0.215). At dt/4 and dt/16: pinned 2.4e-4 and 5.9e-5, the bearing
+/// 3.2e-4 and 8.4e-5 (its loss 2.1e-2 and 1.4e-2).
+#[test]
+fn a_top_bearing_keeps_the_energy_balance() {
+    let k_t = 3e5;
+    let run_at = |shaft: &str, dt: f64| {
+        let (_, out) = run_toml(
+            &scenario(0.0, 0.0, 0.5, dt, dt, shaft),
+            ModelKind::Segmented,
+        );
+        let s = &out.signals;
+        let (_, dissipated) = s.work();
+        let e0 = s.energy[0];
+        let (mut lost, mut numerical, mut worst) = (0.0, 0.0, 0.0f64);
+        for k in 1..s.len() {
+            let h = s.time[k] - s.time[k - 1];
+            lost += 0.5 * (s.dissipation[k - 1] + s.dissipation[k]) * h;
+            let (a, b) = (s.shaft_nodes[k - 1].last(), s.shaft_nodes[k].last());
+            if let (Some(a), Some(b), false) = (a, b, shaft.is_empty()) {
+                let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+                numerical += k_t * (dx * dx + dy * dy);
+            }
+            worst = worst.max((s.energy[k] + lost + numerical - e0).abs() / e0);
+        }
+        println!(
+            "{}: E0 = {e0:.4e} J, dissipated {:.3e} of E0, the implicit spring's loss {:.3e}, \
+             largest |E + dissipated + loss − E0|/E0 {worst:.3e}",
+            if shaft.is_empty() {
+                "pinned top"
+            } else {
+                shaft.trim()
+            },
+            dissipated / e0,
+            numerical / e0
+        );
+        (dissipated / e0, numerical / e0, worst)
+    };
+    let run = |shaft: &str| run_at(shaft, DT);
+    let (_, _, pinned) = run("");
+    let (none, loss, undamped) = run(&format!("top_bearing_stiffness = {k_t}\n"));
+    let (taken, _, damped) = run(&format!(
+        "top_bearing_stiffness = {k_t}\ntop_bearing_damping = 300.0\n"
+    ));
+    assert_eq!(none, 0.0);
+    assert!(loss > 10.0 * pinned, "{loss}");
+    assert!(taken > 0.1, "the bearing's damper took {taken} of E0");
+    assert!(undamped < 2.0 * pinned, "{undamped} against {pinned}");
+    assert!(damped < 2.0 * pinned, "{damped} against {pinned}");
 }

@@ -125,6 +125,70 @@ fn hammer_tap_spectrum_shows_the_modal_frequencies() {
     );
 }
 
+/// A top bearing (`shaft.top_bearing_stiffness`, the top joint's lateral spring) that differs
+/// along x and y: the tap (at 0.7 rad, both planes) rings each plane at the modal analysis of the
+/// same chain on the same bearings, in both solvers. Soft (2e5 N/m in x, 6e5 N/m in y, against the
+/// shaft's 2.7e4 N/m at the disc): mode 1 moves by −1.76 % (x) and −0.59 % (y) from the pinned
+/// top's 22.198 Hz, mode 3 by −18.5 % and −6.4 %. Measured: within 0.12 % of the chain (the weight's
+/// tension, as for the pinned top), the two solvers within 5.1e-7 of each other.
+#[test]
+fn a_top_bearing_rings_at_the_modal_frequencies_of_its_chain() {
+    let text = "preset = \"bench\"\n[imbalance]\nmass = 0.0\n[damping]\nlateral_ratio = 0.0\n\
+                [shaft]\ntop_bearing_stiffness = 2e5\ntop_bearing_stiffness_y = 6e5\n\
+                [casing]\nclearance = 0.03\n[rub_screw]\nclearance = 0.02\n\
+                [hammer]\nstation = \"rub_screw\"\nimpulse = 0.002\nangle = 0.7\n\
+                [drive]\nprofile = \"constant\"\nspeed_rpm = 0.0\n\
+                [simulation]\nmodel = \"segmented\"\nduration = 0.5\ndt = 1.25e-5\nsample_dt = 1e-4\n";
+    let mut worst = 0.0f64;
+    let mut peaks = Vec::new();
+    for solver in ["articulated", "rapier"] {
+        let text = format!("{text}segmented_solver = \"{solver}\"\n");
+        let (spec, out) = run_toml(&text, ModelKind::Segmented);
+        let shaft = twin::model::shaft_spec(spec.rig());
+        let chain = modes(&Segmented::new(&shaft, DEFAULT_SEGMENTS).unwrap(), 0.0).unwrap();
+        let quarter = DEFAULT_SEGMENTS / 4;
+        let nodes = &out.signals.shaft_nodes;
+        for (axis, name) in [(0, "x"), (1, "y")] {
+            let v: Vec<f64> = nodes.iter().map(|n| n[quarter][axis]).collect();
+            // The chain's planar modes in this plane, lowest three.
+            let plane: Vec<f64> = chain
+                .iter()
+                .filter(|m| {
+                    let (x, y) = (m.x[m.disc].norm(), m.y[m.disc].norm());
+                    let (x, y) = (x.max(m.x[1].norm()), y.max(m.y[1].norm()));
+                    if axis == 0 {
+                        x > y
+                    } else {
+                        y > x
+                    }
+                })
+                .take(3)
+                .map(|m| m.frequency_hz)
+                .collect();
+            for (i, f_chain) in plane.iter().enumerate() {
+                let f = peak(&v, 1e-4, (0.95 * f_chain, 1.05 * f_chain));
+                let err = f / f_chain - 1.0;
+                println!(
+                    "{solver} {name} mode {}: tap {f:.3} Hz, chain {f_chain:.3} Hz ({:+.3} %)",
+                    i + 1,
+                    100.0 * err
+                );
+                worst = worst.max(err.abs());
+                peaks.push(f);
+            }
+        }
+    }
+    assert!(worst < 2e-3, "{worst}");
+    let (articulated, rapier) = peaks.split_at(peaks.len() / 2);
+    let apart = articulated
+        .iter()
+        .zip(rapier)
+        .map(|(a, r)| (a / r - 1.0).abs())
+        .fold(0.0, f64::max);
+    println!("the solvers' peaks apart by {apart:.2e} at most");
+    assert!(apart < 5e-6, "{apart}");
+}
+
 /// Lumped and segmented agree on the first mode when the lumped rig is the Rayleigh model of the
 /// same shaft: K0 = 48EI/L³ and M = m_disc + 17/35 m_shaft (the lumped multibody's free vibration,
 /// by zero crossings) against the tap's first peak at the disc, within 0.5 % (Rayleigh's estimate

@@ -91,7 +91,7 @@ fn bad_input_is_refused_with_exit_code_2_and_no_file() {
         ("top_bearing_zero.toml", "preset = \"bench\"\n[shaft]\ntop_bearing_stiffness = 0.0\n", &["`shaft.top_bearing_stiffness` = 0 N/m", "free"]),
         ("top_bearing_y_alone.toml", "preset = \"bench\"\n[shaft]\ntop_bearing_stiffness_y = 1e8\n", &["`shaft.top_bearing_stiffness_y` = 1e8 N/m", "needs shaft.top_bearing_stiffness"]),
         ("bearing_damping_negative.toml", "preset = \"bench\"\n[shaft]\nbearing_damping_y = -5.0\n", &["`shaft.bearing_damping_y` = -5 N s/m", "≥ 0"]),
-        ("top_bearing_segmented.toml", "preset = \"bench\"\n[shaft]\ntop_bearing_stiffness = 1e8\n[simulation]\nmodel = \"segmented\"\ndt = 1.25e-5\n", &["`shaft.top_bearing_stiffness` = 1e8 N/m", "pin the top"]),
+        ("top_damping_alone.toml", "preset = \"bench\"\n[shaft]\ntop_bearing_damping = 20.0\n", &["`shaft.top_bearing_damping` = 20 N s/m", "needs shaft.top_bearing_stiffness"]),
     ];
     // ... and not the downstream ones (before: casing.contact.stiffness, bit.rock_stiffness,
     // casing.clearance, `disc.mass` = inf, shaft.torsional_stiffness < 0)

@@ -234,7 +234,7 @@ fn input(rig: &RigParams, field: &str) -> Option<f64> {
 
 /// The bearings' fields: stiffnesses finite and > 0 (a bearing of no stiffness along an axis
 /// leaves that end free, and a shaft held only at its other end swings as a rigid body),
-/// dampings finite and ≥ 0; a `_y` of the top bearing only with its `top_bearing_stiffness`.
+/// dampings finite and ≥ 0; the top bearing's other fields only with its `top_bearing_stiffness`.
 pub fn check_bearings(s: &crate::params::ShaftParams) -> Result<()> {
     let out_of_range = |field: &str, value: f64, unit: &'static str, allowed: &str| {
         Err(TwinError::OutOfRange {
@@ -273,16 +273,26 @@ pub fn check_bearings(s: &crate::params::ShaftParams) -> Result<()> {
     if let Some(k) = s.top_bearing_stiffness {
         stiff("shaft.top_bearing_stiffness", k)?;
     }
-    match (s.top_bearing_stiffness, s.top_bearing_stiffness_y) {
-        (Some(_), Some(k)) => stiff("shaft.top_bearing_stiffness_y", k),
-        (None, Some(k)) => out_of_range(
-            "shaft.top_bearing_stiffness_y",
-            k,
-            "N/m",
-            "needs shaft.top_bearing_stiffness (k_t,xx); without it the top is pinned",
-        ),
-        _ => Ok(()),
+    let needs_top = "needs shaft.top_bearing_stiffness (k_t,xx); without it the top is pinned";
+    let top = s.top_bearing_stiffness.is_some();
+    if let Some(k) = s.top_bearing_stiffness_y {
+        if !top {
+            return out_of_range("shaft.top_bearing_stiffness_y", k, "N/m", needs_top);
+        }
+        stiff("shaft.top_bearing_stiffness_y", k)?;
     }
+    for (field, c) in [
+        ("shaft.top_bearing_damping", s.top_bearing_damping),
+        ("shaft.top_bearing_damping_y", s.top_bearing_damping_y),
+    ] {
+        if let Some(c) = c {
+            if !top {
+                return out_of_range(field, c, "N s/m", needs_top);
+            }
+            damper(field, c)?;
+        }
+    }
+    Ok(())
 }
 
 /// Refuses a disc bore outside [0, 2R): `disc.bore_diameter` by name.

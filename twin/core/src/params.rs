@@ -72,13 +72,20 @@ pub struct ShaftParams {
     pub bearing_damping_y: Option<f64>,
     /// k_t: lateral stiffness of a bearing at the top (z = L, the motor coupling) [N/m], k_t,xx
     /// where `top_bearing_stiffness_y` is set. Absent (the default): the top is pinned exactly.
-    /// In series with the shaft in the derived K0 and in the modal models; the segmented
-    /// dynamics pin the top and refuse a top bearing.
+    /// In series with the shaft in the derived K0, in the modal models, and the segmented
+    /// shaft's top joint's lateral spring (implicit).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub top_bearing_stiffness: Option<f64>,
     /// k_t,yy: the top bearing's stiffness along y where it differs from x [N/m].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub top_bearing_stiffness_y: Option<f64>,
+    /// c_t: the top bearing's lateral damping [N s/m], c_t,xx where `top_bearing_damping_y` is
+    /// set (segmented shaft). Absent: 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub top_bearing_damping: Option<f64>,
+    /// c_t,yy: the top bearing's damping along y where it differs from x [N s/m].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub top_bearing_damping_y: Option<f64>,
     /// β: the segmented shaft's material (internal, stiffness-proportional) damping \[s\]: each
     /// bending joint damps its relative rotation rate with β EI/ℓ, a damping ratio βω/2 in a mode
     /// of ω. The default 1e-6 s gives the bench's first three modes 7e-5 / 6e-4 / 1.3e-3 (steel's
@@ -132,9 +139,12 @@ impl ShaftParams {
     /// The top bearing (z = L), `None` when the top is pinned exactly (no
     /// `top_bearing_stiffness`).
     pub fn top_bearing(&self) -> Option<BearingAxes> {
-        self.top_bearing_stiffness.map(|k| BearingAxes {
-            stiffness: [k, self.top_bearing_stiffness_y.unwrap_or(k)],
-            damping: [0.0; 2],
+        self.top_bearing_stiffness.map(|k| {
+            let c = self.top_bearing_damping.unwrap_or(0.0);
+            BearingAxes {
+                stiffness: [k, self.top_bearing_stiffness_y.unwrap_or(k)],
+                damping: [c, self.top_bearing_damping_y.unwrap_or(c)],
+            }
         })
     }
 }
@@ -506,11 +516,19 @@ pub const FIELD_UNITS: &[(&str, &str)] = &[
     ),
     (
         "shaft.top_bearing_stiffness",
-        "N/m — k_t, top bearing at the motor coupling, in series in the derived K0 and the modal models (default: pinned)",
+        "N/m — k_t, top bearing at the motor coupling: in series in the derived K0, the modal models, the segmented shaft's top joint (default: pinned)",
     ),
     (
         "shaft.top_bearing_stiffness_y",
         "N/m — k_t,yy where it differs from k_t,xx = shaft.top_bearing_stiffness (default: isotropic)",
+    ),
+    (
+        "shaft.top_bearing_damping",
+        "N s/m — c_t, top bearing damping of the segmented shaft (default 0)",
+    ),
+    (
+        "shaft.top_bearing_damping_y",
+        "N s/m — c_t,yy where it differs from c_t,xx = shaft.top_bearing_damping (default: isotropic)",
     ),
     (
         "disc.mass",
@@ -674,6 +692,8 @@ mod tests {
         p.shaft.bearing_damping_y = Some(1.0);
         p.shaft.top_bearing_stiffness = Some(1.0);
         p.shaft.top_bearing_stiffness_y = Some(1.0);
+        p.shaft.top_bearing_damping = Some(1.0);
+        p.shaft.top_bearing_damping_y = Some(1.0);
         p.hammer = Some(HammerParams {
             station: HammerStation::Disc,
             impulse: 1.0,

@@ -58,6 +58,8 @@ pub fn paper() -> RigParams {
             bearing_damping_y: None,
             top_bearing_stiffness: None,
             top_bearing_stiffness_y: None,
+            top_bearing_damping: None,
+            top_bearing_damping_y: None,
             material_damping: 1.0e-6,
         },
         disc: DiscParams {
@@ -239,6 +241,8 @@ pub fn bench() -> RigParams {
             bearing_damping_y: None,
             top_bearing_stiffness: None,
             top_bearing_stiffness_y: None,
+            top_bearing_damping: None,
+            top_bearing_damping_y: None,
             material_damping: 1.0e-6,
         },
         disc: DiscParams {

@@ -274,18 +274,11 @@ impl RunSpec {
     /// one segment \[kg\], for the contacts' check.
     fn check_segmented_step(&self) -> Result<f64> {
         let shaft = &self.rig.params().shaft;
-        if let Some(k) = shaft.top_bearing_stiffness {
-            return Err(TwinError::OutOfRange {
-                field: "shaft.top_bearing_stiffness".to_owned(),
-                value: k,
-                unit: "N/m",
-                allowed: "not with simulation.model = \"segmented\", whose dynamics pin the top \
-                          to the motor (leave it out; the lumped models take it in K0, `rig modes` \
-                          in the modal models)"
-                    .to_owned(),
-            });
-        }
-        let spec = shaft_spec(&self.rig);
+        // The top bearing is the top joint's implicit spring: whatever its stiffness, it is stable
+        // at any step (its fast mode on the bearing is damped, not resolved). The explicit springs
+        // are checked on the chain pinned at the top, the implicit spring's stiff limit.
+        let mut spec = shaft_spec(&self.rig);
+        spec.bearings[1] = None;
         let segmented = |source| TwinError::SegmentedShaft {
             segments: self.sim.segments,
             source,

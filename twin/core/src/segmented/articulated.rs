@@ -1,9 +1,11 @@
 //! The segmented shaft by Featherstone's articulated-body algorithm (`simulation.segmented_solver
 //! = "articulated"`, the default): the tree of `super` in joint coordinates, O(N) per step.
 //!
-//! The chain, top first: `motor` (revolute about z at z = L) → `slide` (massless, prismatic along
-//! the motor's axis: the axial slide Z) → `segment[N−1]` (spherical, the pin) → … → `segment[0]`
-//! (spherical). The disc is rigidly part of its segment's body, so each body's spatial inertia is
+//! The chain, top first: `lateral` (massless, prismatic along the fixed x and y: the top
+//! bearing's play, locked when the top is pinned) → `motor` (revolute about z at z = L) → `slide`
+//! (massless, prismatic along the motor's axis: the axial slide Z) → `segment[N−1]` (spherical,
+//! the pin) → … → `segment[0]` (spherical). A top bearing (`shaft.top_bearing_stiffness`) is the
+//! lateral joint's spring and damper along x and y, implicit as the axial slide's. The disc is rigidly part of its segment's body, so each body's spatial inertia is
 //! its segment, the liquid's point mass on it and, on the disc's segment, the disc with its
 //! imbalance and its liquid.
 //!
@@ -47,7 +49,6 @@ mod spatial;
 use super::{JointStart, SegmentedDynamics, ShaftLayout};
 use crate::error::{AssemblyError, Result};
 use crate::forces::spin_friction::{self, FrictionOutcome, SpinFriction};
-use crate::multibody::MOTOR_LINK_MASS;
 use crate::stations::{LumpedState, Station, StationKinematics, StationSet, WrenchSet};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
@@ -114,16 +115,31 @@ struct AxisSolve {
     d: f64,
 }
 
-const MOTOR: usize = 0;
-const SLIDE: usize = 1;
+const LATERAL: usize = 0;
+const MOTOR: usize = 1;
+const SLIDE: usize = 2;
 /// The first segment's link (the top segment).
-const TOP: usize = 2;
+const TOP: usize = 3;
+
+/// The joint-space quantities of the lateral joint after pass 2 (a top bearing).
+#[derive(Clone, Copy, Debug, Default)]
+struct LateralSolve {
+    /// D⁻¹ of its two translations, with the bearing's implicit spring and damper [1/kg].
+    d_inv: nalgebra::Matrix2<f64>,
+    /// Sᵀ I^A for x and y, as force-shaped vectors.
+    rows: [Force; 2],
+}
 
 /// The segmented shaft, advanced by the articulated-body algorithm.
 pub struct ArticulatedShaft {
     layout: ShaftLayout,
-    /// Motor, slide, then the segments top (s = N − 1) to bottom (s = 0).
+    /// The lateral joint, motor, slide, then the segments top (s = N − 1) to bottom (s = 0).
     links: Vec<Link>,
+    /// The top's lateral offset x, y in the top bearing \[m\] and its rate [m/s] (zero when the
+    /// top is pinned).
+    lateral: [f64; 2],
+    lateral_rate: [f64; 2],
+    lateral_solve: LateralSolve,
     /// θ \[rad\] and θ̇ [rad/s].
     theta: f64,
     theta_rate: f64,
@@ -169,6 +185,17 @@ const SLIDE_AXIS: Motion = Motion {
     w: V3::new(0.0, 0.0, 0.0),
     v: V3::new(0.0, 0.0, 1.0),
 };
+/// The lateral joint's two axes, the fixed x and y.
+const LATERAL_AXES: [Motion; 2] = [
+    Motion {
+        w: V3::new(0.0, 0.0, 0.0),
+        v: V3::new(1.0, 0.0, 0.0),
+    },
+    Motion {
+        w: V3::new(0.0, 0.0, 0.0),
+        v: V3::new(0.0, 1.0, 0.0),
+    },
+];
 
 impl ArticulatedShaft {
     /// Builds the chain at rest, upright.
@@ -194,8 +221,10 @@ impl ArticulatedShaft {
         };
         let j_m = layout.motor_inertia;
         let mut links = Vec::with_capacity(n + TOP);
+        links.push(link(Inertia::zero()));
+        // The motor's rotor turns about its axis; it does not follow the top in its bearing.
         links.push(link(Inertia::rigid(
-            MOTOR_LINK_MASS,
+            0.0,
             V3::zeros(),
             M3::from_diagonal_element(j_m),
         )));
@@ -250,6 +279,9 @@ impl ArticulatedShaft {
         }
         let mut shaft = ArticulatedShaft {
             links,
+            lateral: [0.0; 2],
+            lateral_rate: [0.0; 2],
+            lateral_solve: LateralSolve::default(),
             theta: 0.0,
             theta_rate: 0.0,
             axial: 0.0,
@@ -277,12 +309,12 @@ impl ArticulatedShaft {
 
     /// Segment s's link.
     fn link_of(&self, s: usize) -> usize {
-        self.layout.segments + 1 - s
+        self.layout.segments + TOP - 1 - s
     }
 
     /// Segment of link k ≥ TOP.
     fn segment_of(&self, k: usize) -> usize {
-        self.layout.segments + 1 - k
+        self.layout.segments + TOP - 1 - k
     }
 
     /// Pass 1: every body's frame, world pose, velocity and velocity-product acceleration from
@@ -302,6 +334,19 @@ impl ArticulatedShaft {
         }
         for k in 0..self.links.len() {
             let (placement, vj) = match k {
+                // The lateral link's frame is the fixed frame moved by (x, y, 0): the placement
+                // carries no rotation and the base has no angular motion, so only its origin
+                // (below) sees the offset.
+                LATERAL => (
+                    Placement {
+                        e: M3::identity(),
+                        rz: 0.0,
+                    },
+                    Motion {
+                        w: V3::zeros(),
+                        v: V3::new(self.lateral_rate[0], self.lateral_rate[1], 0.0),
+                    },
+                ),
                 MOTOR => {
                     let (s, c) = self.theta.sin_cos();
                     (
@@ -341,6 +386,9 @@ impl ArticulatedShaft {
             };
             let l = &mut self.links[k];
             l.origin_in_world = parent_pos + parent_rot.column(2) * placement.rz;
+            if k == LATERAL {
+                l.origin_in_world += V3::new(self.lateral[0], self.lateral[1], 0.0);
+            }
             l.world_from_body = parent_rot * placement.e;
             l.vel = placement.motion_to_child(&parent_vel).add(&vj);
             l.bias_acc = l.vel.cross(&vj);
@@ -420,8 +468,8 @@ impl ArticulatedShaft {
     /// and U, and each body's articulated inertia reduced across its joint, folded into its
     /// parent's.
     fn articulate(&mut self, h: f64) -> Result<()> {
-        // The motor turns about its fixed axis and the slide has no mass: their velocity-product
-        // terms have no part in the joints' equations.
+        // The lateral link translates only, the motor turns about its axis and the slide has no
+        // mass: their velocity-product terms have no part in the joints' equations.
         for (k, l) in self.links.iter_mut().enumerate() {
             l.ia = if k < TOP {
                 l.inertia
@@ -435,6 +483,27 @@ impl ArticulatedShaft {
             let (head, tail) = self.links.split_at_mut(k);
             let l = &mut tail[0];
             let reduced = match k {
+                LATERAL => {
+                    // The root: its two translations' D with the top bearing's implicit spring
+                    // and damper (pinned: locked, no solve).
+                    if let Some(b) = &lay.top_bearing {
+                        let big_u = LATERAL_AXES.map(|a| l.ia.mul(&a));
+                        let mut d = nalgebra::Matrix2::zeros();
+                        for (i, axis) in LATERAL_AXES.iter().enumerate() {
+                            for (j, u) in big_u.iter().enumerate() {
+                                d[(i, j)] = axis.dot(u);
+                            }
+                            d[(i, i)] += h * h * b.stiffness[i] + h * b.damping[i];
+                        }
+                        self.lateral_solve = LateralSolve {
+                            d_inv: d
+                                .try_inverse()
+                                .ok_or(AssemblyError::SingularSegment { segment: n - 1 })?,
+                            rows: LATERAL_AXES.map(|a| l.ia.tr_mul(&a)),
+                        };
+                    }
+                    continue;
+                }
                 MOTOR => {
                     let big_u = l.ia.mul(&SPIN_AXIS);
                     self.motor_solve = AxisSolve {
@@ -442,7 +511,13 @@ impl ArticulatedShaft {
                         row: l.ia.tr_mul(&SPIN_AXIS),
                         d: SPIN_AXIS.dot(&big_u),
                     };
-                    continue;
+                    // A prescribed motor carries its whole inertia up (its acceleration is
+                    // given); a free one its inertia reduced across the spin.
+                    if lay.prescribed {
+                        l.ia
+                    } else {
+                        reduce_axis(&l.ia, &self.motor_solve)
+                    }
                 }
                 SLIDE => {
                     let big_u = l.ia.mul(&SLIDE_AXIS);
@@ -453,7 +528,7 @@ impl ArticulatedShaft {
                     reduce_axis(&l.ia, &self.slide_solve)
                 }
                 _ => {
-                    let s = n + 1 - k;
+                    let s = n + TOP - 1 - k;
                     let c_b = if lay.bends(s) {
                         lay.bending_damping
                     } else {
@@ -501,6 +576,18 @@ impl ArticulatedShaft {
                 f: -l.ext.f,
             });
             pass.u[k] = match k {
+                LATERAL => match &lay.top_bearing {
+                    Some(b) => {
+                        let ([kx, ky], [cx, cy]) = (b.stiffness, b.damping);
+                        let ([x, y], [vx, vy]) = (self.lateral, self.lateral_rate);
+                        V3::new(
+                            -kx * x - (h * kx + cx) * vx,
+                            -ky * y - (h * ky + cy) * vy,
+                            0.0,
+                        )
+                    }
+                    None => V3::zeros(),
+                },
                 MOTOR => V3::zeros(),
                 SLIDE => V3::new(
                     0.0,
@@ -552,9 +639,21 @@ impl ArticulatedShaft {
             let l = &self.links[k];
             let pa = pass.pa[k];
             let (carried, u) = match k {
-                MOTOR => {
-                    pass.u[k].z -= SPIN_AXIS.dot(&pa);
+                LATERAL => {
+                    let [rx, ry] = LATERAL_AXES.map(|a| a.dot(&pa));
+                    pass.u[k] -= V3::new(rx, ry, 0.0);
                     continue;
+                }
+                MOTOR => {
+                    let m = &self.motor_solve;
+                    let u = pass.u[k].z - SPIN_AXIS.dot(&pa);
+                    // Prescribed: the known acceleration's force, carried with the whole inertia.
+                    let x = motor_acc.unwrap_or(u / m.d);
+                    let carried = Force {
+                        n: m.big_u.n * x,
+                        f: m.big_u.f * x,
+                    };
+                    (carried, V3::new(0.0, 0.0, u))
                 }
                 SLIDE => {
                     let m = &self.slide_solve;
@@ -592,6 +691,23 @@ impl ArticulatedShaft {
                 v: axis.v * q,
             };
             let (qdd, joint) = match k {
+                LATERAL => match self.layout.top_bearing {
+                    Some(_) => {
+                        let m = &self.lateral_solve;
+                        let [rx, ry] = m.rows.map(|r| acc.dot(&r));
+                        let u = pass.u[k];
+                        let q = m.d_inv * nalgebra::Vector2::new(u.x - rx, u.y - ry);
+                        let q = V3::new(q.x, q.y, 0.0);
+                        (
+                            q,
+                            Motion {
+                                w: V3::zeros(),
+                                v: q,
+                            },
+                        )
+                    }
+                    None => (V3::zeros(), Motion::default()),
+                },
                 MOTOR => {
                     let m = &self.motor_solve;
                     let q = motor_acc.unwrap_or_else(|| (pass.u[k].z - acc.dot(&m.row)) / m.d);
@@ -636,6 +752,11 @@ impl ArticulatedShaft {
     /// Integrates the step with the joint accelerations in `self.free`: velocities first, then
     /// positions with the new velocities.
     fn integrate(&mut self, theta_next: Option<f64>, h: f64) {
+        let lateral = self.free.qdd[LATERAL];
+        for (i, a) in [lateral.x, lateral.y].into_iter().enumerate() {
+            self.lateral_rate[i] += h * a;
+            self.lateral[i] += h * self.lateral_rate[i];
+        }
         self.theta_rate += h * self.free.qdd[MOTOR].z;
         self.theta += h * self.theta_rate;
         if let (true, Some(next)) = (self.layout.prescribed, theta_next) {

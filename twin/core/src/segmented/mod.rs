@@ -11,8 +11,11 @@
 //!   checked against (`tests/segmented_shaft.rs`).
 //!
 //! The tree, rooted at a fixed frame; the shaft hangs from the motor:
-//! - `frame` → `motor`: revolute about z at the top (z = L), motor inertia J_M; driven by the
-//!   prescribed profile or by the motor torque.
+//! - `frame` → `lateral` → `motor`: the top's lateral play in a top bearing
+//!   (`shaft.top_bearing_stiffness`: prismatic along the fixed x and y, its springs and dampers
+//!   implicit joint springs as the axial slide's; without one it is locked, the top pinned), then
+//!   revolute about z at the top (z = L), motor inertia J_M; driven by the prescribed profile or
+//!   by the motor torque.
 //! - `motor` → `segment[N−1]` → … → `segment[0]`: segment s is the rigid cylinder of the shaft over
 //!   [sℓ, (s+1)ℓ], ℓ = L/N (mass ρAℓ, transverse inertia m(3r² + ℓ²)/12 about its centre, polar
 //!   m r²/2). Each joint is at the segment's top node:
@@ -201,6 +204,9 @@ pub(crate) struct ShaftLayout {
     pub lateral_alpha: f64,
     /// Whether the motor follows a prescribed profile.
     pub prescribed: bool,
+    /// The top bearing (`shaft.top_bearing_stiffness`): the lateral joint's springs and
+    /// dampers along x and y; `None`: the top pinned to the motor.
+    pub top_bearing: Option<crate::params::BearingAxes>,
     /// g [m/s²].
     pub gravity: f64,
 }
@@ -273,6 +279,7 @@ impl ShaftLayout {
             length: p.shaft.length,
             lateral_alpha: model.lateral_damping / model.moving_mass,
             prescribed: drive.is_prescribed(),
+            top_bearing: p.shaft.top_bearing(),
             gravity: model.gravity(),
         })
     }

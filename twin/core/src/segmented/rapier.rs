@@ -22,6 +22,11 @@ fn glam(v: &Vector3<f64>) -> Vector {
     Vector::new(v.x, v.y, v.z)
 }
 
+/// Mass of the lateral link and, with a top bearing, of the motor's body, which follow the top
+/// in its bearing \[kg\]: negligible beside the shaft's 1.7 kg (the engine's bodies need one; the
+/// articulated solver's are massless).
+const LATERAL_LINK_MASS: f64 = 1e-9;
+
 /// The segmented rig multibody.
 pub struct SegmentedMultibody {
     world: PhysicsWorld,
@@ -32,6 +37,9 @@ pub struct SegmentedMultibody {
     disc: RigidBodyHandle,
     /// Link id of the motor.
     motor_link: usize,
+    /// With a top bearing: the lateral link (frame → lateral → motor, prismatic along the fixed
+    /// x and y, the bearing its implicit joint springs) and its first generalized-velocity index.
+    lateral: Option<(usize, usize)>,
     /// Link id of each segment, bottom first.
     segment_links: Vec<usize>,
     /// Generalized-velocity index of θ̇.
@@ -74,11 +82,25 @@ impl SegmentedMultibody {
 
         let frame = world.bodies.insert(RigidBodyBuilder::fixed().build());
         let j_m = layout.motor_inertia;
+        // With a top bearing the motor follows the top laterally: its rotor's mass has no part
+        // in that (the articulated solver gives it none), so it is made negligible.
+        let motor_mass = if layout.top_bearing.is_some() {
+            LATERAL_LINK_MASS
+        } else {
+            MOTOR_LINK_MASS
+        };
         let motor = world.bodies.insert(body(MassProperties::new(
             Vector::ZERO,
-            MOTOR_LINK_MASS,
+            motor_mass,
             Vector::new(j_m, j_m, j_m),
         )));
+        let lateral_body = layout.top_bearing.map(|_| {
+            world.bodies.insert(body(MassProperties::new(
+                Vector::ZERO,
+                LATERAL_LINK_MASS,
+                Vector::new(LATERAL_LINK_MASS, LATERAL_LINK_MASS, LATERAL_LINK_MASS) * 1e-6,
+            )))
+        });
         // The liquid's added mass by strip theory, where it is: a point mass on each wetted body
         // (no weight: `apply` holds it up; no axial inertia: a negative armature on the slide).
         let mut added = Vec::with_capacity(segments + 1);
@@ -125,7 +147,11 @@ impl SegmentedMultibody {
         let PhysicsWorld {
             bodies, colliders, ..
         } = &mut world;
-        for h in segment_bodies.iter().chain([&motor, &disc]) {
+        for h in segment_bodies
+            .iter()
+            .chain([&motor, &disc])
+            .chain(lateral_body.as_ref())
+        {
             if let Some(rb) = bodies.get_mut(*h) {
                 rb.recompute_mass_properties_from_colliders(colliders);
             }
@@ -145,10 +171,23 @@ impl SegmentedMultibody {
             .local_anchor1(Vector::new(0.0, 0.0, layout.disc_point.height))
             .build();
         let joints = &mut world.multibody_joints;
-        let mut ok = if layout.prescribed {
-            joints.insert_kinematic(frame, motor, spin_z, true)
+        let mut ok = true;
+        let motor_parent = match lateral_body {
+            Some(lat) => {
+                let slide_xy = GenericJointBuilder::new(
+                    JointAxesMask::LOCKED_FIXED_AXES
+                        & !(JointAxesMask::LIN_X | JointAxesMask::LIN_Y),
+                )
+                .build();
+                ok &= joints.insert(frame, lat, slide_xy, true).is_some();
+                lat
+            }
+            None => frame,
+        };
+        ok &= if layout.prescribed {
+            joints.insert_kinematic(motor_parent, motor, spin_z, true)
         } else {
-            joints.insert(frame, motor, spin_z, true)
+            joints.insert(motor_parent, motor, spin_z, true)
         }
         .is_some();
         let mut parent = motor;
@@ -176,6 +215,19 @@ impl SegmentedMultibody {
         };
         let motor_link = link(motor)?;
         let multibody = motor_link.multibody;
+        let lateral_link = match lateral_body {
+            Some(h) => {
+                let l = link(h)?;
+                if l.multibody != multibody {
+                    return Err(AssemblyError::NotOneMultibody {
+                        structure: "the shaft and its top bearing",
+                    }
+                    .into());
+                }
+                Some(l.id)
+            }
+            None => None,
+        };
         let mut segment_links = Vec::with_capacity(segments);
         for &h in &segment_bodies {
             let l = link(h)?;
@@ -212,7 +264,11 @@ impl SegmentedMultibody {
             // The top joint has the axial slide first.
             joint_ang_dofs.push(assembly(mb, id)? + usize::from(s + 1 == segments));
         }
-        let expected = 1 + 1 + 3 * segments;
+        let lateral = match lateral_link {
+            Some(id) => Some((id, assembly(mb, id)?)),
+            None => None,
+        };
+        let expected = 1 + 1 + 3 * segments + if lateral.is_some() { 2 } else { 0 };
         if mb.ndofs() != expected {
             return Err(AssemblyError::DofCount {
                 expected,
@@ -241,6 +297,14 @@ impl SegmentedMultibody {
             }
         }
         mb.damping_mut()[axial_dof] = layout.axial_damping;
+        if let (Some((id, dof)), Some(b)) = (lateral, layout.top_bearing) {
+            if let Some(l) = mb.link_mut(id) {
+                l.joint.set_spring(0, b.stiffness[0], 0.0);
+                l.joint.set_spring(1, b.stiffness[1], 0.0);
+            }
+            mb.damping_mut()[dof] = b.damping[0];
+            mb.damping_mut()[dof + 1] = b.damping[1];
+        }
         mb.armature_mut()[axial_dof] = -layout.added_total();
         let free_dofs = (0..expected)
             .filter(|&k| !(layout.prescribed && k == motor_dof))
@@ -252,6 +316,7 @@ impl SegmentedMultibody {
             segments: segment_bodies,
             disc,
             motor_link: motor_link.id,
+            lateral,
             segment_links,
             motor_dof,
             axial_dof,
@@ -295,7 +360,11 @@ impl SegmentedMultibody {
         if h == self.disc {
             self.layout.disc_mass()
         } else if h == self.motor {
-            MOTOR_LINK_MASS
+            if self.lateral.is_some() {
+                LATERAL_LINK_MASS
+            } else {
+                MOTOR_LINK_MASS
+            }
         } else {
             self.layout.inertia.mass
         }
@@ -336,6 +405,20 @@ impl SegmentedMultibody {
             }
         }
         Ok(())
+    }
+
+    /// The top's lateral offset in its bearing, x and y \[m\], and its rate [m/s] (zero when
+    /// the top is pinned).
+    fn lateral_state(&self) -> ([f64; 2], [f64; 2]) {
+        let mb = self.mb();
+        match self.lateral.and_then(|(id, dof)| Some((mb.link(id)?, dof))) {
+            Some((l, dof)) => {
+                let c = l.joint.coords();
+                let v = mb.generalized_velocity();
+                ([c[0], c[1]], [v[dof], v[dof + 1]])
+            }
+            None => ([0.0; 2], [0.0; 2]),
+        }
     }
 
     /// The motor angle θ and rate.
@@ -403,9 +486,10 @@ impl SegmentedDynamics for SegmentedMultibody {
 
     fn kinematics(&self, out: &mut StationSet) {
         let (theta, theta_rate) = self.motor();
+        let ([x, y], [vx, vy]) = self.lateral_state();
         out[Station::Motor as usize] = StationKinematics {
-            position: Vector3::new(0.0, 0.0, self.layout.length),
-            velocity: Vector3::zeros(),
+            position: Vector3::new(x, y, self.layout.length),
+            velocity: Vector3::new(vx, vy, 0.0),
             angle: theta,
             spin_rate: theta_rate,
             tilt: [0.0; 2],
@@ -466,6 +550,10 @@ impl SegmentedDynamics for SegmentedMultibody {
         if let Some(l) = self.segment_links.last().and_then(|&id| mb.link(id)) {
             let z = l.joint.coords()[2];
             energy += 0.5 * self.layout.axial * z * z;
+        }
+        if let Some(b) = &self.layout.top_bearing {
+            let ([x, y], _) = self.lateral_state();
+            energy += 0.5 * (b.stiffness[0] * x * x + b.stiffness[1] * y * y);
         }
         energy
     }

@@ -14,6 +14,8 @@ impl SegmentedDynamics for ArticulatedShaft {
         self.theta_rate = start.theta_rate;
         self.axial = start.axial;
         self.axial_rate = start.axial_rate;
+        self.lateral = [0.0; 2];
+        self.lateral_rate = [0.0; 2];
         for s in 0..self.layout.segments {
             let [x, y, z] = start.rotation[s];
             self.joint_rotation[s] = UnitQuaternion::from_scaled_axis(V3::new(x, y, z));
@@ -27,9 +29,10 @@ impl SegmentedDynamics for ArticulatedShaft {
     fn kinematics(&self, out: &mut StationSet) {
         let lay = &self.layout;
         let ell = lay.inertia.length;
+        let ([x, y], [vx, vy]) = (self.lateral, self.lateral_rate);
         out[Station::Motor as usize] = StationKinematics {
-            position: V3::new(0.0, 0.0, lay.length),
-            velocity: V3::zeros(),
+            position: V3::new(x, y, lay.length),
+            velocity: V3::new(vx, vy, 0.0),
             angle: self.theta,
             spin_rate: self.theta_rate,
             tilt: [0.0; 2],
@@ -68,6 +71,10 @@ impl SegmentedDynamics for ArticulatedShaft {
         let ell = lay.inertia.length;
         let mut energy = 0.5 * (-lay.added_total()) * self.axial_rate * self.axial_rate
             + 0.5 * lay.axial * self.axial * self.axial;
+        if let Some(b) = &lay.top_bearing {
+            let [x, y] = self.lateral;
+            energy += 0.5 * (b.stiffness[0] * x * x + b.stiffness[1] * y * y);
+        }
         for l in &self.links {
             energy += 0.5 * l.vel.dot(&l.inertia.mul(&l.vel));
         }
@@ -96,6 +103,10 @@ impl SegmentedDynamics for ArticulatedShaft {
             lay.lateral_alpha * mass * (v.x * v.x + v.y * v.y)
         };
         let mut power = lay.axial_damping * self.axial_rate * self.axial_rate;
+        if let Some(b) = &lay.top_bearing {
+            let [vx, vy] = self.lateral_rate;
+            power += b.damping[0] * vx * vx + b.damping[1] * vy * vy;
+        }
         for s in 0..lay.segments {
             power += lateral(
                 self.link_of(s),
