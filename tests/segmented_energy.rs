@@ -261,64 +261,45 @@ fn segmented_energy_at_10000_rpm() {
     assert!(g.oscillation < 2.2e-4, "oscillation {:e}", g.oscillation);
 }
 
-/// A top bearing (`shaft.top_bearing_stiffness`, the top joint's lateral spring and damper,
-/// implicit) in the energy and the dissipation: the shaft at rest ringing from its 0.2 mm offset
-/// (spread along the pinned shape, so the top's own mode on the bearing rings too), every other
-/// damper off, 0.5 s, sampled at every step.
-///
-/// The implicit spring acts with the end-of-step offset, F = −k q(t + h): it loses about k Δq²
-/// a step (on average over an oscillation; for one oscillator exactly ½ h² k (v v′ + ω² q q′)),
-/// a numerical loss that falls with the step only where the motion is resolved (it damps the
-/// top's fast mode on the bearing, as implicit Euler damps the chain's torsion). Sampled at every
-/// step, Δq is the top's own move, so the loss is known, and the energy plus the dampers' work
-/// plus that loss is as constant as the pinned shaft's energy (whose implicit torsion and axial
-/// springs are not counted), with the bearing's damper off and on. Measured, largest deviation
-/// relative to E0: pinned 1.13e-3; the bearing 1.25e-3 (its loss 2.56e-2), and with its damper
-/// 1.12e-3 (the damper took 0.215). At dt/4 and dt/16: pinned 2.4e-4 and 5.9e-5, the bearing
-/// 3.2e-4 and 8.4e-5 (its loss 2.1e-2 and 1.4e-2).
+/// A top bearing (`shaft.top_bearing_stiffness`, the top joint's lateral spring, explicit, and
+/// damper, implicit) in the energy and the dissipation: the shaft at rest ringing from its
+/// 0.2 mm offset (spread along the pinned shape, so the top's own mode on the bearing rings too),
+/// every other damper off, 0.5 s. The energy plus the dampers' work is as constant as the pinned
+/// shaft's energy, with the bearing's damper off and on, while the damper takes a fifth of it.
+/// Measured, largest deviation relative to E0: pinned 1.13e-3, the bearing 1.60e-3, with its
+/// damper 1.12e-3 (the damper took 0.216).
 #[test]
 fn a_top_bearing_keeps_the_energy_balance() {
-    let k_t = 3e5;
-    let run_at = |shaft: &str, dt: f64| {
+    let run = |shaft: &str| {
         let (_, out) = run_toml(
-            &scenario(0.0, 0.0, 0.5, dt, dt, shaft),
+            &scenario(0.0, 0.0, 0.5, DT, DT, shaft),
             ModelKind::Segmented,
         );
         let s = &out.signals;
         let (_, dissipated) = s.work();
         let e0 = s.energy[0];
-        let (mut lost, mut numerical, mut worst) = (0.0, 0.0, 0.0f64);
+        let (mut lost, mut worst) = (0.0, 0.0f64);
         for k in 1..s.len() {
             let h = s.time[k] - s.time[k - 1];
             lost += 0.5 * (s.dissipation[k - 1] + s.dissipation[k]) * h;
-            let (a, b) = (s.shaft_nodes[k - 1].last(), s.shaft_nodes[k].last());
-            if let (Some(a), Some(b), false) = (a, b, shaft.is_empty()) {
-                let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-                numerical += k_t * (dx * dx + dy * dy);
-            }
-            worst = worst.max((s.energy[k] + lost + numerical - e0).abs() / e0);
+            worst = worst.max((s.energy[k] + lost - e0).abs() / e0);
         }
         println!(
-            "{}: E0 = {e0:.4e} J, dissipated {:.3e} of E0, the implicit spring's loss {:.3e}, \
-             largest |E + dissipated + loss − E0|/E0 {worst:.3e}",
+            "{}: E0 = {e0:.4e} J, dissipated {:.3e} of E0, largest |E + dissipated − E0|/E0 \
+             {worst:.3e}",
             if shaft.is_empty() {
                 "pinned top"
             } else {
                 shaft.trim()
             },
             dissipated / e0,
-            numerical / e0
         );
-        (dissipated / e0, numerical / e0, worst)
+        (dissipated / e0, worst)
     };
-    let run = |shaft: &str| run_at(shaft, DT);
-    let (_, _, pinned) = run("");
-    let (none, loss, undamped) = run(&format!("top_bearing_stiffness = {k_t}\n"));
-    let (taken, _, damped) = run(&format!(
-        "top_bearing_stiffness = {k_t}\ntop_bearing_damping = 300.0\n"
-    ));
+    let (_, pinned) = run("");
+    let (none, undamped) = run("top_bearing_stiffness = 3e5\n");
+    let (taken, damped) = run("top_bearing_stiffness = 3e5\ntop_bearing_damping = 300.0\n");
     assert_eq!(none, 0.0);
-    assert!(loss > 10.0 * pinned, "{loss}");
     assert!(taken > 0.1, "the bearing's damper took {taken} of E0");
     assert!(undamped < 2.0 * pinned, "{undamped} against {pinned}");
     assert!(damped < 2.0 * pinned, "{damped} against {pinned}");

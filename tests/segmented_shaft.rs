@@ -130,7 +130,7 @@ fn hammer_tap_spectrum_shows_the_modal_frequencies() {
 /// same chain on the same bearings, in both solvers. Soft (2e5 N/m in x, 6e5 N/m in y, against the
 /// shaft's 2.7e4 N/m at the disc): mode 1 moves by −1.76 % (x) and −0.59 % (y) from the pinned
 /// top's 22.198 Hz, mode 3 by −18.5 % and −6.4 %. Measured: within 0.12 % of the chain (the weight's
-/// tension, as for the pinned top), the two solvers within 5.1e-7 of each other.
+/// tension, as for the pinned top), the two solvers within 1.4e-7 of each other.
 #[test]
 fn a_top_bearing_rings_at_the_modal_frequencies_of_its_chain() {
     let text = "preset = \"bench\"\n[imbalance]\nmass = 0.0\n[damping]\nlateral_ratio = 0.0\n\
@@ -186,7 +186,66 @@ fn a_top_bearing_rings_at_the_modal_frequencies_of_its_chain() {
         .map(|(a, r)| (a / r - 1.0).abs())
         .fold(0.0, f64::max);
     println!("the solvers' peaks apart by {apart:.2e} at most");
+    figure(
+        "segmented.top_bearing.tap",
+        "segmented shaft on a soft anisotropic top bearing (2e5 / 6e5 N/m), hammer tap: modes 1–3 of each plane against the chain's modal analysis (largest relative error), and the articulated against the rapier solver",
+        format!("{worst:.1e}; solvers {apart:.1e} apart"),
+    );
     assert!(apart < 5e-6, "{apart}");
+}
+
+/// A damped top bearing: the tap's modes 1 and 2 decay at the rate of the chain's damped modal
+/// analysis, σ = ζω (its complex eigenvalues, `twin_modal::Mode::damping_ratio`). The rate is
+/// read off the Hann-windowed amplitude at the mode's frequency in two windows Δ apart (for one
+/// decaying mode their ratio is e^{−σΔ} exactly), the shaft otherwise undamped, 0.6 s.
+/// Measured: +0.86 % (mode 1, ζ = 6.0e-4) and +0.33 % (mode 2, ζ = 0.026).
+#[test]
+fn a_damped_top_bearing_decays_the_modes_as_the_damped_modal_analysis() {
+    let text = "preset = \"bench\"\n[imbalance]\nmass = 0.0\n[damping]\nlateral_ratio = 0.0\n\
+                [shaft]\nmaterial_damping = 0.0\ntop_bearing_stiffness = 2e5\ntop_bearing_damping = 50.0\n\
+                [casing]\nclearance = 0.03\n[rub_screw]\nclearance = 0.02\n\
+                [hammer]\nstation = \"rub_screw\"\nimpulse = 0.002\n\
+                [drive]\nprofile = \"constant\"\nspeed_rpm = 0.0\n\
+                [simulation]\nmodel = \"segmented\"\nduration = 0.6\ndt = 1.25e-5\nsample_dt = 1e-4\n";
+    let (spec, out) = run_toml(text, ModelKind::Segmented);
+    let shaft = twin::model::shaft_spec(spec.rig());
+    let chain = modes(&Segmented::new(&shaft, DEFAULT_SEGMENTS).unwrap(), 0.0).unwrap();
+    let quarter = DEFAULT_SEGMENTS / 4;
+    let x: Vec<f64> = out
+        .signals
+        .shaft_nodes
+        .iter()
+        .map(|n| n[quarter][0])
+        .collect();
+    let dt = 1e-4;
+    // The tap ends at 0.1 ms; windows (length, offset Δ) sized to each mode's decay.
+    let windows = [(0.25, 0.3), (0.08, 0.03)];
+    let mut worst = 0.0f64;
+    for (i, (length, delta)) in windows.into_iter().enumerate() {
+        let m = &chain[2 * i];
+        let sigma = m.damping_ratio * m.omega / (1.0 - m.damping_ratio.powi(2)).sqrt();
+        let f = peak(&x, dt, (0.97 * m.frequency_hz, 1.03 * m.frequency_hz));
+        let n = (length / dt) as usize;
+        let (a0, a1) = (10, 10 + (delta / dt) as usize);
+        let amp = |from: usize| dtft(&x[from..from + n], dt, f);
+        let measured = (amp(a0) / amp(a1)).ln() / (((a1 - a0) as f64) * dt);
+        let err = measured / sigma - 1.0;
+        println!(
+            "mode {}: {f:.3} Hz, decay rate {measured:.4} /s, damped modal analysis {:.3} Hz, \
+             ζ = {:.5}, σ = {sigma:.4} /s ({:+.2} %)",
+            i + 1,
+            m.frequency_hz,
+            m.damping_ratio,
+            100.0 * err
+        );
+        worst = worst.max(err.abs());
+    }
+    figure(
+        "segmented.top_bearing.decay",
+        "segmented shaft on a damped top bearing (2e5 N/m, 50 N s/m), hammer tap: the decay rates of modes 1 and 2 against the chain's damped modal analysis, largest relative error",
+        format!("{worst:.1e}"),
+    );
+    assert!(worst < 0.05, "{worst}");
 }
 
 /// Lumped and segmented agree on the first mode when the lumped rig is the Rayleigh model of the

@@ -52,13 +52,24 @@ pub struct ModesReport {
     pub text: String,
 }
 
+/// The logarithmic decrement 2πζ/√(1 − ζ²) of a damping ratio ζ \[-\].
+fn log_decrement(zeta: f64) -> f64 {
+    std::f64::consts::TAU * zeta / (1.0 - zeta * zeta).sqrt()
+}
+
 /// A bearing's stiffness as `rig modes` names it: one figure when isotropic, else x and y.
 fn bearing_text(b: &twin::params::BearingAxes) -> String {
     let [kx, ky] = b.stiffness.map(twin::error::Sig6);
-    if b.stiffness[0] == b.stiffness[1] {
+    let [cx, cy] = b.damping.map(twin::error::Sig6);
+    let stiffness = if b.stiffness[0] == b.stiffness[1] {
         format!("{kx} N/m")
     } else {
         format!("k_xx {kx} / k_yy {ky} N/m")
+    };
+    match (b.damping[0] == b.damping[1], b.damping == [0.0; 2]) {
+        (_, true) => stiffness,
+        (true, false) => format!("{stiffness}, {cx} N s/m"),
+        (false, false) => format!("{stiffness}, c_xx {cx} / c_yy {cy} N s/m"),
     }
 }
 
@@ -100,7 +111,13 @@ pub fn run(
         let pair = at_rest.get(i + 1).is_some_and(|m| same(m.frequency_hz, f));
         listed += 1;
         let kind = if pair { "an x/y pair" } else { "one plane" };
-        writeln!(text, "  mode {listed}: {f:>10.3} Hz ({kind})")?;
+        let zeta = at_rest[i].damping_ratio;
+        let damped = if zeta != 0.0 {
+            format!(", ζ = {zeta:.5}, log. decrement {:.5}", log_decrement(zeta))
+        } else {
+            String::new()
+        };
+        writeln!(text, "  mode {listed}: {f:>10.3} Hz ({kind}{damped})")?;
         i += if pair { 2 } else { 1 };
     }
     let speeds: Vec<f64> = (0..steps)

@@ -773,6 +773,27 @@ fn modes_prints_frequencies_and_writes_the_campbell_diagram() {
             "default.campbell.svg"
         ]
     );
+    // A damped top bearing: each mode's damping ratio and logarithmic decrement, the
+    // supports named (the decay rates match the time domain: `tests/segmented_shaft.rs`).
+    std::fs::write(
+        dir.path().join("damped.toml"),
+        "preset = \"bench\"\n[shaft]\ntop_bearing_stiffness = 2e5\ntop_bearing_damping = 50.0\n",
+    )
+    .unwrap();
+    let o = rig(
+        &["modes", "damped.toml", "--steps", "3", "--out", "m"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        text.contains("the bottom bearing 5e7 N/m, the top bearing 200000 N/m, 50 N s/m"),
+        "{text}"
+    );
+    assert!(
+        text.contains("mode 2:    191.922 Hz (an x/y pair, ζ = 0.02617, log. decrement 0.16450)"),
+        "{text}"
+    );
     let o = rig(
         &["modes", scenario, "--speeds", "100..50", "--out", "bad"],
         dir.path(),

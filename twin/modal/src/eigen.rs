@@ -17,6 +17,14 @@
 //! the block, no inverse iteration needed, and the eigenvectors are orthonormal in the energy
 //! norm. `q = L_K⁻ᵀ y_top`.
 //!
+//! **Damped rotors.** With a damping matrix `C` (the bearings' dampers), `ẏ_bot` gains
+//! `−Ĉ y_bot`, `Ĉ = L_M⁻¹ C L_M⁻ᵀ`: `A` is no longer normal. Its complex Schur form gives the
+//! eigenvalues `λ = −ζω_n + iω` (the oscillatory ones, Im λ > 0; overdamped real ones are no
+//! modes and are left out); an isolated eigenvalue's eigenvector is the back substitution in the
+//! triangular factor, a degenerate cluster's eigenspace comes from subspace inverse iteration
+//! (one factorisation of `A − μI` per cluster). [`Mode::damping_ratio`] is `−Re λ/|λ|`, and
+//! `omega` the damped frequency. A conservative rotor (`C = 0`) takes the path below unchanged.
+//!
 //! **Degenerate pairs.** At rest (and whenever a split is below `1e-6` relative) a mode is a
 //! degenerate x/y pair and the solver's eigenvectors are an arbitrary basis of the pair's
 //! plane. Within such a cluster the basis is rotated (Hermitian Jacobi) to diagonalise the
@@ -69,6 +77,10 @@ pub struct Mode {
     pub omega: f64,
     /// Natural frequency `f = ω/2π` \[Hz\].
     pub frequency_hz: f64,
+    /// Damping ratio `ζ = −Re λ/|λ|` of the eigenvalue `λ = −ζ ω_n + iω` \[-\] (the bearings'
+    /// dampers; 0 for a conservative rotor, negative for an unstable mode). The logarithmic
+    /// decrement is `2π ζ/√(1 − ζ²)`; `omega` is the damped frequency `ω_n √(1 − ζ²)`.
+    pub damping_ratio: f64,
     /// Forward or backward whirl.
     pub whirl: Whirl,
     /// Whirl ratio in [−1, 1] relative to the spin: +1 circular forward, −1 circular backward.
@@ -174,6 +186,7 @@ pub fn modes(rotor: &dyn LinearRotor, spin: f64) -> ModalResult<Vec<Mode>> {
     check_square("mass", &mats.mass, n)?;
     check_square("gyroscopic", &mats.gyroscopic, n)?;
     check_square("stiffness", &mats.stiffness, n)?;
+    check_square("damping", &mats.damping, n)?;
     for (name, m) in [("lateral_map.x", &map.x), ("lateral_map.y", &map.y)] {
         if m.ncols() != n {
             return Err(ModalError::DimensionMismatch {
@@ -200,6 +213,7 @@ pub fn modes(rotor: &dyn LinearRotor, spin: f64) -> ModalResult<Vec<Mode>> {
     check_symmetry("mass", &mats.mass, 1.0)?;
     check_symmetry("stiffness", &mats.stiffness, 1.0)?;
     check_symmetry("gyroscopic", &mats.gyroscopic, -1.0)?;
+    check_symmetry("damping", &mats.damping, 1.0)?;
 
     let lm = Cholesky::new(mats.mass.clone())
         .ok_or(ModalError::NotPositiveDefinite { matrix: "mass" })?
@@ -228,49 +242,73 @@ pub fn modes(rotor: &dyn LinearRotor, spin: f64) -> ModalResult<Vec<Mode>> {
     a.view_mut((n, 0), (n, n)).copy_from(&(-&c));
     a.view_mut((n, n), (n, n)).copy_from(&(-&ghat));
     let a = (&a - a.transpose()) * 0.5;
+    let damped = mats.damping.iter().any(|&v| v != 0.0);
+    let a = if damped {
+        // The dampers in the same coordinates: ẏ_bot gains −Ĉ y_bot, Ĉ = L_M⁻¹ C L_M⁻ᵀ.
+        let t2 = lm
+            .solve_lower_triangular(&mats.damping)
+            .ok_or_else(singular)?;
+        let chat = lm
+            .solve_lower_triangular(&t2.transpose())
+            .ok_or_else(singular)?
+            .transpose();
+        let chat = (&chat + chat.transpose()) * 0.5;
+        let mut a = a;
+        let mut block = a.view_mut((n, n), (n, n));
+        block -= &chat;
+        a
+    } else {
+        a
+    };
 
-    let schur = Schur::try_new(a.clone(), f64::EPSILON, 200 * dim).ok_or_else(|| {
-        ModalError::EigenSolver {
-            reason: format!(
-                "real Schur decomposition of the {dim}x{dim} state matrix did not converge"
-            ),
-        }
-    })?;
-    let (qs, t) = schur.unpack();
-
-    // One 2×2 block per mode: eigenvalue μ + iω (μ ≈ 0), eigenvector from the block.
-    let mut raw: Vec<(f64, DVector<C64>)> = Vec::with_capacity(n);
-    let mut i = 0;
-    while i < dim {
-        if i + 1 < dim && t[(i + 1, i)] != 0.0 {
-            let (ta, tb, tc, td) = (t[(i, i)], t[(i, i + 1)], t[(i + 1, i)], t[(i + 1, i + 1)]);
-            let half = 0.5 * (ta - td);
-            let disc = half * half + tb * tc;
-            if disc >= 0.0 {
-                return Err(real_eigenvalue(0.5 * (ta + td)));
+    let mut raw: Vec<(C64, DVector<C64>)> = if damped {
+        damped_pairs(&a)?
+    } else {
+        let schur = Schur::try_new(a.clone(), f64::EPSILON, 200 * dim).ok_or_else(|| {
+            ModalError::EigenSolver {
+                reason: format!(
+                    "real Schur decomposition of the {dim}x{dim} state matrix did not converge"
+                ),
             }
-            let omega = (-disc).sqrt();
-            let lambda = C64::new(0.5 * (ta + td), omega);
-            let (w0, w1) = if tb.abs() >= tc.abs() {
-                (C64::new(tb, 0.0), lambda - ta)
+        })?;
+        let (qs, t) = schur.unpack();
+
+        // One 2×2 block per mode: eigenvalue μ + iω (μ ≈ 0), eigenvector from the block.
+        let mut raw: Vec<(C64, DVector<C64>)> = Vec::with_capacity(n);
+        let mut i = 0;
+        while i < dim {
+            if i + 1 < dim && t[(i + 1, i)] != 0.0 {
+                let (ta, tb, tc, td) = (t[(i, i)], t[(i, i + 1)], t[(i + 1, i)], t[(i + 1, i + 1)]);
+                let half = 0.5 * (ta - td);
+                let disc = half * half + tb * tc;
+                if disc >= 0.0 {
+                    return Err(real_eigenvalue(0.5 * (ta + td)));
+                }
+                let omega = (-disc).sqrt();
+                let lambda = C64::new(0.5 * (ta + td), omega);
+                let (w0, w1) = if tb.abs() >= tc.abs() {
+                    (C64::new(tb, 0.0), lambda - ta)
+                } else {
+                    (lambda - td, C64::new(tc, 0.0))
+                };
+                let mut y =
+                    DVector::<C64>::from_fn(dim, |r, _| w0 * qs[(r, i)] + w1 * qs[(r, i + 1)]);
+                let norm = y.norm();
+                y /= C64::new(norm, 0.0);
+                raw.push((C64::new(0.0, omega), y));
+                i += 2;
             } else {
-                (lambda - td, C64::new(tc, 0.0))
-            };
-            let mut y = DVector::<C64>::from_fn(dim, |r, _| w0 * qs[(r, i)] + w1 * qs[(r, i + 1)]);
-            let norm = y.norm();
-            y /= C64::new(norm, 0.0);
-            raw.push((omega, y));
-            i += 2;
-        } else {
-            return Err(real_eigenvalue(t[(i, i)]));
+                return Err(real_eigenvalue(t[(i, i)]));
+            }
         }
-    }
-    if raw.len() != n {
-        return Err(ModalError::EigenSolver {
-            reason: format!("found {} eigenvalue pairs, expected {n}", raw.len()),
-        });
-    }
-    raw.sort_by(|p, q| p.0.total_cmp(&q.0));
+        if raw.len() != n {
+            return Err(ModalError::EigenSolver {
+                reason: format!("found {} eigenvalue pairs, expected {n}", raw.len()),
+            });
+        }
+        raw
+    };
+    raw.sort_by(|p, q| p.0.im.total_cmp(&q.0.im));
 
     // Lateral maps and the back-substitution q = L_K⁻ᵀ y_top, in complex arithmetic.
     let lkt = lk.transpose().map(|v| C64::new(v, 0.0));
@@ -290,7 +328,9 @@ pub fn modes(rotor: &dyn LinearRotor, spin: f64) -> ModalResult<Vec<Mode>> {
     let mut start = 0;
     while start < raw.len() {
         let mut end = start + 1;
-        while end < raw.len() && raw[end].0 - raw[end - 1].0 <= CLUSTER_TOL * raw[end - 1].0 {
+        while end < raw.len()
+            && (raw[end].0 - raw[end - 1].0).norm() <= CLUSTER_TOL * raw[end - 1].0.norm()
+        {
             end += 1;
         }
         if end - start >= 2 {
@@ -309,12 +349,18 @@ pub fn modes(rotor: &dyn LinearRotor, spin: f64) -> ModalResult<Vec<Mode>> {
                 }
                 let norm = y.norm();
                 y /= C64::new(norm, 0.0);
-                // Rayleigh quotient of the skew A: yᴴ A y = i ω.
+                // Rayleigh quotient yᴴ A y: i ω of the skew (conservative) A, λ of the damped
+                // one (exact for an eigenvector).
                 let re = y.map(|z| z.re);
                 let im = y.map(|z| z.im);
                 let (are, aim) = (&a * &re, &a * &im);
                 let omega = re.dot(&aim) - im.dot(&are);
-                raw[start + col] = (omega, y);
+                let decay = if damped {
+                    re.dot(&are) + im.dot(&aim)
+                } else {
+                    0.0
+                };
+                raw[start + col] = (C64::new(decay, omega), y);
             }
         }
         start = end;
@@ -323,7 +369,8 @@ pub fn modes(rotor: &dyn LinearRotor, spin: f64) -> ModalResult<Vec<Mode>> {
     // Build the modes.
     let spin_sign = if spin < 0.0 { -1.0 } else { 1.0 };
     let mut out = Vec::with_capacity(n);
-    for (omega, y) in raw {
+    for (lambda, y) in raw {
+        let omega = lambda.im;
         let mut q = to_q(&y)?;
         let mut x = &cx * &q;
         let mut yv = &cy * &q;
@@ -351,6 +398,7 @@ pub fn modes(rotor: &dyn LinearRotor, spin: f64) -> ModalResult<Vec<Mode>> {
         out.push(Mode {
             omega,
             frequency_hz: omega / (2.0 * PI),
+            damping_ratio: -lambda.re / lambda.norm(),
             whirl: if ratio >= 0.0 {
                 Whirl::Forward
             } else {
@@ -378,6 +426,109 @@ pub fn modes(rotor: &dyn LinearRotor, spin: f64) -> ModalResult<Vec<Mode>> {
         start = end;
     }
     Ok(out)
+}
+
+/// The oscillatory eigenpairs (Im λ > 0) of a damped state matrix `a`: its complex Schur form
+/// gives the eigenvalues; an isolated eigenvalue's eigenvector is the back substitution in the
+/// triangular factor, a cluster's (within [`CLUSTER_TOL`]: the x/y pairs of an isotropic rotor
+/// at rest) an orthonormal basis of its eigenspace by subspace inverse iteration. Overdamped
+/// (real) eigenvalues are not vibration modes and are left out. Eigenvectors unit-normed.
+fn damped_pairs(a: &DMatrix<f64>) -> ModalResult<Vec<(C64, DVector<C64>)>> {
+    let dim = a.nrows();
+    let ac = a.map(|v| C64::new(v, 0.0));
+    let schur = Schur::try_new(ac.clone(), f64::EPSILON, 200 * dim).ok_or_else(|| {
+        ModalError::EigenSolver {
+            reason: format!(
+                "complex Schur decomposition of the {dim}x{dim} damped state matrix did not \
+                 converge"
+            ),
+        }
+    })?;
+    let (q, t) = schur.unpack();
+    let tiny = f64::EPSILON * t.norm();
+    let mut eig: Vec<(usize, C64)> = (0..dim)
+        .map(|k| (k, t[(k, k)]))
+        .filter(|(_, l)| l.im > 1e-9 * l.norm())
+        .collect();
+    eig.sort_by(|p, r| p.1.im.total_cmp(&r.1.im));
+    let singular = || ModalError::EigenSolver {
+        reason: "singular shifted state matrix in the inverse iteration".to_string(),
+    };
+    let mut out = Vec::with_capacity(eig.len());
+    let mut start = 0;
+    while start < eig.len() {
+        let mut end = start + 1;
+        while end < eig.len()
+            && (eig[end].1 - eig[end - 1].1).norm() <= CLUSTER_TOL * eig[end - 1].1.norm()
+        {
+            end += 1;
+        }
+        if end - start == 1 {
+            let (k, lambda) = eig[start];
+            let mut z = DVector::<C64>::zeros(dim);
+            z[k] = C64::new(1.0, 0.0);
+            for j in (0..k).rev() {
+                let mut sum = C64::new(0.0, 0.0);
+                for l in j + 1..=k {
+                    sum += t[(j, l)] * z[l];
+                }
+                let mut den = t[(j, j)] - lambda;
+                if den.norm() < tiny {
+                    den = C64::new(tiny, 0.0);
+                }
+                z[j] = -sum / den;
+            }
+            let mut y = &q * z;
+            let norm = y.norm();
+            y /= C64::new(norm, 0.0);
+            out.push((lambda, y));
+        } else {
+            let p = end - start;
+            let mean = eig[start..end]
+                .iter()
+                .fold(C64::new(0.0, 0.0), |acc, e| acc + e.1)
+                / p as f64;
+            // Shifted just off the cluster, so that the factorisation is regular.
+            let mu = mean + C64::new(0.0, 1e-10 * mean.norm());
+            let mut shifted = ac.clone();
+            for i in 0..dim {
+                shifted[(i, i)] -= mu;
+            }
+            let lu = shifted.lu();
+            let mut basis: Vec<DVector<C64>> = eig[start..end]
+                .iter()
+                .map(|(k, _)| q.column(*k).into_owned())
+                .collect();
+            for _ in 0..3 {
+                for v in basis.iter_mut() {
+                    *v = lu.solve(v).ok_or_else(singular)?;
+                }
+                orthonormalise(&mut basis);
+            }
+            for (v, e) in basis.into_iter().zip(&eig[start..end]) {
+                out.push((e.1, v));
+            }
+        }
+        start = end;
+    }
+    Ok(out)
+}
+
+/// Gram–Schmidt (twice) on complex vectors, in place.
+fn orthonormalise(vs: &mut [DVector<C64>]) {
+    for i in 0..vs.len() {
+        for _ in 0..2 {
+            for j in 0..i {
+                let proj = vs[j].dotc(&vs[i]);
+                let vj = vs[j].clone();
+                vs[i] -= vj * proj;
+            }
+        }
+        let norm = vs[i].norm();
+        if norm > 0.0 {
+            vs[i] /= C64::new(norm, 0.0);
+        }
+    }
 }
 
 /// Frequencies versus spin speed, tracked by continuity of the mode shapes.
@@ -708,6 +859,7 @@ mod tests {
                 mass: DMatrix::from_diagonal_element(2, 2, jd),
                 gyroscopic: DMatrix::from_row_slice(2, 2, &[0.0, jp, -jp, 0.0]),
                 stiffness: DMatrix::from_diagonal_element(2, 2, k),
+                damping: DMatrix::zeros(2, 2),
             },
             l: LateralMap {
                 z: vec![0.1],
@@ -752,6 +904,7 @@ mod tests {
                 mass: DMatrix::from_diagonal_element(2, 2, mass),
                 gyroscopic: DMatrix::zeros(2, 2),
                 stiffness: DMatrix::from_diagonal_element(2, 2, k),
+                damping: DMatrix::zeros(2, 2),
             },
             l: LateralMap {
                 z: vec![0.0],
@@ -863,6 +1016,7 @@ mod tests {
                 mass: DMatrix::identity(2, 2),
                 gyroscopic: DMatrix::zeros(2, 2),
                 stiffness: DMatrix::zeros(2, 2),
+                damping: DMatrix::zeros(2, 2),
             },
             l: LateralMap {
                 z: vec![0.0],

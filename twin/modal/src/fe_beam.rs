@@ -235,11 +235,15 @@ impl FeBeam {
         // Supports.
         let ends = [0, nodes - 1];
         let mut constrained = vec![false; full];
+        let mut c = DMatrix::zeros(full, full);
         for (&node, bearing) in ends.iter().zip(spec.bearings) {
             for (which, axis) in [NodeDof::X, NodeDof::Y].into_iter().zip(0..) {
                 let i = dof(node, which);
                 match bearing {
-                    Some(b) => k[(i, i)] += b.axes()[axis],
+                    Some(b) => {
+                        k[(i, i)] += b.axes()[axis];
+                        c[(i, i)] += b.damping_axes()[axis];
+                    }
                     None => constrained[i] = true,
                 }
             }
@@ -261,6 +265,7 @@ impl FeBeam {
             mass: select_square(&m, &keep),
             gyroscopic: select_square(&g, &keep),
             stiffness: select_square(&k, &keep),
+            damping: select_square(&c, &keep),
         };
         let lateral = LateralMap {
             z: node_z.clone(),
@@ -581,7 +586,11 @@ mod tests {
         };
         let x = with(Bearing::isotropic(kxx));
         let y = with(Bearing::isotropic(kyy));
-        let split = with(Bearing { kxx, kyy });
+        let split = with(Bearing {
+            kxx,
+            kyy,
+            ..Bearing::isotropic(0.0)
+        });
         let mut expected: Vec<f64> = (0..3)
             .flat_map(|i| [x[2 * i].frequency_hz, y[2 * i].frequency_hz])
             .collect();

@@ -24,8 +24,9 @@
 //!   segment end points.
 //!
 //! Supports ([`ShaftSpec::bearings`], bottom then top): `None` = exactly pinned (the end's lateral
-//! DOFs removed, rotation free); `Some(Bearing { kxx, kyy })` = lateral springs at that end along
-//! x and y (1e9 N/m reproduces the pin to < 1e-3). Unequal k_xx and k_yy split each x/y pair at
+//! DOFs removed, rotation free); `Some(Bearing { kxx, kyy, cxx, cyy })` = lateral springs and
+//! dampers at that end along x and y (1e9 N/m reproduces the pin to < 1e-3; dampers make the
+//! eigenproblem damped, [`eigen`]). Unequal k_xx and k_yy split each x/y pair at
 //! rest into two planar modes, whose whirl label follows the sign of the (then tiny) `Im(X Ȳ)`.
 //!
 //! # Sign conventions
@@ -262,25 +263,39 @@ pub struct ShaftSpec {
     pub bearings: [Option<Bearing>; 2],
 }
 
-/// A bearing's lateral springs on the shaft's end node, along the fixed axes x and y (rotation
-/// free: a bearing carries no moment).
+/// A bearing's lateral springs and dampers on the shaft's end node, along the fixed axes x and
+/// y (rotation free: a bearing carries no moment).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bearing {
     /// k_xx [N/m].
     pub kxx: f64,
     /// k_yy [N/m].
     pub kyy: f64,
+    /// c_xx [N·s/m].
+    pub cxx: f64,
+    /// c_yy [N·s/m].
+    pub cyy: f64,
 }
 
 impl Bearing {
-    /// The same stiffness `k` [N/m] in x and y.
+    /// The same stiffness `k` [N/m] in x and y, no damping.
     pub fn isotropic(k: f64) -> Self {
-        Bearing { kxx: k, kyy: k }
+        Bearing {
+            kxx: k,
+            kyy: k,
+            cxx: 0.0,
+            cyy: 0.0,
+        }
     }
 
     /// [k_xx, k_yy] [N/m].
     pub fn axes(&self) -> [f64; 2] {
         [self.kxx, self.kyy]
+    }
+
+    /// [c_xx, c_yy] [N·s/m].
+    pub fn damping_axes(&self) -> [f64; 2] {
+        [self.cxx, self.cyy]
     }
 }
 
@@ -363,10 +378,17 @@ impl ShaftSpec {
             ["bearings[0].kxx", "bearings[0].kyy"],
             ["bearings[1].kxx", "bearings[1].kyy"],
         ];
-        for (bearing, names) in self.bearings.iter().zip(fields) {
+        let dampers = [
+            ["bearings[0].cxx", "bearings[0].cyy"],
+            ["bearings[1].cxx", "bearings[1].cyy"],
+        ];
+        for ((bearing, names), dampers) in self.bearings.iter().zip(fields).zip(dampers) {
             if let Some(b) = bearing {
                 for (k, field) in b.axes().into_iter().zip(names) {
                     positive(field, k, "N/m")?;
+                }
+                for (c, field) in b.damping_axes().into_iter().zip(dampers) {
+                    non_negative(field, c, "N s/m")?;
                 }
             }
         }
@@ -384,6 +406,9 @@ pub struct RotorMatrices {
     pub gyroscopic: DMatrix<f64>,
     /// Stiffness matrix `K` (symmetric positive definite once supported) [N/m, N, N·m].
     pub stiffness: DMatrix<f64>,
+    /// Damping matrix `C` (symmetric positive semi-definite; the bearings' dampers) [N·s/m];
+    /// the equations become `M q̈ + (C + Ω G) q̇ + K q = 0`. All zero: the conservative rotor.
+    pub damping: DMatrix<f64>,
 }
 
 /// Linear maps from the generalized coordinates `q` to the lateral displacement of the shaft
@@ -508,7 +533,13 @@ mod tests {
         ));
         assert!(e.to_string().contains("0.56"), "{e}");
         let mut s = ShaftSpec::bench_rig();
-        s.bearings = [None, Some(Bearing { kxx: 1e8, kyy: 0.0 })];
+        s.bearings = [
+            None,
+            Some(Bearing {
+                kyy: 0.0,
+                ..Bearing::isotropic(1e8)
+            }),
+        ];
         assert!(matches!(
             s.validate(),
             Err(ModalError::OutOfRange {
@@ -525,5 +556,79 @@ mod tests {
                 ..
             })
         ));
+    }
+}
+
+#[cfg(test)]
+mod damped_tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+    use super::*;
+
+    /// The bench's rotor made rigid (E and G × 1e6) on two equal damped bearings, disc at
+    /// midspan: the cylindrical mode is m ẍ + 2c ẋ + 2k x = 0, unaffected by the spin; the
+    /// conical one, in θ = θ_x + iθ_y, J θ̈ + (c_r ∓ iΩJ_p) θ̇ + k_r θ = 0 with k_r = 2k(L/2)²,
+    /// c_r = 2c(L/2)², J and J_p the rigid rotor's diametral and polar inertia about its centre
+    /// (disc, plus the shaft's ρAL³/12 + ρAL r²/4 and ρAL r²/2). Each root λ = −ζω_n + iω.
+    #[test]
+    fn a_rigid_rotor_on_damped_bearings_has_the_closed_form_roots() {
+        let mut spec = ShaftSpec::bench_rig();
+        spec.youngs_modulus *= 1e6;
+        spec.shear_modulus *= 1e6;
+        let (k, c) = (1e5, 40.0);
+        spec.bearings = [Some(Bearing {
+            kxx: k,
+            kyy: k,
+            cxx: c,
+            cyy: c,
+        }); 2];
+        let (l, r) = (spec.length, 0.5 * spec.diameter);
+        let m_shaft = spec.shaft_mass();
+        let m = spec.disc.mass + m_shaft;
+        let j = spec.disc.diametral_inertia + m_shaft * (l * l / 12.0 + r * r / 4.0);
+        let jp = spec.disc.polar_inertia + m_shaft * r * r / 2.0;
+        let (kr, cr) = (2.0 * k * (l / 2.0).powi(2), 2.0 * c * (l / 2.0).powi(2));
+        // Roots of a λ² + b λ + k = 0 (complex b), the one with Im λ > 0 for each sign.
+        let roots = |a: f64, b: C64, k: f64| -> Vec<C64> {
+            let d = (b * b - C64::new(4.0 * a * k, 0.0)).sqrt();
+            [(-b + d) / (2.0 * a), (-b - d) / (2.0 * a)]
+                .into_iter()
+                .filter(|z| z.im > 0.0)
+                .collect()
+        };
+        for spin in [0.0, 1000.0] {
+            let mut expected = roots(m, C64::new(2.0 * c, 0.0), 2.0 * k);
+            for sign in [1.0, -1.0] {
+                expected.extend(roots(j, C64::new(cr, -sign * spin * jp), kr));
+            }
+            let translation = expected[0];
+            expected.sort_by(|p, q| p.im.total_cmp(&q.im));
+            let fe = FeBeam::new(&spec, 16).unwrap();
+            let chain = Segmented::new(&spec, 9).unwrap();
+            let rotors: [(&str, &dyn LinearRotor); 2] = [("FE", &fe), ("chain", &chain)];
+            for (name, rotor) in rotors {
+                let got = modes(rotor, spin).unwrap();
+                // The translation is a pair (x and y); the conical modes one each (forward and
+                // backward), a pair at rest.
+                let mut want = expected.clone();
+                want.push(translation);
+                want.sort_by(|p, q| p.im.total_cmp(&q.im));
+                for (mode, lambda) in got.iter().zip(&want) {
+                    let zeta = -lambda.re / lambda.norm();
+                    let err_w = (mode.omega / lambda.im - 1.0).abs();
+                    let err_z = (mode.damping_ratio / zeta - 1.0).abs();
+                    println!(
+                        "{name} at {spin} rad/s: {:.4} Hz ζ {:.5}, closed form {:.4} Hz ζ {:.5}: \
+                         {err_w:.1e} / {err_z:.1e}",
+                        mode.frequency_hz,
+                        mode.damping_ratio,
+                        lambda.im / std::f64::consts::TAU,
+                        zeta
+                    );
+                    // Measured: 3.1e-6 (frequency) and 9.3e-6 (ζ) at most, the shaft's residual
+                    // flexibility (its 48EI/L³ is 1.3e5 times the bearings' 2k).
+                    assert!(err_w < 3e-5 && err_z < 9e-5, "{name} {spin}");
+                }
+            }
+        }
     }
 }

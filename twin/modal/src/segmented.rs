@@ -158,10 +158,14 @@ impl Segmented {
         // Supports.
         let ends = [0, n_seg];
         let mut constrained = vec![false; full];
+        let mut c = DMatrix::zeros(full, full);
         for (&node, bearing) in ends.iter().zip(spec.bearings) {
             for (i, axis) in [ix(node), iy(node)].into_iter().zip(0..) {
                 match bearing {
-                    Some(b) => k[(i, i)] += b.axes()[axis],
+                    Some(b) => {
+                        k[(i, i)] += b.axes()[axis];
+                        c[(i, i)] += b.damping_axes()[axis];
+                    }
                     None => constrained[i] = true,
                 }
             }
@@ -205,6 +209,7 @@ impl Segmented {
                 mass: select_square(&m, &keep),
                 gyroscopic: select_square(&g, &keep),
                 stiffness: select_square(&k, &keep),
+                damping: select_square(&c, &keep),
             },
             lateral: LateralMap {
                 z,

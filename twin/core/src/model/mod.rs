@@ -602,6 +602,8 @@ pub fn shaft_spec(rig: &RigModel) -> twin_modal::ShaftSpec {
             b.map(|b| twin_modal::Bearing {
                 kxx: b.stiffness[0],
                 kyy: b.stiffness[1],
+                cxx: b.damping[0],
+                cyy: b.damping[1],
             })
         }),
     }

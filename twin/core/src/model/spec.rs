@@ -274,11 +274,11 @@ impl RunSpec {
     /// one segment \[kg\], for the contacts' check.
     fn check_segmented_step(&self) -> Result<f64> {
         let shaft = &self.rig.params().shaft;
-        // The top bearing is the top joint's implicit spring: whatever its stiffness, it is stable
-        // at any step (its fast mode on the bearing is damped, not resolved). The explicit springs
-        // are checked on the chain pinned at the top, the implicit spring's stiff limit.
+        // The explicit limit is the undamped frequency's.
         let mut spec = shaft_spec(&self.rig);
-        spec.bearings[1] = None;
+        for b in spec.bearings.iter_mut().flatten() {
+            (b.cxx, b.cyy) = (0.0, 0.0);
+        }
         let segmented = |source| TwinError::SegmentedShaft {
             segments: self.sim.segments,
             source,
@@ -289,21 +289,30 @@ impl RunSpec {
             .last()
             .map_or(0.0, |m| m.omega);
         let seg = chain.segment_inertia();
-        let [kxx, kyy] = shaft.bottom_bearing().stiffness;
-        let bearing = (kxx.max(kyy) * seg.length * seg.length
-            / (seg.transverse_inertia + 0.25 * seg.mass * seg.length * seg.length))
-            .sqrt();
-        let (element, omega) = if top >= bearing {
+        // A bearing's spring on its end segment, rocking about the segment's other end.
+        let on_segment = |k: [f64; 2]| {
+            (k[0].max(k[1]) * seg.length * seg.length
+                / (seg.transverse_inertia + 0.25 * seg.mass * seg.length * seg.length))
+                .sqrt()
+        };
+        let bottom = on_segment(shaft.bottom_bearing().stiffness);
+        let top_bearing = shaft.top_bearing().map_or(0.0, |b| on_segment(b.stiffness));
+        let (element, omega) = [
             (
                 "the segmented shaft's highest bending mode (simulation.segments)",
                 top,
-            )
-        } else {
+            ),
             (
                 "the bottom bearing (shaft.bearing_stiffness, shaft.bearing_stiffness_y)",
-                bearing,
-            )
-        };
+                bottom,
+            ),
+            (
+                "the top bearing (shaft.top_bearing_stiffness, shaft.top_bearing_stiffness_y)",
+                top_bearing,
+            ),
+        ]
+        .into_iter()
+        .fold(("", 0.0), |a, b| if b.1 > a.1 { b } else { a });
         if omega * self.sim.dt > SEGMENTED_OMEGA_DT {
             return Err(TwinError::StepTooCoarse {
                 dt: self.sim.dt,

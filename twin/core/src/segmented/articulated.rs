@@ -5,7 +5,8 @@
 //! bearing's play, locked when the top is pinned) → `motor` (revolute about z at z = L) → `slide`
 //! (massless, prismatic along the motor's axis: the axial slide Z) → `segment[N−1]` (spherical,
 //! the pin) → … → `segment[0]` (spherical). A top bearing (`shaft.top_bearing_stiffness`) is the
-//! lateral joint's spring and damper along x and y, implicit as the axial slide's. The disc is rigidly part of its segment's body, so each body's spatial inertia is
+//! lateral joint's spring along x and y, explicit as the bending springs and the bottom bearing
+//! (no numerical damping; the step check covers it), and its damper, implicit. The disc is rigidly part of its segment's body, so each body's spatial inertia is
 //! its segment, the liquid's point mass on it and, on the disc's segment, the disc with its
 //! imbalance and its liquid.
 //!
@@ -484,8 +485,8 @@ impl ArticulatedShaft {
             let l = &mut tail[0];
             let reduced = match k {
                 LATERAL => {
-                    // The root: its two translations' D with the top bearing's implicit spring
-                    // and damper (pinned: locked, no solve).
+                    // The root: its two translations' D with the top bearing's implicit damper
+                    // (pinned: locked, no solve).
                     if let Some(b) = &lay.top_bearing {
                         let big_u = LATERAL_AXES.map(|a| l.ia.mul(&a));
                         let mut d = nalgebra::Matrix2::zeros();
@@ -493,7 +494,7 @@ impl ArticulatedShaft {
                             for (j, u) in big_u.iter().enumerate() {
                                 d[(i, j)] = axis.dot(u);
                             }
-                            d[(i, i)] += h * h * b.stiffness[i] + h * b.damping[i];
+                            d[(i, i)] += h * b.damping[i];
                         }
                         self.lateral_solve = LateralSolve {
                             d_inv: d
@@ -580,11 +581,7 @@ impl ArticulatedShaft {
                     Some(b) => {
                         let ([kx, ky], [cx, cy]) = (b.stiffness, b.damping);
                         let ([x, y], [vx, vy]) = (self.lateral, self.lateral_rate);
-                        V3::new(
-                            -kx * x - (h * kx + cx) * vx,
-                            -ky * y - (h * ky + cy) * vy,
-                            0.0,
-                        )
+                        V3::new(-kx * x - cx * vx, -ky * y - cy * vy, 0.0)
                     }
                     None => V3::zeros(),
                 },

@@ -12,8 +12,8 @@
 //!
 //! The tree, rooted at a fixed frame; the shaft hangs from the motor:
 //! - `frame` → `lateral` → `motor`: the top's lateral play in a top bearing
-//!   (`shaft.top_bearing_stiffness`: prismatic along the fixed x and y, its springs and dampers
-//!   implicit joint springs as the axial slide's; without one it is locked, the top pinned), then
+//!   (`shaft.top_bearing_stiffness`: prismatic along the fixed x and y, its springs explicit as
+//!   the bottom bearing's, its dampers implicit; without one it is locked, the top pinned), then
 //!   revolute about z at the top (z = L), motor inertia J_M; driven by the prescribed profile or
 //!   by the motor torque.
 //! - `motor` → `segment[N−1]` → … → `segment[0]`: segment s is the rigid cylinder of the shaft over

@@ -38,7 +38,8 @@ pub struct SegmentedMultibody {
     /// Link id of the motor.
     motor_link: usize,
     /// With a top bearing: the lateral link (frame → lateral → motor, prismatic along the fixed
-    /// x and y, the bearing its implicit joint springs) and its first generalized-velocity index.
+    /// x and y; the bearing's springs explicit forces at the top node, its dampers the joint's)
+    /// and its first generalized-velocity index.
     lateral: Option<(usize, usize)>,
     /// Link id of each segment, bottom first.
     segment_links: Vec<usize>,
@@ -297,11 +298,7 @@ impl SegmentedMultibody {
             }
         }
         mb.damping_mut()[axial_dof] = layout.axial_damping;
-        if let (Some((id, dof)), Some(b)) = (lateral, layout.top_bearing) {
-            if let Some(l) = mb.link_mut(id) {
-                l.joint.set_spring(0, b.stiffness[0], 0.0);
-                l.joint.set_spring(1, b.stiffness[1], 0.0);
-            }
+        if let (Some((_, dof)), Some(b)) = (lateral, layout.top_bearing) {
             mb.damping_mut()[dof] = b.damping[0];
             mb.damping_mut()[dof + 1] = b.damping[1];
         }
@@ -631,6 +628,24 @@ impl SegmentedDynamics for SegmentedMultibody {
             if let Some(rb) = bodies.get_mut(handle) {
                 rb.add_force_at_point(glam(&w.force), glam(&k.position), false);
                 rb.add_torque(glam(&w.torque), false);
+            }
+        }
+        // The top bearing's springs, explicit as the bending springs, at the top node on the
+        // top segment (the engine's near-massless lateral body does not take a force stably).
+        if let Some(b) = self.layout.top_bearing {
+            let ([x, y], _) = self.lateral_state();
+            let ell = self.layout.inertia.length;
+            if let Some(rb) = self
+                .segments
+                .last()
+                .and_then(|h| self.world.bodies.get_mut(*h))
+            {
+                let node = rb.position().transform_point(Vector::new(0.0, 0.0, ell));
+                rb.add_force_at_point(
+                    Vector::new(-b.stiffness[0] * x, -b.stiffness[1] * y, 0.0),
+                    node,
+                    false,
+                );
             }
         }
         for s in 0..self.segments.len().saturating_sub(1) {
