@@ -31,8 +31,9 @@ pub const FRAME_RATE: f64 = 250.0;
 /// Length of the orbit trail \[s\].
 pub const TRAIL_S: f64 = 0.2;
 
-/// Highest frequency kept in the recorded spectra \[Hz\].
-pub const SPECTRUM_MAX_HZ: f64 = 500.0;
+/// Highest frequency kept for the recorded spectra and time–frequency map \[Hz\]; what they show
+/// is `time_frequency::shown_top` of the run, below it.
+pub const SPECTRUM_MAX_HZ: f64 = 2000.0;
 
 /// The display magnification of deflections in the rig view: a 1-2-5 factor that draws the
 /// largest orbit at about 2 cm.
@@ -255,10 +256,16 @@ impl RunRecorder {
         let rec = self.stream.rec();
         (|| -> RecResult {
             self.frames.log_last(rec)?;
-            if let Ok(spectra) = stats.spectra() {
-                time_frequency::log_spectra(rec, &spectra)?;
+            let spectra = stats.spectra().ok();
+            let top = time_frequency::shown_top(
+                stats.max_bit_speed(),
+                spectra.as_ref(),
+                self.map.sample_dt(),
+            );
+            if let Some(spectra) = &spectra {
+                time_frequency::log_spectra(rec, spectra, top)?;
             }
-            self.map.log(rec, stats.max_bit_speed())?;
+            self.map.log(rec, top)?;
             rec.log_static(
                 "/summary",
                 &rerun::TextDocument::from_markdown(summary_markdown(summary)),

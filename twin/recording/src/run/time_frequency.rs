@@ -78,9 +78,14 @@ impl MapBuilder {
         Ok(())
     }
 
-    /// Draws the map (dB re its maximum) with the order lines ½X, 1X … 5X of the disc speed,
-    /// up to `SPECTRUM_MAX_HZ` or 6 × `top_speed` \[rad/s\].
-    pub fn log(self, rec: &RecordingStream, top_speed: f64) -> RecResult {
+    /// The sampling interval \[s\].
+    pub fn sample_dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Draws the map (dB re its maximum) up to `f_top` \[Hz\] ([`shown_top`]) with the order
+    /// lines ½X, 1X … 5X of the disc speed.
+    pub fn log(self, rec: &RecordingStream, f_top: f64) -> RecResult {
         let Some(stream) = self.stream else {
             return Ok(());
         };
@@ -90,9 +95,7 @@ impl MapBuilder {
         let w = stream.finish();
         let (dt, seg) = (self.dt, self.segment);
         let speeds = self.speeds;
-        let f_max = (6.0 * top_speed / std::f64::consts::TAU)
-            .clamp(10.0, SPECTRUM_MAX_HZ)
-            .min(0.5 / dt);
+        let f_max = f_top;
         let bins = w.freq_hz.iter().take_while(|&&f| f <= f_max).count().max(2);
         let cols = w.time_s.len();
         let repeat = (300 / bins).max(1);
@@ -145,8 +148,11 @@ impl MapBuilder {
                 )?;
             }
         }
-        // Frequency ticks every 50 Hz (or 10 Hz below 100 Hz), at the left edge.
-        let step = if f_max > 100.0 { 50.0 } else { 10.0 };
+        // Frequency ticks at the left edge, 1-2-5 steps, at most eight of them.
+        let step = [10.0, 20.0, 50.0, 100.0, 200.0, 500.0]
+            .into_iter()
+            .find(|&s| f_max / s <= 8.0)
+            .unwrap_or(1000.0);
         let ticks: Vec<f64> = (1..)
             .map(|k| k as f64 * step)
             .take_while(|&f| f <= w.freq_hz[bins - 1])
@@ -180,12 +186,34 @@ impl MapBuilder {
     }
 }
 
-pub(super) fn log_spectra(rec: &RecordingStream, spectra: &RunSpectra) -> RecResult {
+/// The highest frequency a run's spectra and map show \[Hz\]: six times the top disc speed
+/// `top_speed` \[rad/s\] (the order lines to 5X), or 1.25 times the strongest line of the end
+/// spectra where that is higher (a rub's backward whirl runs at many times the speed); at least
+/// 10 Hz, at most [`SPECTRUM_MAX_HZ`] and the Nyquist frequency of `dt` \[s\].
+pub(super) fn shown_top(top_speed: f64, spectra: Option<&RunSpectra>, dt: f64) -> f64 {
+    let strongest = spectra.map_or(0.0, |s| {
+        let mut best = (0.0f64, 0.0f64);
+        for sp in [&s.x, &s.y] {
+            for (f, a) in sp.freq_hz.iter().zip(&sp.amplitude).skip(1) {
+                if *a > best.1 {
+                    best = (*f, *a);
+                }
+            }
+        }
+        best.0
+    });
+    (6.0 * top_speed / std::f64::consts::TAU)
+        .max(1.25 * strongest)
+        .clamp(10.0, SPECTRUM_MAX_HZ)
+        .min(0.5 / dt)
+}
+
+pub(super) fn log_spectra(rec: &RecordingStream, spectra: &RunSpectra, f_top: f64) -> RecResult {
     for (path, spectrum, color) in [
         ("/spectra/x", &spectra.x, rgb(220, 60, 60)),
         ("/spectra/y", &spectra.y, rgb(60, 120, 220)),
     ] {
-        let n = spectrum.freq_hz.partition_point(|&f| f <= SPECTRUM_MAX_HZ);
+        let n = spectrum.freq_hz.partition_point(|&f| f <= f_top);
         let freqs: Vec<f64> = spectrum.freq_hz[..n].to_vec();
         let amps: Vec<f64> = spectrum.amplitude[..n].to_vec();
         rec.log_static(
@@ -196,4 +224,60 @@ pub(super) fn log_spectra(rec: &RecordingStream, spectra: &RunSpectra) -> RecRes
         )?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+    use super::*;
+    use twin_signal::spectrum::Spectrum;
+
+    /// A spectrum of bins every `df` Hz to `top` Hz with one line at `line` Hz.
+    fn with_line(df: f64, top: f64, line: f64) -> Spectrum {
+        let n = (top / df) as usize + 1;
+        let freq_hz: Vec<f64> = (0..n).map(|k| k as f64 * df).collect();
+        let amplitude = freq_hz
+            .iter()
+            .map(|&f| {
+                if (f - line).abs() < 0.5 * df {
+                    1e-3
+                } else {
+                    1e-6
+                }
+            })
+            .collect();
+        Spectrum {
+            freq_hz,
+            amplitude,
+            phase_rad: vec![0.0; n],
+        }
+    }
+
+    /// Six times the speed, or 1.25 times a stronger line above it (a rub's whirl), within the
+    /// kept ceiling and Nyquist.
+    #[test]
+    fn the_shown_band_reaches_the_strongest_line() {
+        let speed = 1600.0 * std::f64::consts::TAU / 60.0;
+        let six = 6.0 * 1600.0 / 60.0;
+        assert_eq!(shown_top(speed, None, 1e-4), six);
+        let whirl = RunSpectra {
+            window_s: [0.0, 1.0],
+            x: with_line(0.5, 5000.0, 778.0),
+            y: with_line(0.5, 5000.0, 26.5),
+        };
+        assert_eq!(shown_top(speed, Some(&whirl), 1e-4), 1.25 * 778.0);
+        let slow = RunSpectra {
+            window_s: [0.0, 1.0],
+            x: with_line(0.5, 5000.0, 26.5),
+            y: with_line(0.5, 5000.0, 26.5),
+        };
+        assert_eq!(shown_top(speed, Some(&slow), 1e-4), six);
+        assert_eq!(shown_top(speed, Some(&whirl), 1e-3), 500.0);
+        let fast = RunSpectra {
+            window_s: [0.0, 1.0],
+            x: with_line(0.5, 5000.0, 4000.0),
+            y: with_line(0.5, 5000.0, 26.5),
+        };
+        assert_eq!(shown_top(speed, Some(&fast), 1e-5), SPECTRUM_MAX_HZ);
+    }
 }
