@@ -327,12 +327,7 @@ pub fn modes(rotor: &dyn LinearRotor, spin: f64) -> ModalResult<Vec<Mode>> {
     // Resolve degenerate clusters into circular (whirl-diagonal) modes.
     let mut start = 0;
     while start < raw.len() {
-        let mut end = start + 1;
-        while end < raw.len()
-            && (raw[end].0 - raw[end - 1].0).norm() <= CLUSTER_TOL * raw[end - 1].0.norm()
-        {
-            end += 1;
-        }
+        let end = cluster_end(start, raw.len(), |i| raw[i].0);
         if end - start >= 2 {
             let p = end - start;
             let qv: Vec<DVector<C64>> = raw[start..end]
@@ -416,12 +411,7 @@ pub fn modes(rotor: &dyn LinearRotor, spin: f64) -> ModalResult<Vec<Mode>> {
     // Within a degenerate cluster: backward first.
     let mut start = 0;
     while start < out.len() {
-        let mut end = start + 1;
-        while end < out.len()
-            && out[end].omega - out[end - 1].omega <= CLUSTER_TOL * out[end - 1].omega
-        {
-            end += 1;
-        }
+        let end = cluster_end(start, out.len(), |i| C64::new(0.0, out[i].omega));
         out[start..end].sort_by_key(|m| m.whirl == Whirl::Forward);
         start = end;
     }
@@ -457,12 +447,7 @@ fn damped_pairs(a: &DMatrix<f64>) -> ModalResult<Vec<(C64, DVector<C64>)>> {
     let mut out = Vec::with_capacity(eig.len());
     let mut start = 0;
     while start < eig.len() {
-        let mut end = start + 1;
-        while end < eig.len()
-            && (eig[end].1 - eig[end - 1].1).norm() <= CLUSTER_TOL * eig[end - 1].1.norm()
-        {
-            end += 1;
-        }
+        let end = cluster_end(start, eig.len(), |i| eig[i].1);
         if end - start == 1 {
             let (k, lambda) = eig[start];
             let mut z = DVector::<C64>::zeros(dim);
@@ -512,6 +497,19 @@ fn damped_pairs(a: &DMatrix<f64>) -> ModalResult<Vec<(C64, DVector<C64>)>> {
         start = end;
     }
     Ok(out)
+}
+
+/// The end of the degenerate cluster that starts at `start` among `len` eigenvalues sorted by
+/// frequency (`lambda(i)`): each within [`CLUSTER_TOL`] of the one before (relative to its
+/// modulus).
+fn cluster_end(start: usize, len: usize, lambda: impl Fn(usize) -> C64) -> usize {
+    let mut end = start + 1;
+    while end < len
+        && (lambda(end) - lambda(end - 1)).norm() <= CLUSTER_TOL * lambda(end - 1).norm()
+    {
+        end += 1;
+    }
+    end
 }
 
 /// Gram–Schmidt (twice) on complex vectors, in place.

@@ -512,6 +512,10 @@ impl ArticulatedShaft {
                         row: l.ia.tr_mul(&SPIN_AXIS),
                         d: SPIN_AXIS.dot(&big_u),
                     };
+                    // Pinned at the top, the motor is the root: nothing to carry up.
+                    if lay.top_bearing.is_none() {
+                        continue;
+                    }
                     // A prescribed motor carries its whole inertia up (its acceleration is
                     // given); a free one its inertia reduced across the spin.
                     if lay.prescribed {
@@ -644,6 +648,10 @@ impl ArticulatedShaft {
                 MOTOR => {
                     let m = &self.motor_solve;
                     let u = pass.u[k].z - SPIN_AXIS.dot(&pa);
+                    if self.layout.top_bearing.is_none() {
+                        pass.u[k].z = u;
+                        continue;
+                    }
                     // Prescribed: the known acceleration's force, carried with the whole inertia.
                     let x = motor_acc.unwrap_or(u / m.d);
                     let carried = Force {
