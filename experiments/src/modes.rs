@@ -175,7 +175,35 @@ pub fn run(
         })
         .collect();
     let file = |ext: &str| dir.join(format!("{name}.campbell.{ext}"));
-    plot::write_csv(&file("csv"), "speed [rpm]", &curves)?;
+    // A damped rotor: each branch's damping ratio against the speed (the stability map), in the
+    // table and its own plot.
+    let damping: Vec<Curve> = table
+        .branches
+        .iter()
+        .zip(&curves)
+        .map(|(b, c)| Curve {
+            label: format!("{} ζ", c.label),
+            points: rpm
+                .iter()
+                .zip(&b.damping_ratio)
+                .map(|(&r, &z)| (r, Some(z)))
+                .collect(),
+        })
+        .collect();
+    let mut columns = curves.clone();
+    let damped = table.is_damped();
+    if damped {
+        columns.extend(damping.iter().cloned());
+        plot::line_plot_with_markers(
+            &dir.join(format!("{name}.damping.svg")),
+            &format!("{name}: damping ratio of each mode ({label})"),
+            "spin speed [rpm]",
+            "damping ratio ζ [-]",
+            &damping,
+            &[],
+        )?;
+    }
+    plot::write_csv(&file("csv"), "speed [rpm]", &columns)?;
     for order in [1.0, 2.0, 3.0] {
         curves.push(Curve {
             label: format!("{order:.0}X"),
@@ -199,9 +227,14 @@ pub fn run(
     )?;
     writeln!(
         text,
-        "\nwrote {}, {} and {}",
+        "\nwrote {}, {}{} and {}",
         file("csv").display(),
         file("svg").display(),
+        if damped {
+            format!(", {}", dir.join(format!("{name}.damping.svg")).display())
+        } else {
+            String::new()
+        },
         file("rrd").display()
     )?;
     Ok(ModesReport { text })

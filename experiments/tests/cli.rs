@@ -794,6 +794,14 @@ fn modes_prints_frequencies_and_writes_the_campbell_diagram() {
         text.contains("mode 2:    191.922 Hz (an x/y pair, ζ = 0.02617, log. decrement 0.16450)"),
         "{text}"
     );
+    // ... the Campbell table and CSV with each branch's ζ, and the damping plot
+    assert!(text.contains("mode 1 [Hz]        ζ"), "{text}");
+    let csv = std::fs::read_to_string(dir.path().join("m/damped.campbell.csv")).unwrap();
+    assert!(
+        csv.lines().next().unwrap().ends_with("mode 6 (F) ζ"),
+        "{csv}"
+    );
+    assert!(dir.path().join("m/damped.damping.svg").is_file());
     let o = rig(
         &["modes", scenario, "--speeds", "100..50", "--out", "bad"],
         dir.path(),

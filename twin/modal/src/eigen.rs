@@ -545,6 +545,9 @@ pub struct CampbellBranch {
     pub frequency_hz: Vec<f64>,
     /// Whirl at each speed.
     pub whirl: Vec<Whirl>,
+    /// Damping ratio ζ at each speed \[-\] ([`Mode::damping_ratio`]; all 0 for a conservative
+    /// rotor, negative where the mode is unstable).
+    pub damping_ratio: Vec<f64>,
     /// MAC between this speed's shape and the previous speed's (1 at the first speed): a
     /// low value flags an uncertain assignment (speed step too coarse).
     pub mac: Vec<f64>,
@@ -604,6 +607,7 @@ pub fn campbell(
         .map(|_| CampbellBranch {
             frequency_hz: Vec::with_capacity(speeds.len()),
             whirl: Vec::with_capacity(speeds.len()),
+            damping_ratio: Vec::with_capacity(speeds.len()),
             mac: Vec::with_capacity(speeds.len()),
         })
         .collect();
@@ -616,6 +620,7 @@ pub fn campbell(
             for (b, m) in branches.iter_mut().zip(current.iter()) {
                 b.frequency_hz.push(m.frequency_hz);
                 b.whirl.push(m.whirl);
+                b.damping_ratio.push(m.damping_ratio);
                 b.mac.push(1.0);
             }
             previous = current;
@@ -645,6 +650,7 @@ pub fn campbell(
             let m = current[ci].clone();
             branches[bi].frequency_hz.push(m.frequency_hz);
             branches[bi].whirl.push(m.whirl);
+            branches[bi].damping_ratio.push(m.damping_ratio);
             branches[bi].mac.push(mac);
             next.push(m);
         }
@@ -657,6 +663,13 @@ pub fn campbell(
 }
 
 impl CampbellTable {
+    /// Whether any tracked mode is damped (a rotor with dampers).
+    pub fn is_damped(&self) -> bool {
+        self.branches
+            .iter()
+            .any(|b| b.damping_ratio.iter().any(|&z| z != 0.0))
+    }
+
     /// Where each branch crosses the line `f = order · |Ω|/2π` (order 1 = synchronous 1X),
     /// linearly interpolated between consecutive tabulated speeds; sorted by speed.
     ///
@@ -697,17 +710,25 @@ impl CampbellTable {
 }
 
 impl fmt::Display for CampbellTable {
-    /// A text table: rpm, then each branch's frequency \[Hz\] and whirl.
+    /// A text table: rpm, then each branch's frequency \[Hz\] and whirl (and its damping ratio
+    /// ζ when the rotor is damped).
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let damped = self.is_damped();
         write!(f, "{:>9}", "rpm")?;
         for b in 0..self.branches.len() {
             write!(f, " {:>12}", format!("mode {} [Hz]", b + 1))?;
+            if damped {
+                write!(f, " {:>8}", "ζ")?;
+            }
         }
         writeln!(f)?;
         for (i, &s) in self.speeds.iter().enumerate() {
             write!(f, "{:9.1}", rad_per_s_to_rpm(s))?;
             for b in &self.branches {
                 write!(f, " {:10.3} {}", b.frequency_hz[i], b.whirl[i])?;
+                if damped {
+                    write!(f, " {:8.5}", b.damping_ratio[i])?;
+                }
             }
             writeln!(f)?;
         }
