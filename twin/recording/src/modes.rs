@@ -2,7 +2,8 @@
 //!
 //! Schema (timeline `spin_rpm`, a sequence in rpm): `/campbell/mode_{k}` \[Hz\] each tracked mode,
 //! `/campbell/order_{1,2,3}x` \[Hz\] the 1X … 3X lines, `/campbell/table` the modes at rest, the
-//! diagram as a table and the critical speeds (the crossings with 1X … 3X).
+//! diagram as a table and the critical speeds (the crossings with 1X … 3X); for a damped rotor
+//! also `/damping/mode_{k}` \[-\], each tracked mode's damping ratio.
 
 use crate::common::rgb;
 use crate::rrd_file::{write_rrd_atomically, Live, RecordingName};
@@ -22,17 +23,27 @@ pub fn write_campbell_recording(
     table: &CampbellTable,
     text_md: &str,
 ) -> Result<(), RecordingError> {
+    let mut views = vec![
+        TimeSeriesView::new("Natural frequencies [Hz] against spin speed [rpm]")
+            .with_origin("/campbell")
+            .into(),
+    ];
+    if table.is_damped() {
+        views.push(
+            TimeSeriesView::new("Damping ratio ζ [-] against spin speed [rpm]")
+                .with_origin("/damping")
+                .into(),
+        );
+    }
+    views.push(
+        TextDocumentView::new("Modes and critical speeds")
+            .with_origin("/campbell/table")
+            .into(),
+    );
     write_rrd_atomically(
         path,
         RecordingName::unnamed(format!("{name} (Campbell diagram)")),
-        Blueprint::new(Horizontal::new([
-            TimeSeriesView::new("Natural frequencies [Hz] against spin speed [rpm]")
-                .with_origin("/campbell")
-                .into(),
-            TextDocumentView::new("Modes and critical speeds")
-                .with_origin("/campbell/table")
-                .into(),
-        ])),
+        Blueprint::new(Horizontal::new(views)),
         &Live::None,
         |rec| log_all(rec, table, text_md),
     )
@@ -71,6 +82,20 @@ fn log_all(
             [column()],
             rerun::Scalars::new(b.frequency_hz.iter().copied()).columns_of_unit_batches()?,
         )?;
+        if table.is_damped() {
+            let path = format!("/damping/mode_{}", k + 1);
+            rec.log_static(
+                path.as_str(),
+                &rerun::SeriesLines::new()
+                    .with_names([format!("mode {}{whirl} ζ", k + 1)])
+                    .with_colors([palette[k % palette.len()]]),
+            )?;
+            rec.send_columns(
+                path.as_str(),
+                [column()],
+                rerun::Scalars::new(b.damping_ratio.iter().copied()).columns_of_unit_batches()?,
+            )?;
+        }
     }
     for order in [1.0, 2.0, 3.0] {
         let path = format!("/campbell/order_{order:.0}x");
