@@ -68,7 +68,7 @@ fn default_run_writes_recording_and_summary() {
 #[test]
 fn bad_input_is_refused_with_exit_code_2_and_no_file() {
     let dir = tempfile::tempdir().unwrap();
-    let cases: [(&str, &str, &[&str]); 22] = [
+    let cases: [(&str, &str, &[&str]); 23] = [
         ("not_toml.toml", "preset = \n", &["not valid TOML"]),
         ("unknown_key.toml", "preset = \"bench\"\n[disc]\nmas = 1.0\n", &["disc", "mas"]),
         ("unknown_preset.toml", "preset = \"lab\"\n", &["preset", "lab", "paper, bench"]),
@@ -86,7 +86,8 @@ fn bad_input_is_refused_with_exit_code_2_and_no_file() {
         ("disc_outside.toml", "preset = \"bench\"\n[disc]\nheight = 0.7\n", &["`disc.height` = 0.7 m", "between the supports"]),
         ("bore_too_wide.toml", "preset = \"bench\"\n[disc]\nbore_diameter = 0.075\n", &["`disc.bore_diameter` = 0.075 m", "outer diameter", "0.075 m"]),
         ("bore_negative.toml", "preset = \"bench\"\n[disc]\nbore_diameter = -0.01\nmass = 1.3\npolar_inertia = 8e-4\n", &["`disc.bore_diameter` = -0.01 m", "0 (solid)"]),
-        ("bearing_negative.toml", "preset = \"bench\"\n[shaft]\nbearing_stiffness = -1e7\n", &["`shaft.bearing_stiffness` = -1e7 N/m", "> 0"]),
+        ("bearing_negative.toml", "preset = \"bench\"\n[shaft]\nbearing_stiffness = -1e7\n", &["`shaft.bearing_stiffness` = -1e7 N/m", "allowed 1 to 1e12 N/m"]),
+        ("top_bearing_huge.toml", "preset = \"bench\"\n[shaft]\ntop_bearing_stiffness = 1e300\n", &["`shaft.top_bearing_stiffness` = 1e300 N/m", "allowed 1 to 1e12 N/m", "rigid already"]),
         ("bearing_y_free.toml", "preset = \"bench\"\n[shaft]\nbearing_stiffness_y = 0.0\n", &["`shaft.bearing_stiffness_y` = 0 N/m", "free", "swings as a rigid body"]),
         ("top_bearing_zero.toml", "preset = \"bench\"\n[shaft]\ntop_bearing_stiffness = 0.0\n", &["`shaft.top_bearing_stiffness` = 0 N/m", "free"]),
         ("top_bearing_y_alone.toml", "preset = \"bench\"\n[shaft]\ntop_bearing_stiffness_y = 1e8\n", &["`shaft.top_bearing_stiffness_y` = 1e8 N/m", "needs shaft.top_bearing_stiffness"]),

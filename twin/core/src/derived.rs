@@ -232,7 +232,11 @@ fn input(rig: &RigParams, field: &str) -> Option<f64> {
     })
 }
 
-/// The bearings' fields: stiffnesses finite and > 0 (a bearing of no stiffness along an axis
+/// A bearing's allowed stiffness along an axis [N/m]: above a soft mount's, up to a rigid
+/// journal's (the bench's 5e7 N/m is within 1e-4 of a pin).
+pub const BEARING_STIFFNESS: (f64, f64) = (1.0, 1.0e12);
+
+/// The bearings' fields: stiffnesses within [`BEARING_STIFFNESS`] (a bearing of no stiffness along an axis
 /// leaves that end free, and a shaft held only at its other end swings as a rigid body),
 /// dampings finite and ≥ 0; the top bearing's other fields only with its `top_bearing_stiffness`.
 pub fn check_bearings(s: &crate::params::ShaftParams) -> Result<()> {
@@ -245,15 +249,25 @@ pub fn check_bearings(s: &crate::params::ShaftParams) -> Result<()> {
         })
     };
     let stiff = |field: &str, k: f64| {
-        if k.is_finite() && k > 0.0 {
+        if (BEARING_STIFFNESS.0..=BEARING_STIFFNESS.1).contains(&k) {
             return Ok(());
         }
+        let why = if k.is_finite() && k > BEARING_STIFFNESS.1 {
+            "rigid already, and a stiffer spring only ill-conditions the shaft's equations; \
+             leave a top bearing out to pin the top"
+        } else {
+            "softer leaves that end free along that axis: a shaft held only at its other end swings \
+             as a rigid body"
+        };
         out_of_range(
             field,
             k,
             "N/m",
-            "must be finite and > 0 (0 leaves that end free along that axis: a shaft held only at \
-             its other end swings as a rigid body)",
+            &format!(
+                "allowed {} to {} N/m ({why})",
+                Sig6(BEARING_STIFFNESS.0),
+                Sig6(BEARING_STIFFNESS.1)
+            ),
         )
     };
     let damper = |field: &str, c: f64| {
