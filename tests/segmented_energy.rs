@@ -3,18 +3,14 @@
 //! solver, N = 21) spinning freely with nothing that can add or remove energy, at 1600 and
 //! 10 000 rpm. Run with `--nocapture` to see the measured figures.
 //!
-//! Undamped, the spinning chain is not stable at the step the model accepts: with every damper
-//! off, including the material damping β, a run at dt = 1.25e-5 s (ω·dt = 1.4 for the chain's
-//! highest mode, within the model's 1.6) gains energy exponentially from any perturbation and
-//! diverges, at 1600 rpm after 0.058 s, at 10 000 rpm after 0.010 s. A smaller step only slows the
-//! growth (1600 rpm: diverged after 0.089 s at dt = 1e-5 s, 0.17 s at 6.25e-6 s, 0.73 s at
-//! 1.5625e-6 s). At rest it does not grow, and spinning without any perturbation (no imbalance, no
-//! offset) it stays constant to the last bit. The default
-//! β = 1e-6 s suppresses it (β = 1e-7 s holds at 1600 rpm, and β = 3e-7 s does not at 10 000 rpm).
-//! So each speed is checked twice: undamped, at dt = 7.8125e-7 s, 16 times below the usual step,
-//! which holds for 20 revolutions (the growth shows in their second half); and with
-//! the default material damping at the usual step, by its energy balance (energy plus the work the
-//! dampers dissipated).
+//! Undamped, at the step the model accepts (dt = 1.25e-5 s, ω·dt = 1.4 for the chain's highest
+//! mode, within the model's 1.6), the spinning chain keeps its energy: its velocity-product terms
+//! are taken at the step's midpoint (the articulated solver's module docs). Before, they were
+//! linearly implicit, and a run with every damper off gained energy exponentially from any
+//! perturbation and diverged, at 1600 rpm after 0.058 s, at 10 000 rpm after 0.010 s; the
+//! default β = 1e-6 s suppressed it. Each speed is checked twice at the usual step: undamped, by
+//! the energy itself, and with the default material damping, by its energy balance (energy plus
+//! the work the dampers dissipated).
 
 use rig_tests::run_toml;
 use std::f64::consts::TAU;
@@ -23,9 +19,6 @@ use twin::ModelKind;
 /// The usual step of the segmented shaft \[s\]: its chain's highest mode (1.1e5 rad/s at N = 21)
 /// at ω·dt = 1.4, within the 1.6 the model accepts.
 const DT: f64 = 1.25e-5;
-
-/// The step of the undamped runs \[s\]: DT / 16.
-const DT_UNDAMPED: f64 = DT / 16.0;
 
 /// The preset's material damping β \[s\].
 const BETA: f64 = 1e-6;
@@ -166,32 +159,26 @@ fn measure_with(label: &str, rpm: f64, beta: f64, duration: f64, dt: f64, shaft:
 /// At 1600 rpm (above the first critical speed, 1332 rpm), 20.3 revolutions (0.76 s).
 #[test]
 fn segmented_energy_at_1600_rpm() {
-    let f = measure("undamped", 1600.0, 0.0, 0.76, DT_UNDAMPED);
+    let f = measure("undamped", 1600.0, 0.0, 0.76, DT);
     assert!(f.revolutions >= 20.0);
     rig_tests::figures::figure(
         "segmented.energy.undamped.1600rpm",
-        "segmented shaft, free motor, every damper off, 1600 rpm at dt = 7.8125e-7 s: energy drift per revolution relative to E0 (fit), and the oscillation about the fit",
+        "segmented shaft, free motor, every damper off, 1600 rpm at dt = 1.25e-5 s: energy drift per revolution relative to E0 (fit), and the oscillation about the fit",
         format!("{:+.2e} per revolution, oscillation {:.2e}", f.fit_drift, f.oscillation),
     );
-    // Measured, per revolution relative to E0: drift +2.54e-6 (fit), +4.06e-6 (last minus first
-    // revolution); −1.45e-8 over the first half and +8.03e-6 over the second (the growth);
-    // oscillation about the fit 7.88e-5; max |E − E0|/E0 1.15e-4. Nothing dissipates: the
+    // Measured, per revolution relative to E0: drift −9.46e-11 (fit), −2.62e-10 (last minus
+    // first revolution); −4.30e-9 over the first half and +4.42e-9 over the second (no growth);
+    // oscillation about the fit 2.42e-7; max |E − E0|/E0 2.40e-7. Before the midpoint: +2.54e-6
+    // per revolution even at dt/16, and a divergence at this step. Nothing dissipates: the
     // balance is the energy.
     assert_eq!(f.dissipated, 0.0);
-    assert!(f.fit_drift.abs() < 2.5e-5, "drift {:e}", f.fit_drift);
-    assert!(f.end_drift.abs() < 4e-5, "drift {:e}", f.end_drift);
-    assert!(
-        f.half_drifts[0].abs() < 1.4e-7,
-        "first half {:e}",
-        f.half_drifts[0]
-    );
-    assert!(
-        f.half_drifts[1].abs() < 8e-5,
-        "second half {:e}",
-        f.half_drifts[1]
-    );
-    assert!(f.oscillation < 7.8e-4, "oscillation {:e}", f.oscillation);
-    assert!(f.max_deviation < 1.1e-3, "deviation {:e}", f.max_deviation);
+    assert!(f.fit_drift.abs() < 9e-10, "drift {:e}", f.fit_drift);
+    assert!(f.end_drift.abs() < 2.6e-9, "drift {:e}", f.end_drift);
+    for half in f.half_drifts {
+        assert!(half.abs() < 4.4e-8, "half {half:e}");
+    }
+    assert!(f.oscillation < 2.4e-6, "oscillation {:e}", f.oscillation);
+    assert!(f.max_deviation < 2.4e-6, "deviation {:e}", f.max_deviation);
 
     let g = measure("material damping", 1600.0, BETA, 0.76, DT);
     rig_tests::figures::figure(
@@ -199,48 +186,37 @@ fn segmented_energy_at_1600_rpm() {
         "segmented shaft, free motor, the default material damping (β = 1e-6 s) only, 1600 rpm at dt = 1.25e-5 s: change per revolution of the energy plus the dampers' work, relative to E0 (fit)",
         format!("{:+.2e} per revolution", g.fit_drift),
     );
-    // Measured: the balance loses 8.41e-7 of E0 per revolution (fit; 8.33e-7 last minus first),
-    // steadily (8.75e-7 / 7.97e-7 over the halves), about twice what the material damping itself
-    // dissipates over the run (3.95e-7 of E0); half the step halves it (4.29e-7 at 6.25e-6 s): an
-    // O(dt) loss of the solver. Oscillation about the fit 4.85e-7.
-    assert!(
-        g.fit_drift < 0.0,
-        "the solver creates energy: {:e}",
-        g.fit_drift
-    );
-    assert!(g.fit_drift.abs() < 8e-6, "drift {:e}", g.fit_drift);
-    assert!(g.end_drift.abs() < 8e-6, "drift {:e}", g.end_drift);
-    assert!(g.oscillation < 4.8e-6, "oscillation {:e}", g.oscillation);
+    // Measured: the balance changes by −9.50e-11 of E0 per revolution (fit; −2.46e-10 last minus
+    // first), 1/200 of the 4.43e-7 of E0 the material damping dissipates over the run (before
+    // the midpoint: −8.41e-7 per revolution, twice that). Oscillation about the fit 2.37e-7.
+    assert!(g.fit_drift.abs() < 9.5e-10, "drift {:e}", g.fit_drift);
+    assert!(g.end_drift.abs() < 2.5e-9, "drift {:e}", g.end_drift);
+    assert!(g.oscillation < 2.4e-6, "oscillation {:e}", g.oscillation);
+    assert!(g.dissipated > 100.0 * g.fit_drift.abs() * g.revolutions);
 }
 
 /// At 10 000 rpm (7.5 times the first critical speed), 25 revolutions (0.15 s).
 #[test]
 fn segmented_energy_at_10000_rpm() {
-    let f = measure("undamped", 10000.0, 0.0, 0.15, DT_UNDAMPED);
+    let f = measure("undamped", 10000.0, 0.0, 0.15, DT);
     assert!(f.revolutions >= 20.0);
     rig_tests::figures::figure(
         "segmented.energy.undamped.10000rpm",
-        "segmented shaft, free motor, every damper off, 10000 rpm at dt = 7.8125e-7 s: energy drift per revolution relative to E0 (fit), and the oscillation about the fit",
+        "segmented shaft, free motor, every damper off, 10000 rpm at dt = 1.25e-5 s: energy drift per revolution relative to E0 (fit), and the oscillation about the fit",
         format!("{:+.2e} per revolution, oscillation {:.2e}", f.fit_drift, f.oscillation),
     );
-    // Measured, per revolution relative to E0: drift +2.89e-7 (fit), +5.50e-7 (last minus first
-    // revolution); −6.56e-7 over the first half and +2.39e-6 over the second; oscillation about
-    // the fit 4.10e-5; max |E − E0|/E0 4.11e-5.
+    // Measured, per revolution relative to E0: drift −1.59e-8 (fit), +3.31e-8 (last minus first
+    // revolution); −3.54e-8 over the first half and +7.77e-8 over the second; oscillation about
+    // the fit 4.58e-6; max |E − E0|/E0 4.54e-6. Before the midpoint: a divergence at this step
+    // after 0.010 s.
     assert_eq!(f.dissipated, 0.0);
-    assert!(f.fit_drift.abs() < 2.8e-6, "drift {:e}", f.fit_drift);
-    assert!(f.end_drift.abs() < 5.5e-6, "drift {:e}", f.end_drift);
-    assert!(
-        f.half_drifts[0].abs() < 6.5e-6,
-        "first half {:e}",
-        f.half_drifts[0]
-    );
-    assert!(
-        f.half_drifts[1].abs() < 2.3e-5,
-        "second half {:e}",
-        f.half_drifts[1]
-    );
-    assert!(f.oscillation < 4.1e-4, "oscillation {:e}", f.oscillation);
-    assert!(f.max_deviation < 4.1e-4, "deviation {:e}", f.max_deviation);
+    assert!(f.fit_drift.abs() < 1.6e-7, "drift {:e}", f.fit_drift);
+    assert!(f.end_drift.abs() < 3.3e-7, "drift {:e}", f.end_drift);
+    for half in f.half_drifts {
+        assert!(half.abs() < 7.7e-7, "half {half:e}");
+    }
+    assert!(f.oscillation < 4.5e-5, "oscillation {:e}", f.oscillation);
+    assert!(f.max_deviation < 4.5e-5, "deviation {:e}", f.max_deviation);
 
     let g = measure("material damping", 10000.0, BETA, 0.15, DT);
     rig_tests::figures::figure(
@@ -248,17 +224,14 @@ fn segmented_energy_at_10000_rpm() {
         "segmented shaft, free motor, the default material damping (β = 1e-6 s) only, 10000 rpm at dt = 1.25e-5 s: change per revolution of the energy plus the dampers' work, relative to E0 (fit)",
         format!("{:+.2e} per revolution", g.fit_drift),
     );
-    // Measured: the balance loses 4.28e-6 of E0 per revolution (fit; 4.68e-6 last minus first;
-    // 6.78e-6 / 2.17e-6 over the halves; 3.38e-6 at half the step); oscillation about the fit
-    // 2.26e-5; max |B − E0|/E0 1.13e-4.
-    assert!(
-        g.fit_drift < 0.0,
-        "the solver creates energy: {:e}",
-        g.fit_drift
-    );
-    assert!(g.fit_drift.abs() < 4e-5, "drift {:e}", g.fit_drift);
-    assert!(g.end_drift.abs() < 4.5e-5, "drift {:e}", g.end_drift);
-    assert!(g.oscillation < 2.2e-4, "oscillation {:e}", g.oscillation);
+    // Measured: the balance changes by −1.61e-8 of E0 per revolution (fit; +3.25e-8 last minus
+    // first; −3.56e-8 / +7.74e-8 over the halves), against the 1.40e-5 of E0 the damping takes
+    // over the run (before the midpoint: −4.28e-6 per revolution); oscillation about the fit
+    // 4.57e-6.
+    assert!(g.fit_drift.abs() < 1.6e-7, "drift {:e}", g.fit_drift);
+    assert!(g.end_drift.abs() < 3.3e-7, "drift {:e}", g.end_drift);
+    assert!(g.oscillation < 4.5e-5, "oscillation {:e}", g.oscillation);
+    assert!(g.dissipated > 10.0 * g.fit_drift.abs() * g.revolutions);
 }
 
 /// A top bearing (`shaft.top_bearing_stiffness`, the top joint's lateral spring, explicit, and

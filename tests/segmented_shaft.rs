@@ -674,11 +674,12 @@ fn segmented_bit_stick_slip_matches_the_closed_form() {
 }
 
 /// Far above the first critical speed, at 10 000 rpm, with the rig's damping: the tap rings down
-/// (the orbit's last 50 ms below a fifth of its peak) and the disc-rocking pair sits where the
-/// modal analysis of the chain puts it at that speed, split to 161.6 / 253.8 Hz, within 0.5 %.
-/// The velocity-product (gyroscopic) terms are linearly implicit in the articulated solver; taken
-/// explicitly, as before, this run diverged in 0.18 s (the explicit error grows the whirl at
-/// about h g²/2, g = J_p Ω/J_d = 1600 rad/s for the disc).
+/// (the orbit's last 50 ms below half its peak: measured 0.37) and the disc-rocking pair sits
+/// where the modal analysis of the chain puts it at that speed, split to 161.6 / 253.8 Hz, within
+/// 0.5 % (measured +0.048 / +0.027 %). The velocity-product (gyroscopic) terms are taken at the
+/// step's midpoint; explicit, this run diverged in 0.18 s (the explicit error grows the whirl at
+/// about h g²/2, g = J_p Ω/J_d = 1600 rad/s for the disc), and linearly implicit the step's own
+/// numerical damping took the orbit below a fifth of its peak.
 #[test]
 fn tap_far_above_the_critical_speed_rings_down_at_the_split_frequencies() {
     let text = "preset = \"bench\"\n[imbalance]\nmass = 0.0\n\
@@ -707,7 +708,7 @@ fn tap_far_above_the_critical_speed_rings_down_at_the_split_frequencies() {
         100.0 * (f_back / backward - 1.0),
         100.0 * (f_fwd / forward - 1.0)
     );
-    assert!(end_r < 0.2 * peak_r, "rings down");
+    assert!(end_r < 0.5 * peak_r, "rings down");
     assert!((f_back / backward - 1.0).abs() < 5e-3);
     assert!((f_fwd / forward - 1.0).abs() < 5e-3);
 }

@@ -25,14 +25,21 @@
 //! h²k + hc to its joint-space inertia D and −(hk + c)q̇ to its force, which is exact for joint
 //! springs in this algorithm and costs nothing (MuJoCo treats joint damping the same way).
 //!
-//! The velocity-product terms (gyroscopic, centrifugal, Coriolis) are linearly implicit: each
-//! body's bias force v ×* I v is taken at v + h a to first order, which adds h ∂(v ×* I v)/∂v to
-//! its inertia (no longer symmetric: `Inertia` keeps its four blocks), and each spherical joint's
-//! velocity-product acceleration (X v_λ) ×m S q̇ likewise, which turns its motion subspace in the
-//! acceleration into S' = S + h (X v_λ) ×m S. Explicit, these terms grow a spinning shaft's whirl
-//! at about h g²/2 (g = J_p Ω/J_d: 1600 rad/s for the bench's disc at 10 000 rpm, where an
-//! explicit run diverged in 0.18 s); linearly implicit, they damp it by as much instead, and the
-//! bench rings down at any speed to 10 000 rpm with its damping (`tests/segmented_shaft.rs`).
+//! The velocity-product terms (gyroscopic, centrifugal, Coriolis: each body's bias force
+//! v ×* I v and each joint's velocity-product acceleration v ×m v_J) are taken at the step's
+//! midpoint velocity, v + h a/2: a first pass gives the accelerations with them at v, a second
+//! pass the step's with them at v + h a₀/2 (an explicit midpoint, RK2, for these terms; the
+//! articulated inertias depend on the positions only and serve both passes). The midpoint is what
+//! keeps symplectic Euler stable with gyroscopic terms: on the linearised chain (N = 21, 1600
+//! rpm, h = 1.25e-5 s) the θ-method on them grows the whirl at about 32(θ − ½)·Ω/(167.6 rad/s)
+//! per second (θ = 0 explicit, θ = 1 the linearly implicit step this solver took before, whose
+//! undamped bench diverged in 0.06 s), and θ = ½ is neutral; the explicit midpoint's own error
+//! grows a rotation at h³g⁴/8 (g = J_p Ω/J_d: 1.6e-3 /s for the bench's disc at 10 000 rpm).
+//! Undamped, the bench's energy then drifts by 9.5e-11 (1600 rpm) and 1.6e-8 (10 000 rpm) of
+//! itself per revolution at the usual step (`tests/segmented_energy.rs`; before, the undamped
+//! chain diverged there). The second pass (velocities and loads only) costs 5 % on a heavy-rub
+//! run (the bench at 100 µm, 1 s: 1.05 → 1.10 s) and 21 % on a bare step (9.2 → 11.1 µs at
+//! N = 21).
 //!
 //! A prescribed motor's acceleration is known: (θ̇(t + h) − θ̇(t))/h with θ̇(t + h) the rate that
 //! lands on the profile's next angle; the chain below it responds through its inertia.
@@ -84,11 +91,7 @@ struct Link {
 struct SphericalSolve {
     /// D⁻¹ [1/(kg m²)].
     d_inv: M3,
-    /// The joint's motion subspace in the acceleration, S' = [P; Q] = S + h (X v_λ) ×m S: the
-    /// velocity-product acceleration (X v_λ) ×m S q̇ taken at q̇ + h q̈ (P \[-\], Q \[m\]).
-    p: M3,
-    q: M3,
-    /// U = I^A S' by blocks: [A P + B Q; D P + C Q].
+    /// U = I^A S by blocks (S = [1; 0]): [A; D].
     ua: M3,
     ud: M3,
 }
@@ -97,8 +100,6 @@ impl SphericalSolve {
     fn zero() -> Self {
         SphericalSolve {
             d_inv: M3::zeros(),
-            p: M3::identity(),
-            q: M3::zeros(),
             ua: M3::zeros(),
             ud: M3::zeros(),
         }
@@ -171,6 +172,11 @@ pub struct ArticulatedShaft {
     contact_load: Vec<Force>,
     contact_deepest: usize,
     contact_pending: bool,
+    /// The joints' rates at the start of the step, which their dampers act on while the second
+    /// pass sees the midpoint rates [rad/s], and the axial slide's and the lateral joint's [m/s].
+    step_joint_rate: Vec<V3>,
+    step_axial_rate: f64,
+    step_lateral_rate: [f64; 2],
     /// The prepared step \[s\].
     h: f64,
     /// Whether `free` already holds this step's accelerations (`begin_step`).
@@ -289,6 +295,9 @@ impl ArticulatedShaft {
             axial_rate: 0.0,
             joint_rotation: vec![UnitQuaternion::identity(); n],
             joint_rate: vec![V3::zeros(); n],
+            step_joint_rate: vec![V3::zeros(); n],
+            step_axial_rate: 0.0,
+            step_lateral_rate: [0.0; 2],
             joint_log: vec![V3::zeros(); n],
             twist_above: vec![0.0; n],
             spherical: vec![SphericalSolve::zero(); n + TOP],
@@ -400,6 +409,36 @@ impl ArticulatedShaft {
         }
     }
 
+    /// Pass 1's velocities and velocity-product accelerations alone, for the joints' current
+    /// rates at unchanged positions (the placements of the last `forward`).
+    fn refresh_velocities(&mut self) {
+        let mut parent_vel = Motion::default();
+        for k in 0..self.links.len() {
+            let vj = match k {
+                LATERAL => Motion {
+                    w: V3::zeros(),
+                    v: V3::new(self.lateral_rate[0], self.lateral_rate[1], 0.0),
+                },
+                MOTOR => Motion {
+                    w: V3::new(0.0, 0.0, self.theta_rate),
+                    v: V3::zeros(),
+                },
+                SLIDE => Motion {
+                    w: V3::zeros(),
+                    v: V3::new(0.0, 0.0, self.axial_rate),
+                },
+                _ => Motion {
+                    w: self.joint_rate[self.segment_of(k)],
+                    v: V3::zeros(),
+                },
+            };
+            let l = &mut self.links[k];
+            l.vel = l.placement.motion_to_child(&parent_vel).add(&vj);
+            l.bias_acc = l.vel.cross(&vj);
+            parent_vel = l.vel;
+        }
+    }
+
     /// The spin angle of segment s about its axis: θ plus the twists of the joints above it
     /// \[rad\].
     fn spin_angle(&self, s: usize) -> f64 {
@@ -467,16 +506,10 @@ impl ArticulatedShaft {
 
     /// Pass 2, inertias (bottom to top): each joint's D (with its implicit springs and dampers)
     /// and U, and each body's articulated inertia reduced across its joint, folded into its
-    /// parent's.
+    /// parent's. They depend on the positions only.
     fn articulate(&mut self, h: f64) -> Result<()> {
-        // The lateral link translates only, the motor turns about its axis and the slide has no
-        // mass: their velocity-product terms have no part in the joints' equations.
-        for (k, l) in self.links.iter_mut().enumerate() {
-            l.ia = if k < TOP {
-                l.inertia
-            } else {
-                l.inertia.implicit_in_velocity(&l.vel, h)
-            };
+        for l in self.links.iter_mut() {
+            l.ia = l.inertia;
         }
         let lay = &self.layout;
         let n = lay.segments;
@@ -540,12 +573,7 @@ impl ArticulatedShaft {
                         0.0
                     };
                     let (k_t, c_t) = lay.joint_torsion(s);
-                    // The parent's velocity in this body's frame: v − v_J.
-                    let (uw, uv) = (l.vel.w - self.joint_rate[s], l.vel.v);
-                    let p = M3::identity() + h * uw.cross_matrix();
-                    let q = h * uv.cross_matrix();
-                    let ua = l.ia.a * p + l.ia.b * q;
-                    let ud = l.ia.d * p + l.ia.c * q;
+                    let (ua, ud) = (l.ia.a, l.ia.d);
                     let mut d = ua;
                     d[(0, 0)] += h * c_b;
                     d[(1, 1)] += h * c_b;
@@ -553,13 +581,7 @@ impl ArticulatedShaft {
                     let d_inv = d
                         .try_inverse()
                         .ok_or(AssemblyError::SingularSegment { segment: s })?;
-                    self.spherical[k] = SphericalSolve {
-                        d_inv,
-                        p,
-                        q,
-                        ua,
-                        ud,
-                    };
+                    self.spherical[k] = SphericalSolve { d_inv, ua, ud };
                     reduce_spherical(&l.ia, &self.spherical[k])
                 }
             };
@@ -584,7 +606,7 @@ impl ArticulatedShaft {
                 LATERAL => match &lay.top_bearing {
                     Some(b) => {
                         let ([kx, ky], [cx, cy]) = (b.stiffness, b.damping);
-                        let ([x, y], [vx, vy]) = (self.lateral, self.lateral_rate);
+                        let ([x, y], [vx, vy]) = (self.lateral, self.step_lateral_rate);
                         V3::new(-kx * x - cx * vx, -ky * y - cy * vy, 0.0)
                     }
                     None => V3::zeros(),
@@ -593,12 +615,13 @@ impl ArticulatedShaft {
                 SLIDE => V3::new(
                     0.0,
                     0.0,
-                    -lay.axial * self.axial - (h * lay.axial + lay.axial_damping) * self.axial_rate,
+                    -lay.axial * self.axial
+                        - (h * lay.axial + lay.axial_damping) * self.step_axial_rate,
                 ),
                 _ => {
                     let s = self.segment_of(k);
                     let theta = self.joint_log[s];
-                    let rate = self.joint_rate[s];
+                    let rate = self.step_joint_rate[s];
                     let (k_b, c_b) = if lay.bends(s) {
                         (lay.bending, lay.bending_damping)
                     } else {
@@ -727,8 +750,8 @@ impl ArticulatedShaft {
                     let sv = &self.spherical[k];
                     let q = sv.d_inv * (pass.u[k] - (l.ia.a * acc.w + l.ia.b * acc.v));
                     let added = Motion {
-                        w: sv.p * q,
-                        v: sv.q * q,
+                        w: q,
+                        v: V3::zeros(),
                     };
                     (q, added)
                 }
@@ -741,8 +764,40 @@ impl ArticulatedShaft {
 
     /// The joint accelerations of the free motion (no spin friction) for the step, into
     /// `self.free`.
+    /// (The velocity-product terms at the midpoint: module docs.)
     fn free_motion(&mut self, motor_acc: Option<f64>, h: f64) -> Result<()> {
         self.articulate(h)?;
+        self.step_joint_rate.copy_from_slice(&self.joint_rate);
+        self.step_axial_rate = self.axial_rate;
+        self.step_lateral_rate = self.lateral_rate;
+        let theta_rate = self.theta_rate;
+        self.velocity_pass(motor_acc, h);
+        // The midpoint rates, for the velocity-product terms of the second pass.
+        let half = 0.5 * h;
+        for s in 0..self.layout.segments {
+            let k = self.link_of(s);
+            self.joint_rate[s] = self.step_joint_rate[s] + half * self.free.qdd[k];
+        }
+        self.axial_rate = self.step_axial_rate + half * self.free.qdd[SLIDE].z;
+        let lateral = self.free.qdd[LATERAL];
+        self.lateral_rate = [
+            self.step_lateral_rate[0] + half * lateral.x,
+            self.step_lateral_rate[1] + half * lateral.y,
+        ];
+        self.theta_rate = theta_rate + half * self.free.qdd[MOTOR].z;
+        self.refresh_velocities();
+        self.velocity_pass(motor_acc, h);
+        self.joint_rate.copy_from_slice(&self.step_joint_rate);
+        self.axial_rate = self.step_axial_rate;
+        self.lateral_rate = self.step_lateral_rate;
+        self.theta_rate = theta_rate;
+        self.refresh_velocities();
+        Ok(())
+    }
+
+    /// The free motion's loads and joint accelerations for the bodies' current velocities, into
+    /// `self.free` (the articulated inertias of `articulate`).
+    fn velocity_pass(&mut self, motor_acc: Option<f64>, h: f64) {
         let mut pass = std::mem::take(&mut self.free);
         self.load_free(&mut pass, h);
         let base = Motion {
@@ -751,7 +806,6 @@ impl ArticulatedShaft {
         };
         self.solve(&mut pass, base, motor_acc, true, self.links.len() - 1);
         self.free = pass;
-        Ok(())
     }
 
     /// Integrates the step with the joint accelerations in `self.free`: velocities first, then
@@ -920,7 +974,6 @@ mod tests {
                 d_inv,
                 ua: body.a,
                 ud: body.d,
-                ..SphericalSolve::zero()
             },
         );
         let f = reduced.mul(&Motion {

@@ -3,8 +3,8 @@
 //! (`simulation.segmented_solver`):
 //!
 //! - `articulated` (default, `articulated.rs`): Featherstone's articulated-body algorithm on the
-//!   chain's joint coordinates, O(N) per step: 10 µs a step for the bench at N = 21 with the rub
-//!   on, 1.2 times real time at the step the chain needs, 60 times faster than the engine's
+//!   chain's joint coordinates, O(N) per step: 11 µs a step for the bench at N = 21 with the rub
+//!   on, 1.1 times real time at the step the chain needs, 50 times faster than the engine's
 //!   multibody;
 //! - `rapier` (`rapier.rs`): the same tree as a rapier3d-f64 multibody (dense joint-space mass
 //!   matrix, O(N³) per step); kept as the independent implementation the articulated solver is

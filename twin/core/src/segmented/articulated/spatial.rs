@@ -66,8 +66,7 @@ impl Force {
 
 /// A (possibly articulated) spatial inertia about a frame's origin, in that frame, by blocks:
 /// [n; f] = [A B; D C] [ω; v] ([kg m²], [kg m], [kg m], \[kg\]). A rigid body's is symmetric
-/// (D = Bᵀ); the step's linearly implicit velocity-product term makes a body's effective inertia
-/// general, and every operation here keeps D apart.
+/// (D = Bᵀ); an articulated one need not be, and every operation here keeps D apart.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Inertia {
     pub(super) a: M3,
@@ -126,24 +125,6 @@ impl Inertia {
             f: self.b.tr_mul(&m.w) + self.c.tr_mul(&m.v),
         }
     }
-
-    /// A rigid body's inertia in a linearly implicit step, I + h ∂(v ×* I v)/∂v: the
-    /// velocity-product force v ×* I v (gyroscopic and centrifugal) taken at v + h a to first
-    /// order. With F = I v = (N, F_v): ∂/∂v = (v ×*) I + [[−\[N\]×, −[F_v]×], [−[F_v]×, 0]]. A rigid
-    /// body's C is m 1 and its D is Bᵀ, which this uses.
-    #[inline]
-    pub(super) fn implicit_in_velocity(&self, v: &Motion, h: f64) -> Inertia {
-        let m = self.c[(0, 0)];
-        let f = self.mul(v);
-        let bt = self.b.transpose();
-        let (nx, fx, vx) = (f.n.cross_matrix(), f.f.cross_matrix(), v.v.cross_matrix());
-        Inertia {
-            a: self.a + h * (cross_mul(&v.w, &self.a) + cross_mul(&v.v, &bt) - nx),
-            b: self.b + h * (cross_mul(&v.w, &self.b) + m * vx - fx),
-            d: bt + h * (cross_mul(&v.w, &bt) - fx),
-            c: self.c + (h * m) * v.w.cross_matrix(),
-        }
-    }
 }
 
 /// Where a body's frame sits in its parent's: `e` = parent_from_child rotation, the child's
@@ -154,13 +135,6 @@ impl Inertia {
 pub(super) struct Placement {
     pub(super) e: M3,
     pub(super) rz: f64,
-}
-
-/// [w]× M, column by column (w × each column).
-#[inline]
-pub(super) fn cross_mul(w: &V3, m: &M3) -> M3 {
-    let col = |j: usize| w.cross(&m.column(j).into_owned());
-    M3::from_columns(&[col(0), col(1), col(2)])
 }
 
 /// [r]× M for r = (0, 0, z).
