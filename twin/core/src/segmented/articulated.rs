@@ -343,57 +343,33 @@ impl ArticulatedShaft {
             self.twist_above[s] = twist;
         }
         for k in 0..self.links.len() {
-            let (placement, vj) = match k {
+            let placement = match k {
                 // The lateral link's frame is the fixed frame moved by (x, y, 0): the placement
                 // carries no rotation and the base has no angular motion, so only its origin
                 // (below) sees the offset.
-                LATERAL => (
-                    Placement {
-                        e: M3::identity(),
-                        rz: 0.0,
-                    },
-                    Motion {
-                        w: V3::zeros(),
-                        v: V3::new(self.lateral_rate[0], self.lateral_rate[1], 0.0),
-                    },
-                ),
+                LATERAL => Placement {
+                    e: M3::identity(),
+                    rz: 0.0,
+                },
                 MOTOR => {
                     let (s, c) = self.theta.sin_cos();
-                    (
-                        Placement {
-                            e: M3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
-                            rz: length,
-                        },
-                        Motion {
-                            w: V3::new(0.0, 0.0, self.theta_rate),
-                            v: V3::zeros(),
-                        },
-                    )
-                }
-                SLIDE => (
                     Placement {
-                        e: M3::identity(),
-                        rz: self.axial,
-                    },
-                    Motion {
-                        w: V3::zeros(),
-                        v: V3::new(0.0, 0.0, self.axial_rate),
-                    },
-                ),
-                _ => {
-                    let s = self.segment_of(k);
-                    (
-                        Placement {
-                            e: *self.joint_rotation[s].to_rotation_matrix().matrix(),
-                            rz: if k == TOP { 0.0 } else { -ell },
-                        },
-                        Motion {
-                            w: self.joint_rate[s],
-                            v: V3::zeros(),
-                        },
-                    )
+                        e: M3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
+                        rz: length,
+                    }
                 }
+                SLIDE => Placement {
+                    e: M3::identity(),
+                    rz: self.axial,
+                },
+                _ => Placement {
+                    e: *self.joint_rotation[self.segment_of(k)]
+                        .to_rotation_matrix()
+                        .matrix(),
+                    rz: if k == TOP { 0.0 } else { -ell },
+                },
             };
+            let vj = self.joint_motion(k);
             let l = &mut self.links[k];
             l.origin_in_world = parent_pos + parent_rot.column(2) * placement.rz;
             if k == LATERAL {
@@ -409,29 +385,34 @@ impl ArticulatedShaft {
         }
     }
 
+    /// Link k's joint velocity v_J, in its frame: the joint's rates along its motion subspace.
+    fn joint_motion(&self, k: usize) -> Motion {
+        match k {
+            LATERAL => Motion {
+                w: V3::zeros(),
+                v: V3::new(self.lateral_rate[0], self.lateral_rate[1], 0.0),
+            },
+            MOTOR => Motion {
+                w: V3::new(0.0, 0.0, self.theta_rate),
+                v: V3::zeros(),
+            },
+            SLIDE => Motion {
+                w: V3::zeros(),
+                v: V3::new(0.0, 0.0, self.axial_rate),
+            },
+            _ => Motion {
+                w: self.joint_rate[self.segment_of(k)],
+                v: V3::zeros(),
+            },
+        }
+    }
+
     /// Pass 1's velocities and velocity-product accelerations alone, for the joints' current
     /// rates at unchanged positions (the placements of the last `forward`).
     fn refresh_velocities(&mut self) {
         let mut parent_vel = Motion::default();
         for k in 0..self.links.len() {
-            let vj = match k {
-                LATERAL => Motion {
-                    w: V3::zeros(),
-                    v: V3::new(self.lateral_rate[0], self.lateral_rate[1], 0.0),
-                },
-                MOTOR => Motion {
-                    w: V3::new(0.0, 0.0, self.theta_rate),
-                    v: V3::zeros(),
-                },
-                SLIDE => Motion {
-                    w: V3::zeros(),
-                    v: V3::new(0.0, 0.0, self.axial_rate),
-                },
-                _ => Motion {
-                    w: self.joint_rate[self.segment_of(k)],
-                    v: V3::zeros(),
-                },
-            };
+            let vj = self.joint_motion(k);
             let l = &mut self.links[k];
             l.vel = l.placement.motion_to_child(&parent_vel).add(&vj);
             l.bias_acc = l.vel.cross(&vj);
