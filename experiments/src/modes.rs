@@ -157,6 +157,12 @@ pub fn run(
         .iter()
         .map(|&w| twin_modal::rad_per_s_to_rpm(w))
         .collect();
+    let against_speed = |values: &[f64]| -> Vec<(f64, Option<f64>)> {
+        rpm.iter()
+            .zip(values)
+            .map(|(&r, &v)| (r, Some(v)))
+            .collect()
+    };
     let mut curves: Vec<Curve> = table
         .branches
         .iter()
@@ -167,32 +173,24 @@ pub fn run(
                 k + 1,
                 b.whirl.last().map_or("?".to_owned(), |w| w.to_string())
             ),
-            points: rpm
-                .iter()
-                .zip(&b.frequency_hz)
-                .map(|(&r, &f)| (r, Some(f)))
-                .collect(),
+            points: against_speed(&b.frequency_hz),
         })
         .collect();
     let file = |ext: &str| dir.join(format!("{name}.campbell.{ext}"));
     // A damped rotor: each branch's damping ratio against the speed (the stability map), in the
     // table and its own plot.
-    let damping: Vec<Curve> = table
-        .branches
-        .iter()
-        .zip(&curves)
-        .map(|(b, c)| Curve {
-            label: format!("{} ζ", c.label),
-            points: rpm
-                .iter()
-                .zip(&b.damping_ratio)
-                .map(|(&r, &z)| (r, Some(z)))
-                .collect(),
-        })
-        .collect();
-    let mut columns = curves.clone();
     let damped = table.is_damped();
+    let mut columns = curves.clone();
     if damped {
+        let damping: Vec<Curve> = table
+            .branches
+            .iter()
+            .zip(&curves)
+            .map(|(b, c)| Curve {
+                label: format!("{} ζ", c.label),
+                points: against_speed(&b.damping_ratio),
+            })
+            .collect();
         columns.extend(damping.iter().cloned());
         plot::line_plot_with_markers(
             &dir.join(format!("{name}.damping.svg")),

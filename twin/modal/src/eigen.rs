@@ -263,18 +263,17 @@ pub fn modes(rotor: &dyn LinearRotor, spin: f64) -> ModalResult<Vec<Mode>> {
         a
     };
 
+    let schur = Schur::try_new(a.clone(), f64::EPSILON, 200 * dim).ok_or_else(|| {
+        ModalError::EigenSolver {
+            reason: format!(
+                "real Schur decomposition of the {dim}x{dim} state matrix did not converge"
+            ),
+        }
+    })?;
+    let (qs, t) = schur.unpack();
     let mut raw: Vec<(C64, DVector<C64>)> = if damped {
-        damped_pairs(&a)?
+        damped_pairs(qs, t)
     } else {
-        let schur = Schur::try_new(a.clone(), f64::EPSILON, 200 * dim).ok_or_else(|| {
-            ModalError::EigenSolver {
-                reason: format!(
-                    "real Schur decomposition of the {dim}x{dim} state matrix did not converge"
-                ),
-            }
-        })?;
-        let (qs, t) = schur.unpack();
-
         // One 2×2 block per mode: eigenvalue μ + iω (μ ≈ 0), eigenvector from the block.
         let mut raw: Vec<(C64, DVector<C64>)> = Vec::with_capacity(n);
         let mut i = 0;
@@ -420,22 +419,14 @@ pub fn modes(rotor: &dyn LinearRotor, spin: f64) -> ModalResult<Vec<Mode>> {
     Ok(out)
 }
 
-/// The oscillatory eigenpairs (Im λ > 0) of a damped state matrix `a`: its complex Schur form
-/// ([`complex_schur`] of the real one) gives the eigenvalues; an isolated eigenvalue's
+/// The oscillatory eigenpairs (Im λ > 0) of a damped state matrix from its real Schur form
+/// Q T Qᵀ: the complex Schur form ([`complex_schur`]) gives the eigenvalues; an isolated eigenvalue's
 /// eigenvector is the back substitution in the triangular factor, a cluster's (within
 /// [`CLUSTER_TOL`]: the x/y pairs of an isotropic rotor at rest) an orthonormal basis of its
 /// eigenspace by subspace inverse iteration, (A − μI)⁻¹ = Q (T − μI)⁻¹ Qᴴ. Overdamped (real)
 /// eigenvalues are not vibration modes and are left out. Eigenvectors unit-normed.
-fn damped_pairs(a: &DMatrix<f64>) -> ModalResult<Vec<(C64, DVector<C64>)>> {
-    let dim = a.nrows();
-    let schur = Schur::try_new(a.clone(), f64::EPSILON, 200 * dim).ok_or_else(|| {
-        ModalError::EigenSolver {
-            reason: format!(
-                "real Schur decomposition of the {dim}x{dim} damped state matrix did not converge"
-            ),
-        }
-    })?;
-    let (q, t) = schur.unpack();
+fn damped_pairs(q: DMatrix<f64>, t: DMatrix<f64>) -> Vec<(C64, DVector<C64>)> {
+    let dim = t.nrows();
     let (q, t) = complex_schur(q, t);
     let tiny = f64::EPSILON * t.norm();
     let mut eig: Vec<(usize, C64)> = (0..dim)
@@ -502,7 +493,7 @@ fn damped_pairs(a: &DMatrix<f64>) -> ModalResult<Vec<(C64, DVector<C64>)>> {
         }
         start = end;
     }
-    Ok(out)
+    out
 }
 
 /// The end of the degenerate cluster that starts at `start` among `len` eigenvalues sorted by
