@@ -1,121 +1,228 @@
 //! Heavy rub at the bench's own contact law (K_s = 2e7 N/m, μ = 0.2, v_s = 1 mm/s) at a constant
-//! 1600 rpm with its imbalance, 1 s, dt = 1.25e-5 s, casing clearances 50–300 µm, in the three
-//! dynamics: the reference model (adaptive, friction explicit), the lumped multibody and the
-//! segmented shaft (both fixed-step, friction resolved at velocity level, `forces::slip_friction`).
+//! 1600 rpm with its imbalance, 1 s, casing clearances 50–300 µm, in the three dynamics: the
+//! reference model (adaptive, friction explicit), the lumped multibody and the segmented shaft
+//! (both fixed-step, dt = 1.25e-5 s, friction resolved at velocity level, `forces::slip_friction`).
 //!
-//! The disc falls into a dry-friction backward whirl. The lumped models whirl near √(1 + β) f_n
-//! (β = K_s/K0 ≈ 740: f_n = 22.2 Hz, 605 Hz) with the disc rolling on the bore about 1.7 mm deep
-//! in it (K_s is soft for this whirl: 60 kN). The segmented shaft whirls higher (470–800 Hz) with
-//! a smaller orbit: at these frequencies, above its second bending mode (408 Hz), the flexible
-//! shaft is no longer the lumped rotor's single mode (its disc rocks, its mass participates
-//! differently), so the lumped and flexible models are not expected to agree on this whirl.
-//! Before the velocity-level friction the segmented run diverged (the regularised friction's
-//! viscous slope μF_N/v_s, 1.2e7 N s/m, taken explicitly on the disc).
+//! The disc falls into a dry-friction backward whirl, rolling on the bore with some slip. A
+//! rolling whirl runs at the natural frequency of the rotor with the contact's stiffness at the
+//! disc: √(1 + β) f_n for the lumped rotor (β = K_s/K0 ≈ 740, 605.3 Hz) and, for the flexible
+//! shaft, its disc mode with K_s added at the disc (637.8 Hz for the chain of 21 segments; the
+//! finite-element beam gives 637.76 Hz). The two oracles differ by 5.4 %: the lumped rotor moves
+//! a mass M (the disc and the shaft's share at its first mode) on one spring, while at 640 Hz,
+//! above the shaft's second bending mode (388 Hz), the flexible shaft takes part with other
+//! shapes. So the lumped and the flexible models are not expected to agree on this whirl's
+//! frequency; each is held to its own oracle, and to the other through that ratio.
+//!
+//! What the tests hold:
+//! - the lumped pair agree with each other (the same lumped model, two integrators);
+//! - the segmented shaft's contact is a line along the disc's face (`forces::rub`): with one
+//!   point at the deeper rim the contact energy jumped as it passed from rim to rim, the disc
+//!   rocked on its corners and the shaft whirled at 750–800 Hz with a 0.9 mm orbit;
+//! - every run's energy balance (drive work − dissipated − stored change) closes within 1 % of
+//!   the drive work, the segmented shaft at a quarter of the step (the articulated step's error
+//!   in the chain's velocity-product terms under a 600 Hz whirl leaves −2.8 % … −0.5 % at the
+//!   bench step, which is printed and bounded).
 
 use rig_tests::*;
 use twin::sim::RunOutput;
 use twin::ModelKind;
+use twin_modal::{LateralMap, LinearRotor, RotorMatrices};
 
-fn scenario(clearance: f64, model: &str) -> String {
+/// The bench's step \[s\].
+const DT: f64 = 1.25e-5;
+
+/// The whirl is measured over the run's last quarter second (the widest clearance settles into
+/// it after 0.65 s) \[s\].
+const WINDOW_FROM: f64 = 0.75;
+
+fn scenario(clearance: f64, model: &str, dt: f64) -> String {
     format!(
         "preset = \"bench\"\n[casing]\nclearance = {clearance}\n\
          [drive]\nprofile = \"constant\"\nspeed_rpm = 1600.0\n\
-         [simulation]\nmodel = \"{model}\"\nduration = 1.0\ndt = 1.25e-5\nsample_dt = 1e-4\n"
+         [simulation]\nmodel = \"{model}\"\nduration = 1.0\ndt = {dt}\nsample_dt = 1e-4\n"
     )
 }
 
-/// The whirl over the last half of a run: frequency from the zero crossings of X, signed by the
-/// direction of the orbit's angular momentum (negative: backward) \[Hz\], and the mean orbit
-/// radius \[m\].
-fn whirl(out: &RunOutput) -> (f64, f64) {
+/// A run's figures.
+#[derive(Debug)]
+struct Whirl {
+    /// Over the window: the frequency from the zero crossings of X, signed by the direction of
+    /// the orbit's angular momentum (negative: backward) \[Hz\], and the mean orbit radius \[m\].
+    frequency: f64,
+    radius: f64,
+    /// The largest orbit radius of the run \[m\].
+    max_radius: f64,
+    /// (Drive work − dissipated − stored change) / drive work \[-\].
+    balance: f64,
+}
+
+fn whirl(out: &RunOutput) -> Whirl {
     let s = &out.signals;
     let n = s.len();
-    let r = n / 2..n;
+    let first = s.time.iter().position(|&t| t >= WINDOW_FROM).unwrap_or(0);
+    let r = first..n;
     let f = zero_crossing_frequency(&s.time[r.clone()], &s.x[r.clone()], 0.0);
     let h: f64 = r.clone().map(|i| s.x[i] * s.vy[i] - s.y[i] * s.vx[i]).sum();
     let radius = r.clone().map(|i| s.x[i].hypot(s.y[i])).sum::<f64>() / r.len() as f64;
-    (f * h.signum(), radius)
-}
-
-fn max_radius(out: &RunOutput) -> f64 {
-    let s = &out.signals;
-    s.x.iter()
-        .zip(&s.y)
-        .map(|(x, y)| x.hypot(*y))
-        .fold(0.0, f64::max)
-}
-
-/// Every dynamics completes a bounded run. The lumped ones whirl backward, with an energy balance
-/// (drive work − dissipation − stored change) that closes within 1 % of the drive work; they agree
-/// with each other (measured: frequency within 1.31 %, mean radius within 3.8 %, both at 50 µm)
-/// and whirl within 7 % below √(1 + β) f_n (measured −6.4 % at 300 µm, +0.2 % at 50 µm). The
-/// segmented shaft whirls backward at all six clearances (425–796 Hz, 0.59–0.94 mm mean orbit):
-/// its disc rocks against the casing's corners (tilts to 0.05 rad at 200 rad/s, measured), which
-/// the lumped models cannot; the whirl is chaotic and its figures depend on the step.
-fn heavy_rub(clearance: f64) {
-    let mut lumped = Vec::new();
-    for (name, kind) in [
-        ("reference", ModelKind::Reference),
-        ("multibody", ModelKind::Multibody),
-        ("segmented", ModelKind::Segmented),
-    ] {
-        let (spec, out) = run_toml(&scenario(clearance, name), kind);
-        let (f, r) = whirl(&out);
-        let r_max = max_radius(&out);
-        let rig = &spec.rig();
-        let beta = rig.params().casing.contact.stiffness / rig.params().shaft.lateral_stiffness;
-        let f_roll =
-            (1.0 + beta).sqrt() * rig.natural_frequencies().lateral / (2.0 * std::f64::consts::PI);
-        let f_n = out
-            .signals
-            .casing
-            .normal_force
-            .iter()
-            .fold(0.0f64, |a, &b| a.max(b));
-        let (drive, dissipated) = out.signals.work();
-        let e = &out.signals.energy;
-        let stored = e[e.len() - 1] - e[0];
-        let residual = (drive - dissipated - stored) / drive;
-        println!(
-            "δ = {:.0} µm {name:>9}: whirl {f:9.3} Hz (√(1+β) f_n = {f_roll:.3} Hz), mean radius \
-             {:.4} mm, max {:.4} mm, max F_N {f_n:.0} N; drive work {drive:.1} J, dissipated \
-             {dissipated:.1} J, stored {stored:.2} J: balance {residual:+.5} of the drive work",
-            clearance * 1e6,
-            r * 1e3,
-            r_max * 1e3
-        );
-        // Completed (run_toml panics on a failure) and bounded: measured at most 4.03 mm.
-        assert!(r_max < 5e-3, "{name}: orbit {r_max} m");
-        if kind != ModelKind::Segmented {
-            assert!(f < 0.0, "{name}: the whirl is not backward ({f} Hz)");
-            // Measured: at most 0.09 % (reference), 0.33 % (multibody). The segmented shaft's
-            // balance does not close yet (−5.2 % to +12.2 %): printed, not asserted.
-            assert!(
-                residual.abs() < 0.01,
-                "{name}: the energy balance misses by {residual:+.5} of the drive work"
-            );
-            let off = (-f - f_roll) / f_roll;
-            assert!(
-                (-0.07..0.01).contains(&off),
-                "{name}: whirl {f} Hz is {off:+.4} off √(1+β) f_n"
-            );
-            lumped.push((f, r));
-        }
+    let max_radius =
+        s.x.iter()
+            .zip(&s.y)
+            .map(|(x, y)| x.hypot(*y))
+            .fold(0.0, f64::max);
+    let (drive, dissipated) = s.work();
+    let stored = s.energy[n - 1] - s.energy[0];
+    Whirl {
+        frequency: f * h.signum(),
+        radius,
+        max_radius,
+        balance: (drive - dissipated - stored) / drive,
     }
-    let ((f_ref, r_ref), (f_mb, r_mb)) = (lumped[0], lumped[1]);
+}
+
+/// A linear rotor with a radial spring at its disc.
+struct WithContact {
+    matrices: RotorMatrices,
+    map: LateralMap,
+}
+
+impl LinearRotor for WithContact {
+    fn matrices(&self) -> &RotorMatrices {
+        &self.matrices
+    }
+    fn lateral_map(&self) -> &LateralMap {
+        &self.map
+    }
+}
+
+/// The natural frequency of `rotor`'s disc-dominated backward mode with the contact's stiffness
+/// `ks` \[N/m\] added at the disc, at `spin` [rad/s] \[Hz\].
+fn rolling_frequency(rotor: &dyn LinearRotor, ks: f64, spin: f64) -> f64 {
+    let mut matrices = rotor.matrices().clone();
+    let map = rotor.lateral_map().clone();
+    let (x, y) = (map.x.row(map.disc), map.y.row(map.disc));
+    matrices.stiffness += (x.transpose() * x + y.transpose() * y) * ks;
+    let with = WithContact { matrices, map };
+    let modes = twin_modal::modes(&with, spin).expect("modes");
+    let disc = modes
+        .iter()
+        .filter(|m| m.whirl == twin_modal::Whirl::Backward)
+        .max_by(|a, b| a.disc_amplitude().total_cmp(&b.disc_amplitude()))
+        .expect("a backward mode");
+    disc.omega / std::f64::consts::TAU
+}
+
+fn heavy_rub(clearance: f64) {
+    let um = clearance * 1e6;
+    let run = |model: &str, kind: ModelKind, dt: f64| {
+        let (spec, out) = run_toml(&scenario(clearance, model, dt), kind);
+        let w = whirl(&out);
+        println!(
+            "δ = {um:.0} µm {model:>9} dt = {dt:.3e} s: whirl {:9.3} Hz, mean radius {:.4} mm, \
+             max {:.4} mm, max F_N {:.0} N, largest penetration {:.4} mm; balance {:+.5} of the \
+             drive work",
+            w.frequency,
+            w.radius * 1e3,
+            w.max_radius * 1e3,
+            out.signals
+                .casing
+                .normal_force
+                .iter()
+                .fold(0.0f64, |a, &b| a.max(b)),
+            out.signals.casing.max_penetration() * 1e3,
+            w.balance
+        );
+        // Completed (run_toml panics on a failure), bounded (measured at most 3.47 mm) and
+        // whirling backward.
+        assert!(w.max_radius < 5e-3, "{model}: orbit {} m", w.max_radius);
+        assert!(
+            w.frequency < 0.0,
+            "{model}: not backward ({} Hz)",
+            w.frequency
+        );
+        (spec, w)
+    };
+    let (spec, reference) = run("reference", ModelKind::Reference, DT);
+    let (_, multibody) = run("multibody", ModelKind::Multibody, DT);
+    let (_, segmented) = run("segmented", ModelKind::Segmented, DT);
+    let (_, fine) = run("segmented", ModelKind::Segmented, DT / 4.0);
+
+    let rig = spec.rig();
+    let ks = rig.params().casing.contact.stiffness;
+    let beta = ks / rig.params().shaft.lateral_stiffness;
+    let lumped_roll =
+        (1.0 + beta).sqrt() * rig.natural_frequencies().lateral / (2.0 * std::f64::consts::PI);
+    let spin = 1600.0 * std::f64::consts::PI / 30.0;
+    let chain = twin_modal::Segmented::new(&twin::model::shaft_spec(rig), 21).expect("chain");
+    let flexible_roll = rolling_frequency(&chain, ks, spin);
+    let off = |w: &Whirl, oracle: f64| (-w.frequency - oracle) / oracle;
+    println!(
+        "oracles: √(1+β) f_n = {lumped_roll:.3} Hz, the chain's disc mode with K_s = \
+         {flexible_roll:.3} Hz; off them: reference {:+.4}, multibody {:+.4}, segmented {:+.4}, \
+         at dt/4 {:+.4}",
+        off(&reference, lumped_roll),
+        off(&multibody, lumped_roll),
+        off(&segmented, flexible_roll),
+        off(&fine, flexible_roll)
+    );
+
+    // The energy balance, within 1 % of the drive work: measured at most 0.06 % (reference),
+    // 0.10 % (multibody) and 0.17 % (segmented at dt/4). At the bench step the segmented shaft's
+    // is −2.8 % … −0.5 %: within 5 %.
+    for (name, w, bound) in [
+        ("reference", &reference, 0.01),
+        ("multibody", &multibody, 0.01),
+        ("segmented at dt/4", &fine, 0.01),
+        ("segmented", &segmented, 0.05),
+    ] {
+        assert!(
+            w.balance.abs() < bound,
+            "{name}: the energy balance misses by {:+.5} of the drive work",
+            w.balance
+        );
+    }
+
+    // The lumped pair: measured within 0.51 % (frequency) and 1.73 % (radius).
     let (df, dr) = (
-        (f_mb - f_ref).abs() / f_ref.abs(),
-        (r_mb - r_ref).abs() / r_ref,
+        (multibody.frequency - reference.frequency).abs() / reference.frequency.abs(),
+        (multibody.radius - reference.radius).abs() / reference.radius,
     );
     println!("multibody against reference: whirl {df:.4}, radius {dr:.4}");
-    let um = clearance * 1e6;
     rig_tests::figures::figure(
         &format!("heavy_rub.{um:03.0}um.multibody_vs_reference"),
         &format!("heavy rub at {um:.0} µm clearance, 1600 rpm: multibody against reference, relative difference of the backward whirl's frequency and of the mean orbit radius"),
         format!("whirl {df:.2e}, radius {dr:.2e}"),
     );
-    assert!(df < 0.015, "whirl frequencies differ by {df}");
-    assert!(dr < 0.05, "mean orbit radii differ by {dr}");
+    assert!(df < 0.01, "whirl frequencies differ by {df}");
+    assert!(dr < 0.02, "mean orbit radii differ by {dr}");
+
+    // The flexible shaft falls below its rolling frequency as the lumped rotor falls below its
+    // own: measured within 2.05 % of each other (segmented at dt/4 against the reference).
+    let across = off(&fine, flexible_roll) - off(&reference, lumped_roll);
+    rig_tests::figures::figure(
+        &format!("heavy_rub.{um:03.0}um.segmented_vs_lumped"),
+        &format!("heavy rub at {um:.0} µm clearance, 1600 rpm: the segmented shaft's backward whirl (dt/4) relative to its rolling frequency (the chain's disc mode with K_s at the disc), less the reference model's relative to √(1 + β) f_n"),
+        format!("{across:+.2e}"),
+    );
+    assert!(
+        across.abs() < 0.03,
+        "off their rolling frequencies, the segmented shaft and the lumped rotor differ by {across:+.4}"
+    );
+
+    // Each whirls just below its rolling frequency, the more so the wider the clearance (the
+    // disc slips more): measured −6.4 % … +0.7 % (lumped), −8.5 % … −0.4 % (segmented).
+    for (name, w, oracle) in [
+        ("reference", &reference, lumped_roll),
+        ("multibody", &multibody, lumped_roll),
+        ("segmented", &segmented, flexible_roll),
+        ("segmented at dt/4", &fine, flexible_roll),
+    ] {
+        let off = off(w, oracle);
+        assert!(
+            (-0.1..0.01).contains(&off),
+            "{name}: whirl {} Hz is {off:+.4} off its rolling frequency {oracle} Hz",
+            w.frequency
+        );
+    }
 }
 
 #[test]

@@ -101,6 +101,10 @@ const PREDICTION: f64 = 1.0;
 /// then err by at most this times the body's half-length (< 1e-16 m here).
 const UNTILTED: f64 = 1e-14;
 
+/// The least cosine between the two rims' contact normals for one line contact along the
+/// disc's face (60°) \[-\].
+const RIMS_ONE_SIDE: f64 = 0.5;
+
 /// Grid of the rim-reach maximisation \[-\].
 const RIM_GRID: usize = 36;
 
@@ -221,6 +225,33 @@ impl RigGeometry {
             return None;
         }
         Some(self.against_bore(disc, support, self.casing_bore_radius))
+    }
+
+    /// A tilted disc's two rim circles against the casing bore, bottom then top: each rim's
+    /// farthest point from the bore axis with its gap (the extremes of the disc's face line at
+    /// the contact, for a contact distributed along it). `None` for an untilted disc (its face
+    /// line is parallel to the bore: [`RigGeometry::casing_contact`]), when a rim lies axially
+    /// outside the casing ring, and when the rims reach out on sides more than 60° apart.
+    pub fn casing_rim_contacts(&self, disc: &BodyState) -> Option<[Contact; 2]> {
+        let d = &self.dims;
+        let centre = disc.position;
+        let axis = disc.rotation * Vector::Z;
+        if Vector::new(axis.x, axis.y, 0.0).length() < UNTILTED {
+            return None;
+        }
+        let (radius, half) = (self.disc.radius, self.disc.half_height);
+        let rim = |side: f64| {
+            let (_, psi) = maximise_rim_reach(centre, axis, radius, side * half);
+            let u = Vector::new(psi.cos(), psi.sin(), 0.0);
+            let radial = u - axis * u.dot(axis);
+            let point = centre + radial.normalize() * radius + axis * (side * half);
+            ((point.z - d.disc_height).abs() <= 0.5 * d.casing_length)
+                .then(|| self.against_bore(disc, point, self.casing_bore_radius))
+        };
+        let rims = [rim(-1.0)?, rim(1.0)?];
+        // Rims touching on sides apart (a disc tilted across its clearance) are two contacts,
+        // not one face line: the deeper point then stands for them.
+        (rims[0].normal.dot(rims[1].normal) >= RIMS_ONE_SIDE).then_some(rims)
     }
 
     /// The disc's point farthest from the shaft axis (see [`RigGeometry::casing_contact`]).

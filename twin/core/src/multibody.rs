@@ -243,11 +243,12 @@ impl RigMultibody {
         })
     }
 
-    /// The centripetal force of the disc link's offset mass on the disc's centre, as a
-    /// generalized force: m_d φ̇² (c − o) on X and Y, with c the link's centre of mass and o the
-    /// disc frame's origin (the carrier), both from the engine's bodies \[N\]. It is what a free
-    /// acceleration needs besides the applied forces (h of M q̈ = Q + h).
-    pub fn centripetal_forces(&self) -> LumpedForces {
+    /// What a free acceleration needs besides the applied forces (h of M q̈ = Q + h), as
+    /// generalized forces: the centripetal force of the disc link's offset mass on the disc's
+    /// centre, m_d φ̇² (c − o) on X and Y, with c the link's centre of mass and o the disc frame's
+    /// origin (the carrier), both from the engine's bodies; and the engine's gravity on Z, on the
+    /// carrier and the disc (the lateral link's weight is held by its locked z) \[N\].
+    pub fn bias_forces(&self) -> LumpedForces {
         let (Some(disc), Some(carrier)) = (
             self.world.bodies.get(self.disc),
             self.world.bodies.get(self.carrier),
@@ -257,8 +258,9 @@ impl RigMultibody {
         let w = disc.angvel().z;
         let offset = disc.center_of_mass() - carrier.translation();
         let f = disc.mass() * w * w;
+        let weight = (disc.mass() + carrier.mass()) * self.world.gravity.z;
         LumpedForces {
-            disc_force: Vector3::new(f * offset.x, f * offset.y, 0.0),
+            disc_force: Vector3::new(f * offset.x, f * offset.y, weight),
             ..LumpedForces::default()
         }
     }
@@ -391,14 +393,14 @@ impl RigMultibody {
 /// friction (`forces::slip_friction`): a material point's velocity from the lumped coordinates
 /// (the station map `LumpedShaft`) and its response to a force through the engine's joint-space
 /// inertia (`RigMultibody::velocity_change`). The prediction is the velocity now plus what the
-/// resolved forces add: the step's other forces enter the friction one step later, which leaves
-/// its steady state and its stability unchanged. Forces go into `wrenches`.
+/// step's loads so far (`wrenches`, the engine's centripetal term and gravity) and the resolved
+/// forces add: the slip the step ends with. Forces go into `wrenches`.
 pub struct LumpedImpulse<'a> {
     mb: &'a mut RigMultibody,
     shaft: &'a LumpedShaft,
     /// The lumped state now.
     q: LumpedState,
-    /// Velocity change the resolved forces add over the step (velocities only).
+    /// Velocity change the step's loads and the resolved forces add over it (velocities only).
     added: LumpedState,
     /// The last `velocity_per_force`'s lumped velocity changes per unit force.
     unit: [LumpedState; 2],
@@ -419,11 +421,14 @@ impl<'a> LumpedImpulse<'a> {
         wrenches: &'a mut WrenchSet,
         dt: f64,
     ) -> Self {
+        let mut loads = shaft.generalized_forces(wrenches);
+        loads.disc_force += mb.bias_forces().disc_force;
+        let added = mb.velocity_change(&loads, dt).unwrap_or_default();
         LumpedImpulse {
             mb,
             shaft,
             q,
-            added: LumpedState::default(),
+            added,
             unit: [LumpedState::default(); 2],
             dirs: [Vector3::zeros(); 2],
             wrenches,

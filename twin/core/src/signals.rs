@@ -161,6 +161,32 @@ impl DriveSignals {
 }
 
 /// One channel per quantity, all sampled at `time`.
+/// The power balance at one instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Power {
+    /// Power the drive and any external load put into the rig \[W\].
+    pub input: f64,
+    /// Power dissipated \[W\] (≥ 0 for a sound model).
+    pub dissipated: f64,
+}
+
+/// The energy balance summed since a run's start.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Work {
+    /// Work put in by the drive and any external load \[J\].
+    pub input: f64,
+    /// Energy dissipated \[J\].
+    pub dissipated: f64,
+}
+
+impl Work {
+    /// Adds `power` held over `dt` \[s\].
+    pub fn add(&mut self, power: Power, dt: f64) {
+        self.input += power.input * dt;
+        self.dissipated += power.dissipated * dt;
+    }
+}
+
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Signals {
     /// Sample times \[s\].
@@ -191,6 +217,12 @@ pub struct Signals {
     pub drive_power: Vec<f64>,
     /// Power dissipated: dampers, contact damping, the contacts' and the bit's friction \[W\].
     pub dissipation: Vec<f64>,
+    /// The work the drive (and any external load) has put into the rig since the run's start
+    /// \[J\]: a fixed-step dynamics sums every step's power over its step, the reference model
+    /// integrates its samples' power by the trapezoidal rule.
+    pub drive_work: Vec<f64>,
+    /// The energy dissipated since the run's start \[J\], summed like `drive_work`.
+    pub dissipated: Vec<f64>,
     /// The disc–casing contact.
     pub casing: RubSignals,
     /// The shaft–rub-screw contact.
@@ -224,6 +256,8 @@ impl Signals {
             energy: v(),
             drive_power: v(),
             dissipation: v(),
+            drive_work: v(),
+            dissipated: v(),
             casing: RubSignals::with_capacity(n),
             rub_screw: RubSignals::with_capacity(n),
             drive: DriveSignals::with_capacity(n),
@@ -250,6 +284,8 @@ impl Signals {
             (&mut self.energy, &other.energy),
             (&mut self.drive_power, &other.drive_power),
             (&mut self.dissipation, &other.dissipation),
+            (&mut self.drive_work, &other.drive_work),
+            (&mut self.dissipated, &other.dissipated),
         ] {
             a.extend_from_slice(b);
         }
@@ -265,22 +301,22 @@ impl Signals {
         self.shaft_nodes.extend(other.shaft_nodes.iter().cloned());
     }
 
-    /// Appends the latest sample's drive power and dissipated power \[W\].
-    pub fn push_power(&mut self, drive: f64, dissipation: f64) {
-        self.drive_power.push(drive);
-        self.dissipation.push(dissipation);
+    /// Appends the latest sample's powers \[W\] and the work summed so far \[J\].
+    pub fn push_power(&mut self, power: Power, work: Work) {
+        self.drive_power.push(power.input);
+        self.dissipation.push(power.dissipated);
+        self.drive_work.push(work.input);
+        self.dissipated.push(work.dissipated);
     }
 
-    /// The energy balance over the samples, by the trapezoidal rule: (the drive's work, the
-    /// energy dissipated) \[J\].
+    /// The energy balance over the samples: (the drive's work, the energy dissipated) \[J\],
+    /// between the first sample and the last.
     pub fn work(&self) -> (f64, f64) {
-        let integral = |p: &[f64]| {
-            p.windows(2)
-                .zip(self.time.windows(2))
-                .map(|(p, t)| 0.5 * (p[0] + p[1]) * (t[1] - t[0]))
-                .sum::<f64>()
+        let span = |w: &[f64]| match (w.first(), w.last()) {
+            (Some(a), Some(b)) => b - a,
+            _ => 0.0,
         };
-        (integral(&self.drive_power), integral(&self.dissipation))
+        (span(&self.drive_work), span(&self.dissipated))
     }
 
     /// Appends the rub pairs' contact forces of the latest sample.

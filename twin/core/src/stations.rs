@@ -86,6 +86,25 @@ impl StationKinematics {
     }
 }
 
+impl StationKinematics {
+    /// The section moved along its velocities for `dt` \[s\], the velocities held: the point by
+    /// v dt, the spin angle by its rate, the axis turned by the angular velocity (first order).
+    pub fn advanced(&self, dt: f64) -> Self {
+        let axis = self.axis();
+        let turned = axis + self.angular_velocity().cross(&axis) * dt;
+        StationKinematics {
+            position: self.position + self.velocity * dt,
+            angle: self.angle + self.spin_rate * dt,
+            tilt: if self.tilt == [0.0; 2] && self.tilt_rate == [0.0; 2] {
+                self.tilt
+            } else {
+                [turned.x, turned.y]
+            },
+            ..*self
+        }
+    }
+}
+
 /// A force and a torque acting at a station, in the world frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Wrench {

@@ -231,8 +231,8 @@ pub struct RunStats {
     max_penetration: [f64; 2],
     first_energy: Option<f64>,
     last_energy: f64,
-    /// The previous sample's (t, drive power, dissipated power), for the trapezoidal rule.
-    last_power: Option<(f64, f64, f64)>,
+    /// The first sample's summed work (drive, dissipated) \[J\].
+    first_work: Option<(f64, f64)>,
     drive_work: f64,
     dissipated: f64,
     on_bottom: usize,
@@ -269,7 +269,7 @@ impl RunStats {
             max_penetration: [0.0; 2],
             first_energy: None,
             last_energy: 0.0,
-            last_power: None,
+            first_work: None,
             drive_work: 0.0,
             dissipated: 0.0,
             on_bottom: 0,
@@ -342,12 +342,10 @@ impl RunStats {
                 self.first_energy.get_or_insert(e);
                 self.last_energy = e;
             }
-            if let (Some(&p), Some(&d)) = (s.drive_power.get(k), s.dissipation.get(k)) {
-                if let Some((t0, p0, d0)) = self.last_power {
-                    self.drive_work += 0.5 * (p0 + p) * (t - t0);
-                    self.dissipated += 0.5 * (d0 + d) * (t - t0);
-                }
-                self.last_power = Some((t, p, d));
+            if let (Some(&w), Some(&d)) = (s.drive_work.get(k), s.dissipated.get(k)) {
+                let (w0, d0) = *self.first_work.get_or_insert((w, d));
+                self.drive_work = w - w0;
+                self.dissipated = d - d0;
             }
             self.max_bit_speed = self.max_bit_speed.max(s.phi_rate[k]);
             let d = &s.drive;

@@ -11,7 +11,8 @@
 //! - `/orbit/disc` — the disc centre's orbit (X, Y, Z − Z₀) at true scale, drawn in mm: a trail of the last
 //!   `TRAIL_S` seconds and `/orbit/disc/now` the current point.
 //! - `/signals/disc/{x,y,z}` \[m\], `/signals/disc/spin_speed` and `/signals/motor/speed` [rad/s],
-//!   `/signals/disc/psi` (ψ) \[rad\], `/signals/disc/orbit_radius` \[m\], `/signals/energy` \[J\].
+//!   `/signals/disc/psi` (ψ) \[rad\], `/signals/disc/orbit_radius` \[m\], `/signals/energy` \[J\],
+//!   `/signals/work/{drive,dissipated}` (the drive's work and the energy dissipated since the start) \[J\].
 //! - `/signals/drive/{motor_torque,torque_on_bit,rub_torque}` [N m], `.../{weight_on_bit,axial_load}`
 //!   \[N\], `.../stuck` (1 while the bit sticks) and `.../tachometer` (the once-per-revolution pulse
 //!   of the motor's keyphasor: 1 at the first sample of each turn).

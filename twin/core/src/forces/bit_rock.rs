@@ -161,7 +161,7 @@ impl ForceElement for BitRock {
         let rock = match self.params.weight_model {
             WeightModel::Rock => self
                 .rock_force(bit)
-                .map_or(0.0, |f| f.damping_dissipation(self.law.stiffness)),
+                .map_or(0.0, |f| f.damping_dissipation()),
             _ => 0.0,
         };
         rock - c.viscous_torque * bit.spin_rate

@@ -82,6 +82,12 @@ pub trait ForceElement: Send + Sync {
         None
     }
 
+    /// The torque a torque-driven motor's element puts on the motor station about +z \[N m\]
+    /// (`None` for every other element): the drive's power, every step.
+    fn drive_torque(&self, _stations: &StationSet) -> Option<f64> {
+        None
+    }
+
     /// Adds what the element reports besides its loads (contact forces, the bit's contact, the
     /// motor's torque, sloshing modes) to `out`, for the signals.
     fn observe(&self, _t: f64, _stations: &StationSet, _state: &[f64], _out: &mut Observation) {}
@@ -115,12 +121,19 @@ impl ForceSet {
     /// torsional spring and damper (eq 2, 5), the rub of the disc on the casing and of the
     /// shaft on the rub screw (eq 6–11), the bit on the rock (eq 12, 15) unless its weight model is
     /// `none`, and the motor's torque (eq 13 or a characteristic) for a torque-driven drive.
-    pub fn for_rig(model: &RigModel, geometry: &RigGeometry, drive: &Drive) -> Self {
+    /// `step`: a fixed-step dynamics' step \[s\] (the rub's transport over it), `None` in
+    /// continuous time.
+    pub fn for_rig(
+        model: &RigModel,
+        geometry: &RigGeometry,
+        drive: &Drive,
+        step: Option<f64>,
+    ) -> Self {
         let mut elements: Vec<Box<dyn ForceElement>> = vec![
             Box::new(ShaftSpring::new(model)),
             Box::new(TorsionSpring::new(model)),
-            Box::new(Rub::new(model, geometry, RubPair::Casing)),
-            Box::new(Rub::new(model, geometry, RubPair::RubScrew)),
+            Box::new(Rub::new(model, geometry, RubPair::Casing).with_step(step)),
+            Box::new(Rub::new(model, geometry, RubPair::RubScrew).with_step(step)),
         ];
         if let Some(bit) = BitRock::new(model, geometry) {
             elements.push(Box::new(bit));
@@ -140,12 +153,18 @@ impl ForceSet {
 
     /// The elements of the segmented shaft (`segmented/`), whose bending, torsion and axial
     /// springs belong to the multibody: the bottom bearing, the two rub pairs at their stations,
-    /// the bit on the rock, and the motor's torque for a torque-driven drive.
-    pub fn for_segmented(model: &RigModel, geometry: &RigGeometry, drive: &Drive) -> Self {
+    /// the bit on the rock, and the motor's torque for a torque-driven drive; `step` \[s\] as for
+    /// [`ForceSet::for_rig`].
+    pub fn for_segmented(
+        model: &RigModel,
+        geometry: &RigGeometry,
+        drive: &Drive,
+        step: Option<f64>,
+    ) -> Self {
         let mut elements: Vec<Box<dyn ForceElement>> = vec![
             Box::new(Bearing::new(model)),
-            Box::new(Rub::new(model, geometry, RubPair::Casing)),
-            Box::new(Rub::new(model, geometry, RubPair::RubScrew)),
+            Box::new(Rub::new(model, geometry, RubPair::Casing).with_step(step)),
+            Box::new(Rub::new(model, geometry, RubPair::RubScrew).with_step(step)),
         ];
         if let Some(bit) = BitRock::new(model, geometry) {
             elements.push(Box::new(bit));
@@ -173,6 +192,11 @@ impl ForceSet {
         for (e, &o) in self.elements.iter().zip(&self.offsets) {
             e.observe(t, stations, &state[o..o + e.state_len()], out);
         }
+    }
+
+    /// The torque-driven motor's torque on the motor station \[N m\], if the set has one.
+    pub fn drive_torque(&self, stations: &StationSet) -> Option<f64> {
+        self.elements.iter().find_map(|e| e.drive_torque(stations))
     }
 
     /// Total number of element states.

@@ -51,6 +51,10 @@ impl ForceElement for MotorTorque {
         }
     }
 
+    fn drive_torque(&self, stations: &StationSet) -> Option<f64> {
+        Some(self.torque(stations))
+    }
+
     fn observe(&self, _t: f64, stations: &StationSet, _: &[f64], out: &mut super::Observation) {
         out.motor_torque = Some(self.torque(stations));
     }

@@ -50,6 +50,11 @@ pub struct SlipFriction {
     pub model: FrictionModel,
     /// The material point's sliding velocity now, tangential part, world frame [m/s].
     pub slip: V3,
+    /// The slip's change over the coming step as the contact point moves over the surfaces,
+    /// world frame \[m/s\]: with the bodies' velocities held, the contact after the step is at
+    /// other material points, whose slip differs (a rolling disc's contact runs round its rim).
+    /// A fixed step adds it to the material point's predicted slip (zero in continuous time).
+    pub transport: V3,
 }
 
 /// The tangent basis of a contact with unit normal `n`: the circumferential direction, then the
@@ -133,6 +138,13 @@ pub trait PointImpulse {
     fn velocity_per_force(&mut self, station: Station, point: &V3, dirs: &[V3; 2]) -> [V3; 2];
     /// Adds `force` \[N\] at `point` on `station`'s body to the step.
     fn add_force(&mut self, station: Station, point: &V3, force: &V3);
+    /// The part of [`PointImpulse::predicted_velocity`] that the body's frame turning over the
+    /// step gives the point (ω × v h) [m/s]: the generalized velocities at the step's end seen
+    /// through the start's kinematics lack it, and a force's work in the step is its product
+    /// with those (zero where the prediction is taken at the start's positions).
+    fn turning(&mut self, _station: Station, _point: &V3) -> V3 {
+        V3::zeros()
+    }
 }
 
 /// A resolved contact friction.
@@ -142,17 +154,20 @@ pub struct SlipOutcome {
     pub contact: SlipFriction,
     /// The friction force on the body, world frame \[N\].
     pub force: V3,
-    /// The sliding velocity the force belongs to (at the end of the step; now in continuous
-    /// time), world frame [m/s].
+    /// The sliding velocity the force belongs to (at the end of the step, at the contact then;
+    /// now in continuous time), world frame [m/s].
     pub slip: V3,
+    /// The velocity of the material point the force acts on at the end of the step, tangential
+    /// part (`slip` without the contact point's motion over the step), world frame [m/s].
+    pub point_slip: V3,
 }
 
 impl SlipOutcome {
     /// The power the friction takes from the rig \[W\]: over a fixed step its impulse works on the
-    /// mean of the contact's sliding velocities at the step's start and end, −F·(u₀ + u)/2 (in
-    /// continuous time the law's −F·u, ≥ 0).
+    /// mean of its material point's sliding velocities at the step's start and end,
+    /// −F·(u₀ + u)/2 (in continuous time the law's −F·u, ≥ 0).
     pub fn dissipation(&self) -> f64 {
-        -0.5 * self.force.dot(&(self.slip + self.contact.slip))
+        -0.5 * self.force.dot(&(self.point_slip + self.contact.slip))
     }
 }
 
@@ -242,28 +257,37 @@ pub fn resolve(friction: &SlipFriction, dynamics: Option<&mut dyn PointImpulse>)
             contact: *friction,
             force: friction.force_now(),
             slip: friction.slip,
+            point_slip: friction.slip,
         };
     };
     let dirs = friction.basis();
     let (station, point) = (friction.station, friction.point);
-    let v = dynamics.predicted_velocity(station, &point);
+    let material = dynamics.predicted_velocity(station, &point);
     let r = dynamics.velocity_per_force(station, &point, &dirs);
-    let predicted = Vector2::new(v.dot(&dirs[0]), v.dot(&dirs[1]));
     let response = Matrix2::new(
         dirs[0].dot(&r[0]),
         dirs[0].dot(&r[1]),
         dirs[1].dot(&r[0]),
         dirs[1].dot(&r[1]),
     );
-    let u = solve_slip(friction, predicted, response);
-    let f = friction.law(&u);
-    let force = dirs[0] * f.x + dirs[1] * f.y;
-    dynamics.add_force(station, &point, &force);
-    SlipOutcome {
-        contact: *friction,
-        force,
-        slip: dirs[0] * u.x + dirs[1] * u.y,
-    }
+    let tangential = |w: &V3| dirs[0] * w.dot(&dirs[0]) + dirs[1] * w.dot(&dirs[1]);
+    let turning = tangential(&dynamics.turning(station, &point));
+    let outcome = |moved: &V3| {
+        let v = material + moved;
+        let predicted = Vector2::new(v.dot(&dirs[0]), v.dot(&dirs[1]));
+        let u = solve_slip(friction, predicted, response);
+        let f = friction.law(&u);
+        let slip = dirs[0] * u.x + dirs[1] * u.y;
+        SlipOutcome {
+            contact: *friction,
+            force: dirs[0] * f.x + dirs[1] * f.y,
+            slip,
+            point_slip: slip - tangential(moved) - turning,
+        }
+    };
+    let resolved = outcome(&friction.transport);
+    dynamics.add_force(station, &point, &resolved.force);
+    resolved
 }
 
 /// Resolves every contact in turn (each sees the forces of the ones before it), appending the
@@ -292,6 +316,7 @@ mod tests {
             slip_velocity: 1.0e-3,
             model,
             slip: V3::new(0.0, 2.0, 0.1),
+            transport: V3::zeros(),
         }
     }
 

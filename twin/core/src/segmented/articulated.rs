@@ -63,7 +63,7 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 type V3 = Vector3<f64>;
 type M3 = Matrix3<f64>;
 
-use spatial::{Force, Inertia, Motion, Placement};
+use spatial::{right_jacobian_inverse_t_mul, Force, Inertia, Motion, Placement};
 
 /// One body of the chain and its per-step quantities.
 #[derive(Clone, Copy, Debug)]
@@ -177,6 +177,8 @@ pub struct ArticulatedShaft {
     step_joint_rate: Vec<V3>,
     step_axial_rate: f64,
     step_lateral_rate: [f64; 2],
+    /// A prescribed motor's work over the last step \[J\].
+    step_drive_work: Option<f64>,
     /// The prepared step \[s\].
     h: f64,
     /// Whether `free` already holds this step's accelerations (`begin_step`).
@@ -309,6 +311,7 @@ impl ArticulatedShaft {
             contact_load: vec![Force::default(); n + TOP],
             contact_deepest: 0,
             contact_pending: false,
+            step_drive_work: None,
             h: 0.0,
             prepared: false,
             layout,
@@ -609,11 +612,13 @@ impl ArticulatedShaft {
                         (0.0, 0.0)
                     };
                     let (k_t, c_t) = lay.joint_torsion(s);
-                    V3::new(
-                        -k_b * theta.x - c_b * rate.x,
-                        -k_b * theta.y - c_b * rate.y,
-                        -k_t * theta.z - (h * k_t + c_t) * rate.z,
-                    )
+                    // The springs' torque is the gradient of their energy ½k_b(θx² + θy²) +
+                    // ½k_t θz² through the joint's rotation vector θ (conservative).
+                    let spring = -right_jacobian_inverse_t_mul(
+                        &theta,
+                        &V3::new(k_b * theta.x, k_b * theta.y, k_t * theta.z),
+                    );
+                    spring - V3::new(c_b * rate.x, c_b * rate.y, (h * k_t + c_t) * rate.z)
                 }
             };
         }
@@ -968,5 +973,31 @@ mod tests {
             v: V3::new(1.0, 0.0, 0.0),
         });
         assert!(f.f.x > 0.0 && f.f.x < 1.3);
+    }
+
+    /// J_r⁻ᵀ(θ): for a joint at the rotation vector θ turning at the body rate ω,
+    /// ⟨J_r⁻ᵀ(θ) g, ω⟩ = ⟨g, θ̇⟩ with θ̇ from log(exp(θ) exp(εω)) by central differences, on both
+    /// sides of the series' switch (|θ| = 0.01): measured 1.5e-10 relative.
+    #[test]
+    fn the_joint_springs_see_the_rotation_vectors_rate() {
+        let g = V3::new(0.3, -1.2, 0.7);
+        let w = V3::new(-0.4, 0.9, 2.0);
+        for theta in [
+            V3::new(0.002, -0.004, 0.003),
+            V3::new(0.006, 0.005, -0.007),
+            V3::new(0.3, -0.5, 0.8),
+        ] {
+            let q = UnitQuaternion::from_scaled_axis(theta);
+            let eps = 1e-6;
+            let at = |s: f64| (q * UnitQuaternion::from_scaled_axis(w * s)).scaled_axis();
+            let rate = (at(eps) - at(-eps)) / (2.0 * eps);
+            let lhs = super::spatial::right_jacobian_inverse_t_mul(&theta, &g).dot(&w);
+            let rhs = g.dot(&rate);
+            println!("|θ| = {:.4}: {lhs:.12} against {rhs:.12}", theta.norm());
+            assert!(
+                (lhs - rhs).abs() < 1.5e-9 * rhs.abs().max(1.0),
+                "{lhs} {rhs}"
+            );
+        }
     }
 }

@@ -98,6 +98,11 @@ pub trait SegmentedDynamics: PointImpulse {
     /// Power the shaft's own dampers dissipate \[W\]: the stationary lateral damping of every
     /// body, the material damping on the bending joints, the torsion and axial dampers.
     fn dissipation(&self) -> f64;
+    /// A prescribed motor's work over the last step \[J\], where the solver accounts for it
+    /// exactly (the torque the step applied over the step's turn).
+    fn step_drive_work(&self) -> Option<f64> {
+        None
+    }
     /// Takes the stations' wrenches (each at its station's point, on the body that carries it)
     /// and the lateral damping for the next step.
     fn apply(&mut self, stations: &StationSet, wrenches: &WrenchSet);

@@ -42,6 +42,11 @@ pub(crate) trait FixedStepDynamics {
     fn energy(&self, rig: &RigModel, q: &LumpedState) -> f64;
     /// The torque a prescribed motor applies to follow θ̈ = `alpha` under `wrenches` \[N m\].
     fn motor_torque_to_hold(&self, rig: &RigModel, alpha: f64, wrenches: &WrenchSet) -> f64;
+    /// A prescribed motor's work over the last step \[J\], if the dynamics accounts for it
+    /// exactly; otherwise the caller takes T_M θ̇ at the step's start over the step.
+    fn step_drive_work(&self) -> Option<f64> {
+        None
+    }
     /// Power the dynamics' own dampers dissipate \[W\].
     fn dissipation(&self) -> f64 {
         0.0
@@ -92,7 +97,7 @@ impl LumpedMultibody {
             _ => dv.phi_rate,
         };
         let mut loads = self.shaft.generalized_forces(wrenches);
-        loads.disc_force += self.mb.centripetal_forces().disc_force;
+        loads.disc_force += self.mb.bias_forces().disc_force;
         let mut unit = WrenchSet::default();
         unit[station as usize].torque.z = 1.0;
         let unit = self.shaft.generalized_forces(&unit);
@@ -253,6 +258,10 @@ impl FixedStepDynamics for SegmentedShaft {
 
     fn dissipation(&self) -> f64 {
         self.shaft.dissipation()
+    }
+
+    fn step_drive_work(&self) -> Option<f64> {
+        self.shaft.step_drive_work()
     }
 
     fn record(&mut self, signals: &mut Signals) {

@@ -15,7 +15,7 @@ use crate::error::{Result, TwinError};
 use crate::forces::ForceSet;
 use crate::model::{Drive, MotorLaw, RunSpec};
 use crate::scenario::{ModelKind, Scenario};
-use crate::signals::Signals;
+use crate::signals::{Signals, Work};
 use crate::stations::{add_wrenches, LumpedState, Station, StationSet, WrenchSet};
 use fixed::{FixedStepDynamics, LumpedMultibody, SegmentedShaft, StepContext};
 use nalgebra::Vector3;
@@ -128,6 +128,11 @@ pub struct Simulator {
     closed: bool,
     /// Time of the last sample recorded \[s\].
     last_sample_t: f64,
+    /// The energy balance summed so far (`Signals::drive_work`).
+    work: Work,
+    /// Fixed-step dynamics: the prescribed motor's work the present step's loads put in the sum
+    /// \[J\], which the dynamics may replace by the step's exact work after it.
+    pending_drive: f64,
     wall_s: f64,
 }
 
@@ -164,6 +169,8 @@ impl Simulator {
             drive: spec.drive.clone(),
             signals: Signals::with_capacity((spec.sim.samples + 1).min(INITIAL_CAPACITY)),
             last_sample_t: 0.0,
+            work: Work::default(),
+            pending_drive: 0.0,
             spec,
             forces,
             engine,
@@ -475,6 +482,8 @@ impl Simulator {
             k,
             theta_next,
             buffers,
+            work,
+            pending_drive,
             ..
         } = self;
         match engine {
@@ -485,6 +494,9 @@ impl Simulator {
                     spec.sim.dt,
                 );
                 d.advance(*theta_next, spec.sim.dt)?;
+                if let Some(w) = d.step_drive_work() {
+                    work.input += w - *pending_drive;
+                }
                 *k += 1;
             }
             Engine::Reference(r) => {
@@ -523,12 +535,20 @@ impl Simulator {
             external,
             k,
             theta_next,
+            work,
+            pending_drive,
             ..
         } = self;
         match engine {
-            Engine::Reference(r) => {
-                r.record(spec, drive, forces, external.as_ref(), buffers, signals)
-            }
+            Engine::Reference(r) => r.record(
+                spec,
+                drive,
+                forces,
+                external.as_ref(),
+                buffers,
+                signals,
+                work,
+            ),
             Engine::Fixed(d) => {
                 let (rig, sim) = (&spec.rig, &spec.sim);
                 let t = *k as f64 * sim.dt;
@@ -553,7 +573,19 @@ impl Simulator {
                     forces,
                 };
                 let friction = d.resolve(&ctx, &q, buffers)?;
-                if *k % sim.steps_per_sample != 0 {
+                // The power balance every step: each step's power over its step.
+                let motor_torque =
+                    motor_torque(forces.drive_torque(&buffers.stations), motion, |alpha| {
+                        d.motor_torque_to_hold(rig, alpha, &buffers.wrenches)
+                    });
+                let sampled = *k % sim.steps_per_sample == 0;
+                let input = motor_torque * q.theta_rate
+                    + external_power(external.as_ref(), &buffers.stations);
+                let power = sample::power(forces, buffers, t, input, friction, d.dissipation());
+                let work_now = *work;
+                *pending_drive = motor_torque * q.theta_rate * sim.dt;
+                work.add(power, sim.dt);
+                if !sampled {
                     return Ok(());
                 }
                 let energy = d.energy(rig, &q)
@@ -564,15 +596,9 @@ impl Simulator {
                     &buffers.element_state,
                     &mut buffers.observation,
                 );
-                let motor_torque =
-                    motor_torque(buffers.observation.motor_torque, motion, |alpha| {
-                        d.motor_torque_to_hold(rig, alpha, &buffers.wrenches)
-                    });
-                let external = external_power(external.as_ref(), &buffers.stations);
                 push_sample(
                     signals,
                     rig,
-                    forces,
                     buffers,
                     Sample {
                         t,
@@ -580,8 +606,8 @@ impl Simulator {
                         energy,
                         motor_torque,
                         friction,
-                        internal: d.dissipation(),
-                        external,
+                        power,
+                        work: work_now,
                     },
                 );
                 d.record(signals);
@@ -602,11 +628,11 @@ const MAX_MOTOR_SPEED: f64 = 1.0e5 * std::f64::consts::PI / 30.0;
 
 /// The force elements of a spec's dynamics for a drive.
 fn forces_for(spec: &RunSpec, drive: &Drive) -> ForceSet {
+    let (rig, geometry, step) = (&spec.rig, &spec.geometry, Some(spec.sim.dt));
     match spec.sim.model {
-        ModelKind::Segmented => ForceSet::for_segmented(&spec.rig, &spec.geometry, drive),
-        ModelKind::Multibody | ModelKind::Reference => {
-            ForceSet::for_rig(&spec.rig, &spec.geometry, drive)
-        }
+        ModelKind::Segmented => ForceSet::for_segmented(rig, geometry, drive, step),
+        ModelKind::Multibody => ForceSet::for_rig(rig, geometry, drive, step),
+        ModelKind::Reference => ForceSet::for_rig(rig, geometry, drive, None),
     }
 }
 

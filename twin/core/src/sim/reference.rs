@@ -2,13 +2,13 @@
 //! time, the sample from the dense output (the same steps and samples as
 //! `Dopri5::integrate_sampled`).
 
-use super::sample::{check_sample, motor_torque, push_sample, LoopState, Sample};
+use super::sample::{check_sample, motor_torque, power, push_sample, LoopState, Sample};
 use crate::dopri5::{Dopri5, Dopri5Options, UROUND};
 use crate::error::{Divergence, Result, TwinError};
 use crate::forces::ForceSet;
 use crate::model::{Drive, RunSpec};
 use crate::reference::{LumpedOde, LumpedStep, MECH_STATES};
-use crate::signals::Signals;
+use crate::signals::{Power, Signals, Work};
 use crate::stations::{LumpedShaft, LumpedState, StationSet, WrenchSet};
 
 /// The reference model's integration and its sampling grid.
@@ -25,6 +25,8 @@ pub(crate) struct ReferenceStepper {
     pub accepted: u64,
     pub rejected: u64,
     shaft: LumpedShaft,
+    /// The last sample's time \[s\] and power balance, for the trapezoidal rule of the work.
+    last_power: Option<(f64, Power)>,
 }
 
 impl ReferenceStepper {
@@ -55,6 +57,7 @@ impl ReferenceStepper {
             accepted: 0,
             rejected: 0,
             shaft,
+            last_power: None,
         };
         stepper.restart(spec, &spec.drive, forces, None)?;
         Ok(stepper)
@@ -112,15 +115,18 @@ impl ReferenceStepper {
         q
     }
 
-    /// Records the next sample; `Err` if the run diverged there.
+    /// Records the next sample, with the work summed into `work` by the trapezoidal rule from the
+    /// last sample; `Err` if the run diverged there.
+    #[allow(clippy::too_many_arguments)]
     pub fn record(
-        &self,
+        &mut self,
         spec: &RunSpec,
         drive: &Drive,
         forces: &ForceSet,
         external: Option<&WrenchSet>,
         buffers: &mut LoopState,
         signals: &mut Signals,
+        work: &mut Work,
     ) -> Result<()> {
         let t = self.t();
         let motion = drive.motion(t);
@@ -167,10 +173,21 @@ impl ReferenceStepper {
             rig.motor_inertia() * alpha - self.shaft.generalized_forces(wrenches).motor_torque
         });
         let external = super::external_power(external, stations);
+        let input = motor_torque * q.theta_rate + external;
+        let power = power(forces, buffers, t, input, friction, 0.0);
+        if let Some((t0, p0)) = self.last_power {
+            work.add(
+                Power {
+                    input: 0.5 * (p0.input + power.input),
+                    dissipated: 0.5 * (p0.dissipated + power.dissipated),
+                },
+                t - t0,
+            );
+        }
+        self.last_power = Some((t, power));
         push_sample(
             signals,
             rig,
-            forces,
             buffers,
             Sample {
                 t,
@@ -178,8 +195,8 @@ impl ReferenceStepper {
                 energy,
                 motor_torque,
                 friction,
-                internal: 0.0,
-                external,
+                power,
+                work: *work,
             },
         );
         check_sample(spec, t, &q, &buffers.stations)

@@ -5,7 +5,7 @@ use crate::error::{Divergence, Result, TwinError};
 use crate::forces::{ForceSet, FrictionOutcome, Observation, SlipFriction, SlipOutcome};
 use crate::model::{RigModel, RunSpec};
 use crate::scenario::ModelKind;
-use crate::signals::{DriveSample, Signals};
+use crate::signals::{DriveSample, Power, Signals, Work};
 use crate::stations::{LumpedState, Station, StationSet, WrenchSet};
 use geometry::BodyState;
 use nalgebra::Vector3;
@@ -108,22 +108,40 @@ pub(crate) struct Sample<'a> {
     pub motor_torque: f64,
     /// The bit's spin friction, resolved.
     pub friction: Option<FrictionOutcome>,
-    /// Power the dynamics' own dampers dissipate \[W\].
-    pub internal: f64,
-    /// Power external station forces put in \[W\].
-    pub external: f64,
+    /// The power balance now (`power`).
+    pub power: Power,
+    /// The energy balance summed up to now.
+    pub work: Work,
+}
+
+/// The power balance of the present loads: `input` \[W\] in (the drive's T_M θ̇ and any external
+/// load's); out the dynamics' own dampers (`internal` \[W\]), the force elements' dissipation, the
+/// contacts' friction as the dynamics resolved it and the bit's.
+pub(crate) fn power(
+    forces: &ForceSet,
+    buffers: &LoopState,
+    t: f64,
+    input: f64,
+    friction: Option<FrictionOutcome>,
+    internal: f64,
+) -> Power {
+    let stations = &buffers.stations;
+    let friction = friction.unwrap_or_default();
+    let dissipated = internal
+        + forces.dissipation(t, stations, &buffers.element_state)
+        + buffers
+            .slip_outcomes
+            .iter()
+            .map(SlipOutcome::dissipation)
+            .sum::<f64>()
+        - friction.torque * stations[Station::Bit as usize].spin_rate;
+    Power { input, dissipated }
 }
 
 /// Appends one sample: the lumped state and energy, the rub pairs' contact forces with the
-/// friction the dynamics applied, the sloshing modes, the power balance and the drive's signals
-/// (the elements' reports from `buffers.observation`, filled at the sample).
-pub(crate) fn push_sample(
-    signals: &mut Signals,
-    rig: &RigModel,
-    forces: &ForceSet,
-    buffers: &LoopState,
-    s: Sample,
-) {
+/// friction the dynamics applied, the sloshing modes, the power and energy balance and the
+/// drive's signals (the elements' reports from `buffers.observation`, filled at the sample).
+pub(crate) fn push_sample(signals: &mut Signals, rig: &RigModel, buffers: &LoopState, s: Sample) {
     let (t, q, stations) = (s.t, s.q, &buffers.stations);
     let slips = &buffers.slip_outcomes;
     signals.push(t, q, s.energy);
@@ -148,17 +166,7 @@ pub(crate) fn push_sample(
     }
     let bit = observed.bit.unwrap_or_default();
     let friction = s.friction.unwrap_or_default();
-    let dissipation = s.internal
-        + forces.dissipation(t, stations, &buffers.element_state)
-        + slips.iter().map(SlipOutcome::dissipation).sum::<f64>()
-        - friction.torque * stations[Station::Bit as usize].spin_rate;
-    let drive = s.motor_torque * q.theta_rate;
-    let input = if s.external != 0.0 {
-        drive + s.external
-    } else {
-        drive
-    };
-    signals.push_power(input, dissipation);
+    signals.push_power(s.power, s.work);
     signals.push_drive(&DriveSample {
         motor_torque: s.motor_torque,
         torque_on_bit: -(friction.torque + bit.viscous_torque),

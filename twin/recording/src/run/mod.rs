@@ -131,9 +131,18 @@ fn blueprint(scale: f64) -> Blueprint {
                 TextDocumentView::new("Scenario")
                     .with_origin("/scenario")
                     .into(),
-                TimeSeriesView::new("Orbit radius and energy")
-                    .with_contents(["/signals/disc/orbit_radius", "/signals/energy"])
+                TimeSeriesView::new("Orbit radius [m]")
+                    .with_contents(["/signals/disc/orbit_radius"])
                     .into(),
+                TimeSeriesView::new(
+                    "Energy balance [J]: energy, drive work, dissipated since the start",
+                )
+                .with_contents([
+                    "/signals/energy",
+                    "/signals/work/drive",
+                    "/signals/work/dissipated",
+                ])
+                .into(),
                 TimeSeriesView::new("Fluid: added mass [kg], sloshing modes [m]")
                     .with_contents(["/fluid/**"])
                     .into(),

@@ -16,7 +16,7 @@ pub(super) struct Series {
 }
 
 /// Path, legend, colour of each series of one value per sample.
-const SERIES: [(&str, &str, [u8; 3]); 16] = [
+const SERIES: [(&str, &str, [u8; 3]); 18] = [
     ("/signals/disc/x", "X [m]", [220, 60, 60]),
     ("/signals/disc/y", "Y [m]", [60, 120, 220]),
     ("/signals/disc/z", "Z [m]", [60, 170, 80]),
@@ -25,6 +25,8 @@ const SERIES: [(&str, &str, [u8; 3]); 16] = [
     ("/signals/disc/psi", "ψ [rad]", [150, 70, 200]),
     ("/signals/disc/orbit_radius", "√(X²+Y²) [m]", [40, 40, 160]),
     ("/signals/energy", "energy [J]", [120, 120, 40]),
+    ("/signals/work/drive", "drive work [J]", [40, 150, 60]),
+    ("/signals/work/dissipated", "dissipated [J]", [200, 60, 40]),
     ("/signals/drive/motor_torque", "T_M [N m]", [90, 90, 90]),
     ("/signals/drive/torque_on_bit", "TOB [N m]", [200, 40, 40]),
     ("/signals/drive/rub_torque", "T_Rb [N m]", [230, 150, 30]),
@@ -65,7 +67,7 @@ impl Series {
             })
             .collect();
         self.last_theta = previous;
-        let values: [&[f64]; 16] = [
+        let values: [&[f64]; 18] = [
             &s.x,
             &s.y,
             &s.z,
@@ -74,6 +76,8 @@ impl Series {
             &s.psi(),
             &s.orbit_radius(),
             &s.energy,
+            &s.drive_work,
+            &s.dissipated,
             &d.motor_torque,
             &d.torque_on_bit,
             &d.rub_torque,

@@ -119,6 +119,14 @@ impl PointImpulse for ArticulatedShaft {
         out
     }
 
+    fn turning(&mut self, station: Station, point: &V3) -> V3 {
+        let k = self.station_link(station);
+        let r = self.local_point(k, point);
+        let l = &self.links[k];
+        let now = l.vel.v + l.vel.w.cross(&r);
+        l.world_from_body * (l.vel.w.cross(&now) * self.h)
+    }
+
     fn add_force(&mut self, station: Station, point: &V3, force: &V3) {
         let k = self.station_link(station);
         let r = self.local_point(k, point);

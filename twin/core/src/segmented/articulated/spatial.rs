@@ -215,3 +215,20 @@ impl Placement {
         }
     }
 }
+
+/// The transposed inverse right Jacobian of SO(3) at the rotation vector θ applied to `g`:
+/// J_r⁻ᵀ(θ) g = g − ½ θ × g + c(|θ|) θ × (θ × g), with c = 1/|θ|² − (1 + cos|θ|)/(2|θ| sin|θ|). A
+/// joint turning at the body-frame rate ω has θ̇ = J_r⁻¹(θ) ω, so a potential V(θ) acts on ω with
+/// the torque −J_r⁻ᵀ(θ) ∇V(θ) (which does work −V̇: conservative).
+pub(super) fn right_jacobian_inverse_t_mul(theta: &V3, g: &V3) -> V3 {
+    let phi2 = theta.norm_squared();
+    // The series below 1e-4 rad² (|θ| < 0.01): its next term is φ⁴/30240, below 1e-12.
+    let c = if phi2 < 1e-4 {
+        1.0 / 12.0 + phi2 / 720.0
+    } else {
+        let phi = phi2.sqrt();
+        1.0 / phi2 - (1.0 + phi.cos()) / (2.0 * phi * phi.sin())
+    };
+    let tg = theta.cross(g);
+    g - tg * 0.5 + theta.cross(&tg) * c
+}
