@@ -1,7 +1,7 @@
 //! The one-screen summary `rig run` prints.
 
 use std::path::Path;
-use twin::summary::RunSummary;
+use twin::summary::{RunSummary, RESIDUAL_WARNING};
 
 /// Prints the summary screen; a closed stdout (`rig run | head`) is not an error.
 pub fn print_summary(s: &RunSummary, rrd: &Path, json: &Path) {
@@ -90,15 +90,32 @@ fn write_summary(
     }
     writeln!(
         out,
-        "  energy change   {:.4e} J (drive work less dissipation)",
+        "  energy change   {:.4e} J (stored: at the end less at the start)",
         s.energy_change_j
     )?;
     let b = &s.energy_balance;
+    let share = b.residual_fraction.map_or(String::new(), |f| {
+        format!(" ({:+.3} % of the drive work)", 100.0 * f)
+    });
     writeln!(
         out,
-        "  energy balance  drive work {:.4e} J, dissipated {:.4e} J, left over {:.3e} J",
+        "  energy balance  drive work {:.4e} J, dissipated {:.4e} J, left over {:.3e} J{share}",
         b.drive_work_j, b.dissipated_j, b.residual_j
     )?;
+    if let Some(f) = b.residual_fraction.filter(|f| f.abs() > RESIDUAL_WARNING) {
+        let finer = if s.model == "reference" {
+            "a tighter simulation.rtol".to_owned()
+        } else {
+            format!("a smaller simulation.dt (now {:.4e} s)", s.dt_s)
+        };
+        writeln!(
+            out,
+            "  warning         the integration leaves {:+.2} % of the drive work unaccounted \
+             (above {} %): {finer} resolves the run better",
+            100.0 * f,
+            100.0 * RESIDUAL_WARNING,
+        )?;
+    }
     writeln!(
         out,
         "  contact         {:.2} % of the time (casing {:.2} %, rub screw {:.2} %), max F_N {:.3e} N",

@@ -919,3 +919,39 @@ fn solver_flag_overrides_the_scenario() {
     let o = rig(&["run", "seg.toml", "--solver", "fast"], dir.path());
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// The summary screen warns when the integration leaves more than 1 % of the drive work
+/// unaccounted, and names the step: the segmented shaft in heavy rub at the bench step (measured
+/// −1.05 % over 1 s at 100 µm) warns, the same run of the lumped multibody (+0.10 %) does not.
+/// The JSON's `residual_fraction` is `residual_j` over `drive_work_j`.
+#[test]
+fn the_summary_warns_of_an_unresolved_energy_balance() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = "preset = \"bench\"\n[casing]\nclearance = 1e-4\n\
+                    [drive]\nprofile = \"constant\"\nspeed_rpm = 1600.0\n\
+                    [simulation]\nduration = 1.0\ndt = 1.25e-5\nsample_dt = 1e-4\n";
+    std::fs::write(dir.path().join("rub.toml"), scenario).unwrap();
+    for (model, warns) in [("segmented", true), ("multibody", false)] {
+        let out = format!("{model}.rrd");
+        let o = rig(
+            &["run", "rub.toml", "--model", model, "--out", &out],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let screen = String::from_utf8_lossy(&o.stdout).into_owned();
+        let warning = screen.lines().find(|l| l.contains("unaccounted"));
+        println!("{model}: {warning:?}");
+        assert_eq!(warning.is_some(), warns, "{screen}");
+        if let Some(w) = warning {
+            assert!(w.contains("simulation.dt"), "{w}");
+        }
+        let s: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.path().join(format!("{model}.json"))).unwrap(),
+        )
+        .unwrap();
+        let b = &s["energy_balance"];
+        let fraction = b["residual_fraction"].as_f64().unwrap();
+        let want = b["residual_j"].as_f64().unwrap() / b["drive_work_j"].as_f64().unwrap();
+        assert!((fraction - want).abs() <= 1e-15 * want.abs(), "{b}");
+    }
+}

@@ -154,7 +154,13 @@ pub struct EnergyBalance {
     pub dissipated_j: f64,
     /// drive − dissipated − (E_end − E_0) \[J\].
     pub residual_j: f64,
+    /// `residual_j` over the drive work (absent without drive work) \[-\]: what the integration
+    /// leaves unaccounted.
+    pub residual_fraction: Option<f64>,
 }
+
+/// A residual above this fraction of the drive work is worth a smaller step \[-\].
+pub const RESIDUAL_WARNING: f64 = 0.01;
 
 /// Largest penetration per pair \[m\].
 #[derive(Clone, Copy, Debug, Serialize)]
@@ -529,10 +535,15 @@ impl RunStats {
             },
             bending_modes_hz: bending_modes_hz(spec),
             energy_change_j,
-            energy_balance: EnergyBalance {
-                drive_work_j: self.drive_work,
-                dissipated_j: self.dissipated,
-                residual_j: self.drive_work - self.dissipated - energy_change_j,
+            energy_balance: {
+                let residual_j = self.drive_work - self.dissipated - energy_change_j;
+                EnergyBalance {
+                    drive_work_j: self.drive_work,
+                    dissipated_j: self.dissipated,
+                    residual_j,
+                    residual_fraction: (self.drive_work > 0.0)
+                        .then(|| residual_j / self.drive_work),
+                }
             },
             completed: output.failure.is_none() && !output.stopped,
             failure: output.failure.as_ref().map(|e| e.report()),
