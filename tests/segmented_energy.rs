@@ -277,3 +277,39 @@ fn a_top_bearing_keeps_the_energy_balance() {
     assert!(undamped < 2.0 * pinned, "{undamped} against {pinned}");
     assert!(damped < 2.0 * pinned, "{damped} against {pinned}");
 }
+
+/// The disc in a casing ring prestressed all around (δ = 20 µm, δ_ax = 40 µm), frictionless,
+/// every damper off, at 1600 rpm, struck sideways at 0.05 m/s, 0.1 s at the usual step: it
+/// rocks and whirls inside the ring pressed on both sides (its face line on one side, the rim's
+/// mid-plane point on the other), and its energy stays as constant as a free shaft's. Measured:
+/// largest |E − E0|/E0 1.1e-5. The face line's contact once fell back to one point when the
+/// rims reached out on different sides, and the energy jumped at each switch until the disc ran
+/// away within 0.05 s.
+#[test]
+fn a_disc_rocking_in_a_prestressed_ring_keeps_its_energy() {
+    let text = format!(
+        "preset = \"bench\"\n[casing]\nclearance = 2e-5\npreload = 4e-5\n\
+         [casing.contact]\nfriction = 0.0\n[rub_screw]\nclearance = 5e-3\n\
+         [damping]\naxial_ratio = 0.0\nlateral_ratio = 0.0\ntorsional_ratio = 0.0\n\
+         [shaft]\nmaterial_damping = 0.0\n\
+         [drive]\nprofile = \"constant\"\nspeed_rpm = 1600.0\n\
+         [simulation]\nmodel = \"segmented\"\nduration = 0.1\ndt = {DT}\nsample_dt = {DT}\n\
+         initial.vx = 0.05\n"
+    );
+    let (_, out) = run_toml(&text, ModelKind::Segmented);
+    let s = &out.signals;
+    let e0 = s.energy[0];
+    let worst = s
+        .energy
+        .iter()
+        .map(|e| (e - e0).abs() / e0)
+        .fold(0.0, f64::max);
+    let (drive, _) = s.work();
+    let in_contact = s.casing.contact_fraction();
+    println!(
+        "E0 = {e0:.6} J, largest |E − E0|/E0 {worst:.3e}, drive work {drive:.3e} J, in contact \
+         {in_contact:.3}"
+    );
+    assert!(in_contact > 0.99, "{in_contact}");
+    assert!(worst < 2e-5, "{worst}");
+}

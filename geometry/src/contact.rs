@@ -101,10 +101,6 @@ const PREDICTION: f64 = 1.0;
 /// then err by at most this times the body's half-length (< 1e-16 m here).
 const UNTILTED: f64 = 1e-14;
 
-/// The least cosine between the two rims' contact normals for one line contact along the
-/// disc's face (60°) \[-\].
-const RIMS_ONE_SIDE: f64 = 0.5;
-
 /// Grid of the rim-reach maximisation \[-\].
 const RIM_GRID: usize = 36;
 
@@ -230,8 +226,9 @@ impl RigGeometry {
     /// A tilted disc's two rim circles against the casing bore, bottom then top: each rim's
     /// farthest point from the bore axis with its gap (the extremes of the disc's face line at
     /// the contact, for a contact distributed along it). `None` for an untilted disc (its face
-    /// line is parallel to the bore: [`RigGeometry::casing_contact`]), when a rim lies axially
-    /// outside the casing ring, and when the rims reach out on sides more than 60° apart.
+    /// line is parallel to the bore: [`RigGeometry::casing_contact`]) and when a rim lies axially
+    /// outside the casing ring. A disc tilted across its clearance reaches out with its rims on
+    /// different sides.
     pub fn casing_rim_contacts(&self, disc: &BodyState) -> Option<[Contact; 2]> {
         let d = &self.dims;
         let centre = disc.position;
@@ -248,10 +245,7 @@ impl RigGeometry {
             ((point.z - d.disc_height).abs() <= 0.5 * d.casing_length)
                 .then(|| self.against_bore(disc, point, self.casing_bore_radius))
         };
-        let rims = [rim(-1.0)?, rim(1.0)?];
-        // Rims touching on sides apart (a disc tilted across its clearance) are two contacts,
-        // not one face line: the deeper point then stands for them.
-        (rims[0].normal.dot(rims[1].normal) >= RIMS_ONE_SIDE).then_some(rims)
+        Some([rim(-1.0)?, rim(1.0)?])
     }
 
     /// The disc's point farthest from the shaft axis (see [`RigGeometry::casing_contact`]).

@@ -33,6 +33,9 @@ use parry3d_f64::math::Vector as GVector;
 /// Margin of the quick separation test \[m\]: far below any clearance, far above rounding.
 const APART_MARGIN: f64 = 1.0e-9;
 
+/// The least cosine between a line contact's rim normals for one face contact (60°) \[-\].
+const ONE_SIDE: f64 = 0.5;
+
 /// The contact's turn per step \[rad\] up to which a fixed step's friction takes its whole
 /// transport, and from which none (linear between): a rolling whirl resolved by 60 steps or more
 /// per turn of its contact (the bench's heavy rub at 1.25e-5 s turns 0.05 rad a step) against one
@@ -248,7 +251,8 @@ pub fn line_shares(p: [f64; 2]) -> ([f64; 2], f64) {
 /// approach at the centre of pressure, split like the elastic force, and the friction at that
 /// centre. The normal forces on the rims are the stored energy's gradient: no energy comes from
 /// the contact passing from one rim to the other (a single point at the deeper rim would jump
-/// there). `preload` is δ_ax \[m\].
+/// there), nor from the rims reaching out on different sides (a disc tilted across its
+/// clearance, where the friction goes to the rim that carries more). `preload` is δ_ax \[m\].
 pub fn line_contact_force(
     law: &ContactParams,
     preload: f64,
@@ -280,11 +284,18 @@ pub fn line_contact_force(
             },
         );
     }
+    // The friction acts at the centre of pressure on the face line; with the rims reaching out
+    // on sides apart (a disc tilted across its clearance) at the rim that carries more.
     let sigma = shares[1] / (shares[0] + shares[1]);
-    let point = points[0] + (points[1] - points[0]) * sigma;
-    let n = (normals[0] * (1.0 - sigma) + normals[1] * sigma)
-        .try_normalize(1e-12)
-        .unwrap_or(normals[0]);
+    let (point, n) = if normals[0].dot(&normals[1]) >= ONE_SIDE {
+        let n = (normals[0] * (1.0 - sigma) + normals[1] * sigma)
+            .try_normalize(1e-12)
+            .unwrap_or(normals[0]);
+        (points[0] + (points[1] - points[0]) * sigma, n)
+    } else {
+        let i = usize::from(sigma > 0.5);
+        (points[i], normals[i])
+    };
     let v = to_na(body.velocity_at(to_glam(&point)));
     let approach = v.dot(&n);
     let normal_force = elastic + (law.damping * approach).clamp(-elastic, elastic);
