@@ -11,6 +11,15 @@ impl ArticulatedShaft {
         self.links[k].world_from_body * (m.v + m.w.cross(r))
     }
 
+    /// The body's frame turns with it over the step: the world velocity of link k's point `r`
+    /// (its frame) changes by ω × v h besides the change of its body-frame components (the
+    /// spatial acceleration) [m/s].
+    fn frame_turn(&self, k: usize, r: &V3) -> V3 {
+        let l = &self.links[k];
+        let now = l.vel.v + l.vel.w.cross(r);
+        l.world_from_body * (l.vel.w.cross(&now) * self.h)
+    }
+
     /// Link k's point at the world point `point`, in the link's frame \[m\].
     fn local_point(&self, k: usize, point: &V3) -> V3 {
         let l = &self.links[k];
@@ -84,10 +93,7 @@ impl PointImpulse for ArticulatedShaft {
             w: l.vel.w + a.w * self.h,
             v: l.vel.v + a.v * self.h,
         };
-        // The body's frame turns with it over the step: the point's world velocity changes by
-        // ω × v besides the change of its body-frame components (the spatial acceleration).
-        let now = l.vel.v + l.vel.w.cross(&r);
-        self.point_motion(k, &m, &r) + l.world_from_body * (l.vel.w.cross(&now) * self.h)
+        self.point_motion(k, &m, &r) + self.frame_turn(k, &r)
     }
 
     fn velocity_per_force(&mut self, station: Station, point: &V3, dirs: &[V3; 2]) -> [V3; 2] {
@@ -122,9 +128,7 @@ impl PointImpulse for ArticulatedShaft {
     fn turning(&mut self, station: Station, point: &V3) -> V3 {
         let k = self.station_link(station);
         let r = self.local_point(k, point);
-        let l = &self.links[k];
-        let now = l.vel.v + l.vel.w.cross(&r);
-        l.world_from_body * (l.vel.w.cross(&now) * self.h)
+        self.frame_turn(k, &r)
     }
 
     fn add_force(&mut self, station: Station, point: &V3, force: &V3) {
