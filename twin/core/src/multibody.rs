@@ -500,3 +500,91 @@ impl PointImpulse for LumpedImpulse<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+    use super::*;
+    use crate::forces::ForceSet;
+    use crate::model::RunSpec;
+    use crate::Scenario;
+
+    /// The velocity-level friction's prediction is the step's end: on the bench in a rolling
+    /// whirl's state (the disc 1.5 mm off centre in a 0.1 mm clearance, 6 m/s round the bore,
+    /// spinning at 1600 rpm), the predicted velocity of the rim point in contact against the
+    /// engine's step taken with the same loads, the point's velocity from the rates it ends with
+    /// at the positions it starts from. Measured 2.5e-5 m/s of a 6 m/s whirl: the imbalance's
+    /// centrifugal force, which `bias_forces` reads from the disc body's spin, still at rest
+    /// before the engine's first step (read from the joints instead, the rest is 5.2e-9 m/s);
+    /// leaving out the step's own loads (the normal force of 28 kN and the springs) it missed by
+    /// 0.25 m/s.
+    #[test]
+    fn the_point_prediction_is_the_velocity_the_step_ends_with() {
+        let text = "preset = \"bench\"\n[casing]\nclearance = 1e-4\n\
+                    [drive]\nprofile = \"constant\"\nspeed_rpm = 1600.0\n\
+                    [simulation]\ndt = 1.25e-5\n";
+        let scenario = Scenario::from_toml(text, "test", "test").unwrap();
+        let spec = RunSpec::new(&scenario, None).unwrap();
+        let (rig, dt) = (spec.rig(), 1.25e-5);
+        let mut mb = RigMultibody::new(rig, &spec.drive, dt).unwrap();
+        let alpha = 0.7f64;
+        let n = Vector3::new(alpha.cos(), alpha.sin(), 0.0);
+        let t = Vector3::z().cross(&n);
+        let spin = 1600.0 * std::f64::consts::PI / 30.0;
+        let q = LumpedState {
+            disc: n * 1.5e-3,
+            disc_velocity: t * -6.0 + n * 0.3,
+            theta: 0.0,
+            theta_rate: spin,
+            phi: 0.0,
+            phi_rate: spin + 2.0,
+        };
+        mb.set_state(&q).unwrap();
+        mb.refresh_inertia();
+        let q = mb.state();
+        let shaft = LumpedShaft::new(rig);
+        let mut stations = StationSet::default();
+        shaft.kinematics(&q, &mut stations);
+        let forces = ForceSet::for_rig(rig, spec.geometry(), &spec.drive, None);
+        let mut state = vec![0.0; forces.state_len()];
+        forces.init_state(&stations, &mut state);
+        let (mut wrenches, mut slips) = (WrenchSet::default(), Vec::new());
+        let mut rates = vec![0.0; forces.state_len()];
+        forces.apply(
+            0.0,
+            &stations,
+            &state,
+            &mut wrenches,
+            &mut slips,
+            &mut rates,
+        );
+        let contact = slips.first().expect("the disc presses the casing");
+        let point = contact.point;
+        let mut impulse = LumpedImpulse::new(&mut mb, &shaft, q, &stations, &mut wrenches, dt);
+        let predicted = impulse.predicted_velocity(Station::Disc, &point);
+        let blind = impulse.point_velocity(&q, Station::Disc, &point);
+        let loads = shaft.generalized_forces(&wrenches);
+        mb.apply(&loads);
+        let theta_next = spec.drive.motion(dt).map(|m| m.0);
+        mb.step(theta_next, dt).unwrap();
+        let q1 = mb.state();
+        let ended = LumpedState {
+            disc_velocity: q1.disc_velocity,
+            theta_rate: q1.theta_rate,
+            phi_rate: q1.phi_rate,
+            ..q
+        };
+        let mut end = StationSet::default();
+        shaft.kinematics(&ended, &mut end);
+        let k = &end[Station::Disc as usize];
+        let actual = k.velocity + Vector3::z().cross(&(point - k.position)) * k.spin_rate;
+        let error = (predicted - actual).norm();
+        println!(
+            "F_N {:.0} N: predicted {predicted:?}, the step's {actual:?}: {error:.2e} m/s; \
+             without the step's loads {:.3e} m/s off",
+            contact.limit / rig.params().casing.contact.friction,
+            (blind - actual).norm()
+        );
+        assert!(error < 2.5e-4, "{error}");
+    }
+}
