@@ -603,17 +603,23 @@ mod tests {
     use crate::model::RunSpec;
     use crate::{ModelKind, Scenario};
 
+    /// The segmented bench in a 0.1 mm clearance, and its casing pair.
+    fn segmented_bench_casing() -> (RunSpec, Rub) {
+        let text = "preset = \"bench\"\n[casing]\nclearance = 1e-4\n\
+                    [simulation]\nmodel = \"segmented\"\ndt = 1.25e-5\n";
+        let scenario = Scenario::from_toml(text, "test", "test").unwrap();
+        let spec = RunSpec::new(&scenario, Some(ModelKind::Segmented)).unwrap();
+        let rub = Rub::new(spec.rig(), spec.geometry(), RubPair::Casing);
+        (spec, rub)
+    }
+
     /// A tilted disc rocking at ω_t = (0, w, 0) while it spins at Ω, pressed into the casing at
     /// its corner: the rim slides with the spin's R Ω circumferentially and −w R axially (ω × r,
     /// r ≈ R x̂ from the axis), the friction opposes that slip (measured within 0.5 % of both).
     /// Without the tilting rate in the station's angular velocity the axial slip was zero.
     #[test]
     fn a_rocking_disc_slides_axially_at_its_rim() {
-        let text = "preset = \"bench\"\n[casing]\nclearance = 1e-4\n\
-                    [simulation]\nmodel = \"segmented\"\ndt = 1.25e-5\n";
-        let scenario = Scenario::from_toml(text, "test", "test").unwrap();
-        let spec = RunSpec::new(&scenario, Some(ModelKind::Segmented)).unwrap();
-        let rub = Rub::new(spec.rig(), spec.geometry(), RubPair::Casing);
+        let (spec, rub) = segmented_bench_casing();
         let p = spec.rig().params();
         let (radius, spin, rock) = (p.disc.radius, 160.0, 200.0);
         let tilt = 0.01f64;
@@ -696,11 +702,7 @@ mod tests {
     /// moment, t the disc's thickness).
     #[test]
     fn the_line_contact_is_conservative() {
-        let text = "preset = \"bench\"\n[casing]\nclearance = 1e-4\n\
-                    [simulation]\nmodel = \"segmented\"\ndt = 1.25e-5\n";
-        let scenario = Scenario::from_toml(text, "test", "test").unwrap();
-        let spec = RunSpec::new(&scenario, Some(ModelKind::Segmented)).unwrap();
-        let rub = Rub::new(spec.rig(), spec.geometry(), RubPair::Casing);
+        let (spec, rub) = segmented_bench_casing();
         let p = spec.rig().params();
         let pose = |x: f64, y: f64, tilt: f64| {
             let mut stations = StationSet::default();

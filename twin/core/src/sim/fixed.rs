@@ -40,8 +40,9 @@ pub(crate) trait FixedStepDynamics {
     ) -> Result<Option<FrictionOutcome>>;
     /// Mechanical energy without the force elements' \[J\].
     fn energy(&self, rig: &RigModel, q: &LumpedState) -> f64;
-    /// The torque a prescribed motor applies to follow θ̈ = `alpha` under `wrenches` \[N m\].
-    fn motor_torque_to_hold(&self, rig: &RigModel, alpha: f64, wrenches: &WrenchSet) -> f64;
+    /// The torque a prescribed motor applies to follow θ̈ = `alpha` under the step's loads, as
+    /// `resolve` took them \[N m\].
+    fn motor_torque_to_hold(&self, rig: &RigModel, alpha: f64) -> f64;
     /// A prescribed motor's work over the last step \[J\], if the dynamics accounts for it
     /// exactly; otherwise the caller takes T_M θ̇ at the step's start over the step.
     fn step_drive_work(&self) -> Option<f64> {
@@ -165,9 +166,10 @@ impl FixedStepDynamics for LumpedMultibody {
         rig.kinetic_energy(q) + rig.gravity_potential(q)
     }
 
-    fn motor_torque_to_hold(&self, rig: &RigModel, alpha: f64, wrenches: &WrenchSet) -> f64 {
-        // The kinematic motor applies what holds its profile: J_M θ̈ = T + Q_θ.
-        rig.motor_inertia() * alpha - self.shaft.generalized_forces(wrenches).motor_torque
+    fn motor_torque_to_hold(&self, rig: &RigModel, alpha: f64) -> f64 {
+        // The kinematic motor applies what holds its profile: J_M θ̈ = T + Q_θ, with Q_θ of the
+        // step's loads as `resolve` took them.
+        rig.motor_inertia() * alpha - self.pending.motor_torque
     }
 
     fn advance(&mut self, theta_next: Option<f64>, dt: f64) -> Result<()> {
@@ -252,7 +254,7 @@ impl FixedStepDynamics for SegmentedShaft {
         self.shaft.energy()
     }
 
-    fn motor_torque_to_hold(&self, _rig: &RigModel, alpha: f64, _wrenches: &WrenchSet) -> f64 {
+    fn motor_torque_to_hold(&self, _rig: &RigModel, alpha: f64) -> f64 {
         self.shaft.motor_torque_to_hold(alpha)
     }
 

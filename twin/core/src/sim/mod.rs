@@ -576,7 +576,7 @@ impl Simulator {
                 // The power balance every step: each step's power over its step.
                 let motor_torque =
                     motor_torque(forces.drive_torque(&buffers.stations), motion, |alpha| {
-                        d.motor_torque_to_hold(rig, alpha, &buffers.wrenches)
+                        d.motor_torque_to_hold(rig, alpha)
                     });
                 let sampled = *k % sim.steps_per_sample == 0;
                 let input = motor_torque * q.theta_rate
