@@ -160,7 +160,6 @@ impl DriveSignals {
     }
 }
 
-/// One channel per quantity, all sampled at `time`.
 /// The power balance at one instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Power {
@@ -187,6 +186,7 @@ impl Work {
     }
 }
 
+/// One channel per quantity, all sampled at `time`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Signals {
     /// Sample times \[s\].

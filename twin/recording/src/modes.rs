@@ -59,7 +59,28 @@ fn log_all(
         .iter()
         .map(|w| (w * 60.0 / std::f64::consts::TAU).round() as i64)
         .collect();
-    let column = || TimeColumn::new_sequence(SPEED_TIMELINE, rpm.iter().copied());
+    // One named, coloured line of `values` against the speeds at `path`.
+    let curve = |path: &str,
+                 name: String,
+                 colour: rerun::Color,
+                 values: &mut dyn Iterator<Item = f64>|
+     -> crate::common::RecResult {
+        rec.log_static(
+            path,
+            &rerun::SeriesLines::new()
+                .with_names([name])
+                .with_colors([colour]),
+        )?;
+        rec.send_columns(
+            path,
+            [TimeColumn::new_sequence(
+                SPEED_TIMELINE,
+                rpm.iter().copied(),
+            )],
+            rerun::Scalars::new(values.collect::<Vec<_>>()).columns_of_unit_batches()?,
+        )?;
+        Ok(())
+    };
     let palette = [
         rgb(31, 119, 180),
         rgb(214, 39, 40),
@@ -69,52 +90,32 @@ fn log_all(
         rgb(23, 190, 207),
     ];
     for (k, b) in table.branches.iter().enumerate() {
-        let path = format!("/campbell/mode_{}", k + 1);
         let whirl = b.whirl.first().map_or(String::new(), |w| format!(" ({w})"));
-        rec.log_static(
-            path.as_str(),
-            &rerun::SeriesLines::new()
-                .with_names([format!("mode {}{whirl} [Hz]", k + 1)])
-                .with_colors([palette[k % palette.len()]]),
-        )?;
-        rec.send_columns(
-            path.as_str(),
-            [column()],
-            rerun::Scalars::new(b.frequency_hz.iter().copied()).columns_of_unit_batches()?,
+        let colour = palette[k % palette.len()];
+        curve(
+            &format!("/campbell/mode_{}", k + 1),
+            format!("mode {}{whirl} [Hz]", k + 1),
+            colour,
+            &mut b.frequency_hz.iter().copied(),
         )?;
         if table.is_damped() {
-            let path = format!("/damping/mode_{}", k + 1);
-            rec.log_static(
-                path.as_str(),
-                &rerun::SeriesLines::new()
-                    .with_names([format!("mode {}{whirl} ζ", k + 1)])
-                    .with_colors([palette[k % palette.len()]]),
-            )?;
-            rec.send_columns(
-                path.as_str(),
-                [column()],
-                rerun::Scalars::new(b.damping_ratio.iter().copied()).columns_of_unit_batches()?,
+            curve(
+                &format!("/damping/mode_{}", k + 1),
+                format!("mode {}{whirl} ζ", k + 1),
+                colour,
+                &mut b.damping_ratio.iter().copied(),
             )?;
         }
     }
     for order in [1.0, 2.0, 3.0] {
-        let path = format!("/campbell/order_{order:.0}x");
-        rec.log_static(
-            path.as_str(),
-            &rerun::SeriesLines::new()
-                .with_names([format!("{order:.0}X [Hz]")])
-                .with_colors([rgb(120, 120, 120)]),
-        )?;
-        rec.send_columns(
-            path.as_str(),
-            [column()],
-            rerun::Scalars::new(
-                table
-                    .speeds
-                    .iter()
-                    .map(|w| order * w / std::f64::consts::TAU),
-            )
-            .columns_of_unit_batches()?,
+        curve(
+            &format!("/campbell/order_{order:.0}x"),
+            format!("{order:.0}X [Hz]"),
+            rgb(120, 120, 120),
+            &mut table
+                .speeds
+                .iter()
+                .map(|w| order * w / std::f64::consts::TAU),
         )?;
     }
     rec.log_static(

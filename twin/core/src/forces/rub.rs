@@ -147,12 +147,6 @@ impl RubForce {
     }
 }
 
-/// A contact's normal and the tangential part of its relative velocity \[-, m/s\].
-fn tangential(c: Contact) -> (Vector3<f64>, Vector3<f64>) {
-    let (n, v) = (to_na(c.normal), to_na(c.relative_velocity));
-    (n, v - n * v.dot(&n))
-}
-
 fn to_na(v: GVector) -> Vector3<f64> {
     Vector3::new(v.x, v.y, v.z)
 }
@@ -455,21 +449,16 @@ impl Rub {
         h: f64,
         (normal, slip): (&Vector3<f64>, &Vector3<f64>),
     ) -> Vector3<f64> {
-        let body = Self::body(&k.advanced(h));
-        let rims = (self.pair == RubPair::Casing && !far)
-            .then(|| self.geometry.casing_rim_contacts(&body))
-            .flatten();
-        let moved = match (rims, self.pair, far) {
-            (Some(rims), _, _) => {
-                let f = line_contact_force(&self.law, self.preload, &rims, &body).0;
-                Some((f.normal, f.slip))
-            }
-            (None, RubPair::Casing, false) => self.geometry.casing_contact(&body).map(tangential),
-            (None, RubPair::Casing, true) => {
-                self.geometry.casing_far_contact(&body).map(tangential)
-            }
-            (None, RubPair::RubScrew, _) => self.geometry.rub_screw_contact(&body).map(tangential),
-        };
+        let moved = k.advanced(h);
+        let body = Self::body(&moved);
+        let moved = if far {
+            self.geometry
+                .casing_far_contact(&body)
+                .map(|c| contact_force(&self.law, self.preload, &c))
+        } else {
+            self.query(&body, moved.tilt != [0.0; 2], None)
+        }
+        .map(|f| (f.normal, f.slip));
         moved.map_or_else(Vector3::zeros, |(moved_normal, m)| {
             // Only a turn the step resolves: the contact's slip after a turn of more than
             // TRANSPORT_TURN[1] per step is no first-order prediction of it.
@@ -497,26 +486,37 @@ impl Rub {
             };
         }
         let body = Self::body(k);
-        if self.pair == RubPair::Casing && k.tilt != [0.0; 2] {
-            if let Some(rims) = self.geometry.casing_rim_contacts(&body) {
-                let (f, rim_loads) = line_contact_force(&self.law, self.preload, &rims, &body);
+        self.query(&body, k.tilt != [0.0; 2], loads)
+            .unwrap_or(RubForce {
+                gap: f64::INFINITY,
+                ..RubForce::default()
+            })
+    }
+
+    /// The near contact of the pair's body `body` (`tilted`: a tilted section, whose casing
+    /// contact is a face line, which also says in `loads` where it puts its normal force);
+    /// `None` out of reach.
+    #[inline(always)]
+    fn query(
+        &self,
+        body: &BodyState,
+        tilted: bool,
+        loads: Option<&mut Option<RimLoads>>,
+    ) -> Option<RubForce> {
+        if self.pair == RubPair::Casing && tilted {
+            if let Some(rims) = self.geometry.casing_rim_contacts(body) {
+                let (f, rim_loads) = line_contact_force(&self.law, self.preload, &rims, body);
                 if let Some(out) = loads {
                     *out = Some(rim_loads);
                 }
-                return f;
+                return Some(f);
             }
         }
         let contact = match self.pair {
-            RubPair::Casing => self.geometry.casing_contact(&body),
-            RubPair::RubScrew => self.geometry.rub_screw_contact(&body),
+            RubPair::Casing => self.geometry.casing_contact(body),
+            RubPair::RubScrew => self.geometry.rub_screw_contact(body),
         };
-        match contact {
-            Some(c) => contact_force(&self.law, self.preload, &c),
-            None => RubForce {
-                gap: f64::INFINITY,
-                ..RubForce::default()
-            },
-        }
+        contact.map(|c| contact_force(&self.law, self.preload, &c))
     }
 }
 

@@ -270,22 +270,19 @@ pub fn resolve(friction: &SlipFriction, dynamics: Option<&mut dyn PointImpulse>)
         dirs[1].dot(&r[0]),
         dirs[1].dot(&r[1]),
     );
+    let v = material + friction.transport;
+    let predicted = Vector2::new(v.dot(&dirs[0]), v.dot(&dirs[1]));
+    let u = solve_slip(friction, predicted, response);
+    let f = friction.law(&u);
+    let slip = dirs[0] * u.x + dirs[1] * u.y;
     let tangential = |w: &V3| dirs[0] * w.dot(&dirs[0]) + dirs[1] * w.dot(&dirs[1]);
-    let turning = tangential(&dynamics.turning(station, &point));
-    let outcome = |moved: &V3| {
-        let v = material + moved;
-        let predicted = Vector2::new(v.dot(&dirs[0]), v.dot(&dirs[1]));
-        let u = solve_slip(friction, predicted, response);
-        let f = friction.law(&u);
-        let slip = dirs[0] * u.x + dirs[1] * u.y;
-        SlipOutcome {
-            contact: *friction,
-            force: dirs[0] * f.x + dirs[1] * f.y,
-            slip,
-            point_slip: slip - tangential(moved) - turning,
-        }
+    let unseen = friction.transport + dynamics.turning(station, &point);
+    let resolved = SlipOutcome {
+        contact: *friction,
+        force: dirs[0] * f.x + dirs[1] * f.y,
+        slip,
+        point_slip: slip - tangential(&unseen),
     };
-    let resolved = outcome(&friction.transport);
     dynamics.add_force(station, &point, &resolved.force);
     resolved
 }

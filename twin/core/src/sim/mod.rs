@@ -579,11 +579,11 @@ impl Simulator {
                         d.motor_torque_to_hold(rig, alpha)
                     });
                 let sampled = *k % sim.steps_per_sample == 0;
-                let input = motor_torque * q.theta_rate
-                    + external_power(external.as_ref(), &buffers.stations);
+                let drive_power = motor_torque * q.theta_rate;
+                let input = drive_power + external_power(external.as_ref(), &buffers.stations);
                 let power = sample::power(forces, buffers, t, input, friction, d.dissipation());
                 let work_now = *work;
-                *pending_drive = motor_torque * q.theta_rate * sim.dt;
+                *pending_drive = drive_power * sim.dt;
                 work.add(power, sim.dt);
                 if !sampled {
                     return Ok(());

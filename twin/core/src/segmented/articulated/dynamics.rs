@@ -95,9 +95,36 @@ impl SegmentedDynamics for ArticulatedShaft {
     }
 
     fn dissipation(&self) -> f64 {
-        let mut power = 0.0;
-        self.for_each_damper(|c, v| power += c * v * v);
+        let lay = &self.layout;
+        let ell = lay.inertia.length;
+        let lateral = |k: usize, local: V3, mass: f64| {
+            let l = &self.links[k];
+            let v = l.world_from_body * (l.vel.v + l.vel.w.cross(&local));
+            lay.lateral_alpha * mass * (v.x * v.x + v.y * v.y)
+        };
+        let mut power = lay.axial_damping * self.axial_rate * self.axial_rate;
+        if let Some(b) = &lay.top_bearing {
+            let [vx, vy] = self.lateral_rate;
+            power += b.damping[0] * vx * vx + b.damping[1] * vy * vy;
+        }
+        for s in 0..lay.segments {
+            power += lateral(
+                self.link_of(s),
+                V3::new(0.0, 0.0, -0.5 * ell),
+                lay.inertia.mass,
+            );
+            let w = self.joint_rate[s];
+            if lay.bends(s) {
+                power += lay.bending_damping * (w.x * w.x + w.y * w.y);
+            }
+            power += lay.joint_torsion(s).1 * w.z * w.z;
+        }
         power
+            + lateral(
+                self.link_of(lay.disc_point.segment),
+                self.disc_com_local(),
+                lay.disc_mass(),
+            )
     }
 
     fn step_drive_work(&self) -> Option<f64> {
@@ -229,49 +256,5 @@ impl SegmentedDynamics for ArticulatedShaft {
         let rate = self.joint_rate[top].z;
         let (k_t, c_t) = lay.joint_torsion(top);
         lay.motor_inertia * alpha - k_t * twist - c_t * rate
-    }
-}
-
-impl ArticulatedShaft {
-    /// Every damper of the shaft as (coefficient c, velocity v): the stationary lateral damping
-    /// α m of every body at its centre of mass along x and y \[N s/m, m/s\], the material damping
-    /// on the bending joints and the torsion dampers [N m s/rad, rad/s], the axial slide's and
-    /// the top bearing's \[N s/m, m/s\]. Their power is Σ c v².
-    fn for_each_damper(&self, mut f: impl FnMut(f64, f64)) {
-        let lay = &self.layout;
-        let ell = lay.inertia.length;
-        let mut lateral = |k: usize, local: V3, mass: f64| {
-            let l = &self.links[k];
-            let v = l.world_from_body * (l.vel.v + l.vel.w.cross(&local));
-            let c = lay.lateral_alpha * mass;
-            f(c, v.x);
-            f(c, v.y);
-        };
-        for s in 0..lay.segments {
-            lateral(
-                self.link_of(s),
-                V3::new(0.0, 0.0, -0.5 * ell),
-                lay.inertia.mass,
-            );
-        }
-        lateral(
-            self.link_of(lay.disc_point.segment),
-            self.disc_com_local(),
-            lay.disc_mass(),
-        );
-        f(lay.axial_damping, self.axial_rate);
-        if let Some(b) = &lay.top_bearing {
-            let [vx, vy] = self.lateral_rate;
-            f(b.damping[0], vx);
-            f(b.damping[1], vy);
-        }
-        for s in 0..lay.segments {
-            let w = self.joint_rate[s];
-            if lay.bends(s) {
-                f(lay.bending_damping, w.x);
-                f(lay.bending_damping, w.y);
-            }
-            f(lay.joint_torsion(s).1, w.z);
-        }
     }
 }
