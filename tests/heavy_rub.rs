@@ -19,9 +19,10 @@
 //!   point at the deeper rim the contact energy jumped as it passed from rim to rim, the disc
 //!   rocked on its corners and the shaft whirled at 750–800 Hz with a 0.9 mm orbit;
 //! - every run's energy balance (drive work − dissipated − stored change) closes within 1 % of
-//!   the drive work, the segmented shaft at a quarter of the step (the articulated step's error
-//!   in the chain's velocity-product terms under a 600 Hz whirl leaves −2.8 % … −0.5 % at the
-//!   bench step, which is printed and bounded).
+//!   the drive work, the segmented shaft at the bench's step and at a quarter of it. Before, the
+//!   articulated step left 0.5–2.8 % there: its velocity-product terms at a midpoint that left out
+//!   the friction's loads, and its implicit torsion and axial springs, whose hk damped on top of
+//!   the rig's dampers (`segmented::step_damping`).
 
 use rig_tests::*;
 use twin::sim::RunOutput;
@@ -165,14 +166,13 @@ fn heavy_rub(clearance: f64) {
         off(&fine, flexible_roll)
     );
 
-    // The energy balance, within 1 % of the drive work: measured at most 0.06 % (reference),
-    // 0.10 % (multibody) and 0.17 % (segmented at dt/4). At the bench step the segmented shaft's
-    // is −2.8 % … −0.5 %: within 5 %.
+    // The energy balance, within 1 % of the drive work: measured at most 0.062 % (reference),
+    // 0.103 % (multibody), 0.21 % (segmented) and 0.018 % (segmented at dt/4).
     for (name, w, bound) in [
-        ("reference", &reference, 0.01),
+        ("reference", &reference, 0.005),
         ("multibody", &multibody, 0.01),
-        ("segmented at dt/4", &fine, 0.01),
-        ("segmented", &segmented, 0.05),
+        ("segmented", &segmented, 0.01),
+        ("segmented at dt/4", &fine, 0.001),
     ] {
         assert!(
             w.balance.abs() < bound,
@@ -196,7 +196,7 @@ fn heavy_rub(clearance: f64) {
     assert!(dr < 0.02, "mean orbit radii differ by {dr}");
 
     // The flexible shaft falls below its rolling frequency as the lumped rotor falls below its
-    // own: measured within 2.05 % of each other (segmented at dt/4 against the reference).
+    // own: measured within 2.01 % of each other (segmented at dt/4 against the reference).
     let across = off(&fine, flexible_roll) - off(&reference, lumped_roll);
     rig_tests::figures::figure(
         &format!("heavy_rub.{um:03.0}um.segmented_vs_lumped"),
@@ -209,7 +209,7 @@ fn heavy_rub(clearance: f64) {
     );
 
     // Each whirls just below its rolling frequency, the more so the wider the clearance (the
-    // disc slips more): measured −6.4 % … +0.7 % (lumped), −8.5 % … −0.4 % (segmented).
+    // disc slips more): measured −6.4 % … +0.7 % (lumped), −8.5 % … −0.5 % (segmented).
     for (name, w, oracle) in [
         ("reference", &reference, lumped_roll),
         ("multibody", &multibody, lumped_roll),

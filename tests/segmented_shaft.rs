@@ -471,9 +471,11 @@ fn peak_difference(a: &[f64], b: &[f64]) -> f64 {
 ///   touches in both, the orbit within 5 % and the contact force within 30 % of their peaks (a
 ///   contact's onset a step earlier or later shifts its force pulse);
 /// - a torque-driven start from rest (the motor's characteristic, the bit off bottom): the motor
-///   and disc speeds to 1e-3 of their peaks; the torsion and axial dampers and springs are
-///   implicit in both, exactly in the articulated solver and by the engine's joint springs in
-///   rapier's.
+///   and disc speeds to 1e-3 of their peaks (measured 6.0e-9 and 5.2e-4). Both carry a damper
+///   max(c, hk) on the torsion and axial springs (`segmented::step_damping`): the articulated
+///   solver explicit springs on it, rapier's the engine's implicit joint springs (a damper hk of
+///   their own) and the rest as joint damping. With the rig's dampers added to the engine's
+///   springs' hk instead, the motor speeds differed by 3.1e-3.
 ///
 /// Both solvers' first sample (t = 0) carries the starting velocities: their energies agree to
 /// 1e-9.

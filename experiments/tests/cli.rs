@@ -921,13 +921,17 @@ fn solver_flag_overrides_the_scenario() {
 }
 
 /// The summary screen warns when the integration leaves more than 1 % of the drive work
-/// unaccounted, and names the step: the segmented shaft in heavy rub at the bench step (measured
-/// −1.05 % over 1 s at 100 µm) warns, the same run of the lumped multibody (+0.10 %) does not.
-/// The JSON's `residual_fraction` is `residual_j` over `drive_work_j`.
+/// unaccounted, and names the step: the segmented shaft in heavy rub at the bench step, with the
+/// rig's torsion and axial dampers off, keeps the numerical damping hk of its unresolved torsion
+/// springs (`segmented::step_damping`), which dissipates +1.87 % of the drive work over 1 s at
+/// 100 µm, and warns; the same run of the lumped multibody does not. With the bench's dampers
+/// the segmented run leaves −0.17 %. The JSON's `residual_fraction` is `residual_j` over
+/// `drive_work_j`.
 #[test]
 fn the_summary_warns_of_an_unresolved_energy_balance() {
     let dir = tempfile::tempdir().unwrap();
     let scenario = "preset = \"bench\"\n[casing]\nclearance = 1e-4\n\
+                    [damping]\naxial_ratio = 0.0\ntorsional_ratio = 0.0\n\
                     [drive]\nprofile = \"constant\"\nspeed_rpm = 1600.0\n\
                     [simulation]\nduration = 1.0\ndt = 1.25e-5\nsample_dt = 1e-4\n";
     std::fs::write(dir.path().join("rub.toml"), scenario).unwrap();

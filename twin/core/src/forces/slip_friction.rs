@@ -138,11 +138,12 @@ pub trait PointImpulse {
     fn velocity_per_force(&mut self, station: Station, point: &V3, dirs: &[V3; 2]) -> [V3; 2];
     /// Adds `force` \[N\] at `point` on `station`'s body to the step.
     fn add_force(&mut self, station: Station, point: &V3, force: &V3);
-    /// The part of [`PointImpulse::predicted_velocity`] that the body's frame turning over the
-    /// step gives the point (ω × v h) [m/s]: the generalized velocities at the step's end seen
-    /// through the start's kinematics lack it, and a force's work in the step is its product
-    /// with those (zero where the prediction is taken at the start's positions).
-    fn turning(&mut self, _station: Station, _point: &V3) -> V3 {
+    /// The part of [`PointImpulse::predicted_velocity`] that the configuration's own motion over
+    /// the step gives the point, J̇q̇ h [m/s]: the body frame's turn (ω × v h) and, in a chain,
+    /// the joints' velocity-product accelerations. The force's work in the step is its product
+    /// with the rest, J(q)·q̇ at the step's end through the start's kinematics (zero where the
+    /// prediction is that already).
+    fn kinematic_part(&mut self, _station: Station, _point: &V3) -> V3 {
         V3::zeros()
     }
 }
@@ -276,7 +277,7 @@ pub fn resolve(friction: &SlipFriction, dynamics: Option<&mut dyn PointImpulse>)
     let f = friction.law(&u);
     let slip = dirs[0] * u.x + dirs[1] * u.y;
     let tangential = |w: &V3| dirs[0] * w.dot(&dirs[0]) + dirs[1] * w.dot(&dirs[1]);
-    let unseen = friction.transport + dynamics.turning(station, &point);
+    let unseen = friction.transport + dynamics.kinematic_part(station, &point);
     let resolved = SlipOutcome {
         contact: *friction,
         force: dirs[0] * f.x + dirs[1] * f.y,

@@ -20,26 +20,39 @@
 //! Featherstone 2008, Table 7.1) gives the joint accelerations for the current positions and
 //! velocities, with the base accelerating upward at g in place of gravity; velocities advance
 //! first, then positions with the new velocities (joint rotations by the exponential map). The
-//! bending springs are explicit joint torques; the torsion and axial springs and all joint dampers
-//! are implicit (backward Euler on the velocity): a spring k and damper c on a joint DoF add
-//! h²k + hc to its joint-space inertia D and −(hk + c)q̇ to its force, which is exact for joint
-//! springs in this algorithm and costs nothing (MuJoCo treats joint damping the same way).
+//! bending springs are explicit joint torques; the joint dampers are implicit (backward Euler on
+//! the velocity: a damper c on a joint DoF adds hc to its joint-space inertia D and −c q̇ to its
+//! force, exact for joint dampers in this algorithm and free; MuJoCo treats joint damping the
+//! same way). The torsion springs of the short segments are too stiff for an explicit step
+//! (N = 21: about 2.3e5 rad/s, ωh ≈ 2.9 at the bench's step). They and the axial slide's spring
+//! are explicit springs on a damper of max(c, hk) (`step_damping`): stiffness-proportional damping
+//! β = c/k ≥ h/2 keeps an explicit spring stable at any ω (the step's characteristic polynomial
+//! (1 + hβω²)z² − (2 + hβω² − h²ω²)z + 1 has both roots inside the unit circle when
+//! h²ω²(1 − 2β/h) < 4). Where the rig's own damper is at least hk (the bench: β_T = C_T/K_T =
+//! 1.2e-4 s against h = 1.25e-5 s) the step carries exactly the rig's damping; below it, the
+//! difference is numerical damping, which the energy balance shows (it counts the rig's dampers
+//! only). The implicit spring −k(q + hq̇) taken before added hk to the damper at any c: on the
+//! bench in heavy rub that was 0.5 % (torsion) and 0.8 % (the axial slide, resolved at
+//! ωh = 0.011) of the drive work, dissipated by nothing in the rig.
 //!
 //! The velocity-product terms (gyroscopic, centrifugal, Coriolis: each body's bias force
 //! v ×* I v and each joint's velocity-product acceleration v ×m v_J) are taken at the step's
-//! midpoint velocity, v + h a/2: a first pass gives the accelerations with them at v, a second
-//! pass the step's with them at v + h a₀/2 (an explicit midpoint, RK2, for these terms; the
-//! articulated inertias depend on the positions only and serve both passes). The midpoint is what
-//! keeps symplectic Euler stable with gyroscopic terms: on the linearised chain (N = 21, 1600
-//! rpm, h = 1.25e-5 s) the θ-method on them grows the whirl at about 32(θ − ½)·Ω/(167.6 rad/s)
-//! per second (θ = 0 explicit, θ = 1 the linearly implicit step this solver took before, whose
-//! undamped bench diverged in 0.06 s), and θ = ½ is neutral; the explicit midpoint's own error
-//! grows a rotation at h³g⁴/8 (g = J_p Ω/J_d: 1.6e-3 /s for the bench's disc at 10 000 rpm).
-//! Undamped, the bench's energy then drifts by 9.5e-11 (1600 rpm) and 1.6e-8 (10 000 rpm) of
-//! itself per revolution at the usual step (`tests/segmented_energy.rs`; before, the undamped
-//! chain diverged there). The second pass (velocities and loads only) costs 5 % on a heavy-rub
-//! run (the bench at 100 µm, 1 s: 1.05 → 1.10 s) and 21 % on a bare step (9.2 → 11.1 µs at
-//! N = 21).
+//! midpoint velocity, v + h a/2: a first pass gives the accelerations with them at v (the
+//! velocity-level friction predicts from it), a second pass the step's with them at v + h a₀/2,
+//! a₀ the first pass's accelerations with the loads the friction resolved (an explicit
+//! midpoint, RK2, for these terms; the articulated inertias depend on the positions only and
+//! serve both passes; the loads' accelerations are linear in them and added back). The midpoint
+//! is what keeps symplectic Euler stable with gyroscopic terms: on the linearised chain (N = 21,
+//! 1600 rpm, h = 1.25e-5 s) the θ-method on them grows the whirl at about 32(θ − ½)·Ω/(167.6
+//! rad/s) per second (θ = 0 explicit, θ = 1 the linearly implicit step this solver took before,
+//! whose undamped bench diverged in 0.06 s), and θ = ½ is neutral; the explicit midpoint's own
+//! error grows a rotation at h³g⁴/8 (g = J_p Ω/J_d: 1.6e-3 /s for the bench's disc at 10 000
+//! rpm). Undamped, the bench's energy then drifts by 9.5e-11 (1600 rpm) and 1.6e-8 (10 000 rpm)
+//! of itself per revolution at the usual step (`tests/segmented_energy.rs`; before, the undamped
+//! chain diverged there). A midpoint that left out the friction's loads (60 kN of rub at 6 kN of
+//! friction) put 2.5–5 % of the drive work into a heavy-rub whirl at the bench's step. The
+//! second pass (velocities and loads only) costs 5 % on a heavy-rub run (the bench at 100 µm,
+//! 1 s: 1.05 → 1.10 s) and 21 % on a bare step (9.2 → 11.1 µs at N = 21).
 //!
 //! A prescribed motor's acceleration is known: (θ̇(t + h) − θ̇(t))/h with θ̇(t + h) the rate that
 //! lands on the profile's next angle; the chain below it responds through its inertia.
@@ -54,7 +67,7 @@ mod dynamics;
 mod point;
 mod spatial;
 
-use super::{JointStart, SegmentedDynamics, ShaftLayout};
+use super::{step_damping, JointStart, SegmentedDynamics, ShaftLayout};
 use crate::error::{AssemblyError, Result};
 use crate::forces::spin_friction::{self, FrictionOutcome, SpinFriction};
 use crate::stations::{LumpedState, Station, StationKinematics, StationSet, WrenchSet};
@@ -133,6 +146,7 @@ struct LateralSolve {
 }
 
 /// The segmented shaft, advanced by the articulated-body algorithm.
+#[derive(Clone)]
 pub struct ArticulatedShaft {
     layout: ShaftLayout,
     /// The lateral joint, motor, slide, then the segments top (s = N − 1) to bottom (s = 0).
@@ -173,12 +187,21 @@ pub struct ArticulatedShaft {
     contact_deepest: usize,
     contact_pending: bool,
     /// The joints' rates at the start of the step, which their dampers act on while the second
-    /// pass sees the midpoint rates [rad/s], and the axial slide's and the lateral joint's [m/s].
+    /// pass sees the midpoint rates [rad/s], the axial slide's and the lateral joint's [m/s],
+    /// and the motor's [rad/s].
     step_joint_rate: Vec<V3>,
     step_axial_rate: f64,
     step_lateral_rate: [f64; 2],
+    step_theta_rate: f64,
     /// A prescribed motor's work over the last step \[J\].
     step_drive_work: Option<f64>,
+    /// The joint accelerations the step's resolved loads add (the contacts' friction, the bit's
+    /// stick): the second pass recomputes the free motion and adds them back.
+    load_qdd: Vec<V3>,
+    /// Each body's velocity-product acceleration accumulated down the chain at the step's
+    /// start, body frame: the part of the first pass's spatial accelerations that the joint
+    /// accelerations do not give.
+    velocity_product: Vec<Motion>,
     /// The prepared step \[s\].
     h: f64,
     /// Whether `free` already holds this step's accelerations (`begin_step`).
@@ -300,6 +323,7 @@ impl ArticulatedShaft {
             step_joint_rate: vec![V3::zeros(); n],
             step_axial_rate: 0.0,
             step_lateral_rate: [0.0; 2],
+            step_theta_rate: 0.0,
             joint_log: vec![V3::zeros(); n],
             twist_above: vec![0.0; n],
             spherical: vec![SphericalSolve::zero(); n + TOP],
@@ -312,6 +336,8 @@ impl ArticulatedShaft {
             contact_deepest: 0,
             contact_pending: false,
             step_drive_work: None,
+            load_qdd: vec![V3::zeros(); n + TOP],
+            velocity_product: vec![Motion::default(); n + TOP],
             h: 0.0,
             prepared: false,
             layout,
@@ -488,7 +514,7 @@ impl ArticulatedShaft {
         }
     }
 
-    /// Pass 2, inertias (bottom to top): each joint's D (with its implicit springs and dampers)
+    /// Pass 2, inertias (bottom to top): each joint's D (with its implicit dampers)
     /// and U, and each body's articulated inertia reduced across its joint, folded into its
     /// parent's. They depend on the positions only.
     fn articulate(&mut self, h: f64) -> Result<()> {
@@ -543,7 +569,8 @@ impl ArticulatedShaft {
                 }
                 SLIDE => {
                     let big_u = l.ia.mul(&SLIDE_AXIS);
-                    let d = SLIDE_AXIS.dot(&big_u) + h * h * lay.axial + h * lay.axial_damping
+                    let d = SLIDE_AXIS.dot(&big_u)
+                        + h * step_damping(lay.axial, lay.axial_damping, h)
                         - lay.added_total();
                     let row = l.ia.tr_mul(&SLIDE_AXIS);
                     self.slide_solve = AxisSolve { big_u, row, d };
@@ -561,7 +588,7 @@ impl ArticulatedShaft {
                     let mut d = ua;
                     d[(0, 0)] += h * c_b;
                     d[(1, 1)] += h * c_b;
-                    d[(2, 2)] += h * h * k_t + h * c_t;
+                    d[(2, 2)] += h * step_damping(k_t, c_t, h);
                     let d_inv = d
                         .try_inverse()
                         .ok_or(AssemblyError::SingularSegment { segment: s })?;
@@ -577,7 +604,7 @@ impl ArticulatedShaft {
         Ok(())
     }
 
-    /// The joints' own forces (springs and dampers; implicit ones as −(hk + c) q̇) into `pass.u`,
+    /// The joints' own forces (springs and dampers; the implicit dampers as −c q̇ on the start's rate) into `pass.u`,
     /// the bodies' bias forces v ×* I v − f_ext into `pass.pa`.
     fn load_free(&self, pass: &mut Pass, h: f64) {
         let lay = &self.layout;
@@ -600,7 +627,7 @@ impl ArticulatedShaft {
                     0.0,
                     0.0,
                     -lay.axial * self.axial
-                        - (h * lay.axial + lay.axial_damping) * self.step_axial_rate,
+                        - step_damping(lay.axial, lay.axial_damping, h) * self.step_axial_rate,
                 ),
                 _ => {
                     let s = self.segment_of(k);
@@ -618,7 +645,12 @@ impl ArticulatedShaft {
                         &theta,
                         &V3::new(k_b * theta.x, k_b * theta.y, k_t * theta.z),
                     );
-                    spring - V3::new(c_b * rate.x, c_b * rate.y, (h * k_t + c_t) * rate.z)
+                    spring
+                        - V3::new(
+                            c_b * rate.x,
+                            c_b * rate.y,
+                            step_damping(k_t, c_t, h) * rate.z,
+                        )
                 }
             };
         }
@@ -748,17 +780,29 @@ impl ArticulatedShaft {
         }
     }
 
-    /// The joint accelerations of the free motion (no spin friction) for the step, into
-    /// `self.free`.
-    /// (The velocity-product terms at the midpoint: module docs.)
+    /// The first pass: the joint accelerations of the free motion (no resolved loads) for the
+    /// step with the velocity-product terms at the step's start, into `self.free`; the
+    /// velocity-level friction predicts from them. (The step's own pass: `midpoint_pass`.)
     fn free_motion(&mut self, motor_acc: Option<f64>, h: f64) -> Result<()> {
         self.articulate(h)?;
         self.step_joint_rate.copy_from_slice(&self.joint_rate);
         self.step_axial_rate = self.axial_rate;
         self.step_lateral_rate = self.lateral_rate;
-        let theta_rate = self.theta_rate;
+        self.step_theta_rate = self.theta_rate;
         self.velocity_pass(motor_acc, h);
-        // The midpoint rates, for the velocity-product terms of the second pass.
+        self.load_qdd.fill(V3::zeros());
+        let mut parent = Motion::default();
+        for (l, c) in self.links.iter().zip(self.velocity_product.iter_mut()) {
+            *c = l.placement.motion_to_child(&parent).add(&l.bias_acc);
+            parent = *c;
+        }
+        Ok(())
+    }
+
+    /// The second pass: the step's joint accelerations with the velocity-product terms at the
+    /// midpoint rates q̇ + h q̈/2, q̈ the first pass's with the resolved loads (module docs), into
+    /// `self.free`, the loads' accelerations added back.
+    fn midpoint_pass(&mut self, motor_acc: Option<f64>, h: f64) {
         let half = 0.5 * h;
         for s in 0..self.layout.segments {
             let k = self.link_of(s);
@@ -770,15 +814,17 @@ impl ArticulatedShaft {
             self.step_lateral_rate[0] + half * lateral.x,
             self.step_lateral_rate[1] + half * lateral.y,
         ];
-        self.theta_rate = theta_rate + half * self.free.qdd[MOTOR].z;
+        self.theta_rate = self.step_theta_rate + half * self.free.qdd[MOTOR].z;
         self.refresh_velocities();
         self.velocity_pass(motor_acc, h);
+        for (q, r) in self.free.qdd.iter_mut().zip(&self.load_qdd) {
+            *q += r;
+        }
         self.joint_rate.copy_from_slice(&self.step_joint_rate);
         self.axial_rate = self.step_axial_rate;
         self.lateral_rate = self.step_lateral_rate;
-        self.theta_rate = theta_rate;
+        self.theta_rate = self.step_theta_rate;
         self.refresh_velocities();
-        Ok(())
     }
 
     /// The free motion's loads and joint accelerations for the bodies' current velocities, into
@@ -999,5 +1045,82 @@ mod tests {
                 "{lhs} {rhs}"
             );
         }
+    }
+    /// A force's work in the step is its product with its material point's velocity from the
+    /// joints' rates at the step's end through the start's kinematics, J(q)·q̇': the friction's
+    /// dissipation takes that velocity as the predicted one less `kinematic_part` (the body
+    /// frame's turn and the chain's velocity-product accelerations over the step). Checked on the
+    /// bench shaft whirling, tilted and spinning at 1600 rpm, a rim point loaded with 40 N: the
+    /// step taken, the start's shaft given the end's rates. Measured 2.7e-6 m/s at a 6.3 m/s
+    /// surface speed; 1.4e-3 m/s with the frame's turn alone.
+    #[test]
+    fn the_work_velocity_is_the_end_rates_through_the_start_kinematics() {
+        use crate::forces::PointImpulse;
+        use crate::model::RunSpec;
+        use crate::{ModelKind, Scenario};
+        let text =
+            "preset = \"bench\"\n[casing]\nclearance = 0.03\n[rub_screw]\nclearance = 0.02\n\
+                    [drive]\nprofile = \"constant\"\nspeed_rpm = 1600.0\n\
+                    [simulation]\nmodel = \"segmented\"\nduration = 0.1\ndt = 1.25e-5\n";
+        let scenario = Scenario::from_toml(text, "test", "test").unwrap();
+        let spec = RunSpec::new(&scenario, Some(ModelKind::Segmented)).unwrap();
+        let (h, omega) = (spec.sim().dt, 1600.0 * std::f64::consts::TAU / 60.0);
+        let p = spec.rig().params();
+        let (radius, half) = (p.disc.radius, 0.5 * p.disc.thickness);
+        let layout = ShaftLayout::new(spec.rig(), spec.drive(), 21).unwrap();
+        let mut shaft = ArticulatedShaft::new(layout);
+        shaft
+            .set_state(&LumpedState {
+                disc: V3::new(3e-4, 0.0, 0.0),
+                disc_velocity: V3::new(0.2, 0.0, 0.0),
+                theta_rate: omega,
+                phi_rate: omega,
+                ..LumpedState::default()
+            })
+            .unwrap();
+        let mut stations = StationSet::default();
+        let wrenches = WrenchSet::default();
+        let (mut worst, mut worst_turn, mut speed) = (0.0f64, 0.0f64, 0.0f64);
+        for n in 0..2000 {
+            let next = Some(omega * (n + 1) as f64 * h);
+            shaft.kinematics(&mut stations);
+            shaft.apply(&stations, &wrenches);
+            shaft.begin_step(next, h).unwrap();
+            if n % 100 != 99 {
+                shaft.step(next, h).unwrap();
+                continue;
+            }
+            let disc = stations[Station::Disc as usize];
+            let axis = disc.axis();
+            let radial = (V3::x() - axis * axis.x).normalize();
+            let point = disc.position + radial * radius + axis * half;
+            let k = shaft.station_link(Station::Disc);
+            let r = shaft.local_point(k, &point);
+            let start = shaft.clone();
+            shaft.add_force(
+                Station::Disc,
+                &point,
+                &(V3::new(-radial.y, radial.x, 0.0) * 40.0),
+            );
+            let predicted = shaft.predicted_velocity(Station::Disc, &point);
+            let kinematic = shaft.kinematic_part(Station::Disc, &point);
+            let turn = shaft.frame_turn(k, &r);
+            shaft.step(next, h).unwrap();
+            let mut probe = start;
+            probe.joint_rate.copy_from_slice(&shaft.joint_rate);
+            probe.theta_rate = shaft.theta_rate;
+            probe.axial_rate = shaft.axial_rate;
+            probe.lateral_rate = shaft.lateral_rate;
+            probe.refresh_velocities();
+            let actual = probe.point_motion(k, &probe.links[k].vel, &r);
+            worst = worst.max((predicted - kinematic - actual).norm());
+            worst_turn = worst_turn.max((predicted - turn - actual).norm());
+            speed = speed.max(actual.norm());
+        }
+        println!(
+            "work velocity: {worst:.3e} m/s ({worst_turn:.3e} with the frame's turn alone) at \
+             {speed:.2} m/s"
+        );
+        assert!(worst < 2.5e-5 && worst_turn > 1e-4, "{worst} {worst_turn}");
     }
 }

@@ -384,6 +384,16 @@ fn polar_area_moment(diameter: f64) -> f64 {
     std::f64::consts::PI * diameter.powi(4) / 32.0
 }
 
+/// The damper a step of `h` \[s\] carries on a joint's torsion or axial spring `k` [N m/rad,
+/// N/m] with the rig's damper `c` [N m s/rad, N s/m] on it: max(c, hk), in both solvers. A step
+/// of an unresolved spring needs hk (stiffness-proportional damping β = c/k ≥ h/2 keeps an
+/// explicit spring stable at any frequency; an implicit spring −k(q + hq̇) is an explicit one on
+/// a damper hk); where the rig's damper is at least that, the step carries the rig's damping
+/// exactly, and below it the difference is numerical damping, which the energy balance shows.
+pub(crate) fn step_damping(k: f64, c: f64, h: f64) -> f64 {
+    c.max(h * k)
+}
+
 /// Builds the chosen solver of the segmented shaft.
 pub fn build(
     solver: SegmentedSolver,
@@ -422,9 +432,10 @@ mod tests {
     /// for it (free motion plus the response to the force added). The material point after the
     /// step is carried by the section's rotation over the step, and its velocity is the station's
     /// plus ω × its arm (the station's whole angular velocity, tilting rate included). Measured:
-    /// 1.23e-4 m/s for the articulated solver at its 6.3 m/s surface speed (1.33e-2 m/s before
-    /// its prediction took the turn of the body's frame over the step, ω × v h); 1.37e-2 m/s for
-    /// the rapier solver, whose prediction leaves out the step's free motion.
+    /// 1.65e-5 m/s for the articulated solver at its 6.3 m/s surface speed (1.33e-2 m/s before
+    /// its prediction took the turn of the body's frame over the step, ω × v h; 1.23e-4 m/s = g h
+    /// before it took out the upward g its passes give the base in place of gravity); 1.37e-2
+    /// m/s for the rapier solver, whose prediction leaves out the step's free motion.
     #[test]
     fn a_rim_point_ends_the_step_at_the_predicted_velocity() {
         let text =
@@ -482,7 +493,7 @@ mod tests {
             // The rapier solver's point motion is the velocity now plus the resolved forces'
             // (its free motion enters the friction one step later): first order in the step.
             let bound = match solver {
-                SegmentedSolver::Articulated => 5e-4,
+                SegmentedSolver::Articulated => 1.6e-4,
                 SegmentedSolver::Rapier => 2e-2,
             };
             assert!(worst < bound, "{solver:?}: {worst} m/s");

@@ -6,7 +6,7 @@
 //! links and 65 DoFs at N = 21), about 0.6 ms a step for the bench: the articulated solver is the
 //! default; this one is the independent implementation it is checked against.
 
-use super::{JointStart, SegmentedDynamics, ShaftLayout};
+use super::{step_damping, JointStart, SegmentedDynamics, ShaftLayout};
 use crate::error::{AssemblyError, Result, TwinError};
 use crate::forces::PointImpulse;
 use crate::multibody::{body, MOTOR_LINK_MASS};
@@ -54,6 +54,10 @@ pub struct SegmentedMultibody {
     added: Vec<(f64, Vector)>,
     /// What the shaft was built from (its inertias, springs, stations, damping).
     layout: ShaftLayout,
+    /// The rig's dampers on the generalized velocities [N s/m, N m s/rad]: the engine's carry
+    /// less on the torsion and the axial slide, whose implicit springs damp by hk themselves
+    /// (`super::step_damping`).
+    rig_damping: DVector<f64>,
     /// Link id of the disc.
     disc_link: usize,
     /// The prepared step \[s\] (`begin_step`).
@@ -278,8 +282,10 @@ impl SegmentedMultibody {
             .into());
         }
         // Implicit springs and dampers: torsion GJ/ℓ at every segment's top joint, the axial
-        // spring on the slide; no default damping anywhere else.
+        // spring on the slide; no default damping anywhere else. The engine's spring is
+        // −k(q + hq̇), a damper hk of its own: its joint damper is what max(c, hk) leaves.
         mb.damping_mut().fill(0.0);
+        let mut engine_damping = Vec::with_capacity(segments + 1);
         for (s, &id) in segment_links.iter().enumerate() {
             if let Some(l) = mb.link_mut(id) {
                 l.joint.set_spring(5, layout.joint_torsion(s).0, 0.0);
@@ -290,6 +296,8 @@ impl SegmentedMultibody {
         }
         for (s, &dof) in joint_ang_dofs.iter().enumerate() {
             mb.damping_mut()[dof + 2] = layout.joint_torsion(s).1;
+            let (k_t, c_t) = layout.joint_torsion(s);
+            engine_damping.push((dof + 2, step_damping(k_t, c_t, dt) - dt * k_t));
             // Material damping on the relative tilt of the interior joints (the top joint is a
             // pin: no bending spring, no damper).
             if layout.bends(s) {
@@ -298,9 +306,17 @@ impl SegmentedMultibody {
             }
         }
         mb.damping_mut()[axial_dof] = layout.axial_damping;
+        engine_damping.push((
+            axial_dof,
+            step_damping(layout.axial, layout.axial_damping, dt) - dt * layout.axial,
+        ));
         if let (Some((_, dof)), Some(b)) = (lateral, layout.top_bearing) {
             mb.damping_mut()[dof] = b.damping[0];
             mb.damping_mut()[dof + 1] = b.damping[1];
+        }
+        let rig_damping = mb.damping().clone();
+        for (dof, c) in engine_damping {
+            mb.damping_mut()[dof] = c;
         }
         mb.armature_mut()[axial_dof] = -layout.added_total();
         let free_dofs = (0..expected)
@@ -320,6 +336,7 @@ impl SegmentedMultibody {
             joint_ang_dofs,
             added,
             layout,
+            rig_damping,
             disc_link: disc_link.id,
             h: dt,
             added_rates: DVector::zeros(expected),
@@ -558,8 +575,8 @@ impl SegmentedDynamics for SegmentedMultibody {
     fn dissipation(&self) -> f64 {
         let mb = self.mb();
         let v = mb.generalized_velocity();
-        let joints: f64 = mb
-            .damping()
+        let joints: f64 = self
+            .rig_damping
             .iter()
             .zip(v.iter())
             .map(|(c, w)| c * w * w)
@@ -695,7 +712,7 @@ impl SegmentedDynamics for SegmentedMultibody {
             rb.mass_properties().local_mprops.principal_inertia().z
         });
         let k_t = self.layout.joint_torsion(self.segments.len() - 1).0;
-        j_m * alpha - k_t * twist - mb.damping()[dof] * rate
+        j_m * alpha - k_t * twist - self.rig_damping[dof] * rate
     }
 }
 

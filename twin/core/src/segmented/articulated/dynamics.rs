@@ -119,6 +119,7 @@ impl SegmentedDynamics for ArticulatedShaft {
             }
             power += lay.joint_torsion(s).1 * w.z * w.z;
         }
+
         power
             + lateral(
                 self.link_of(lay.disc_point.segment),
@@ -218,8 +219,15 @@ impl SegmentedDynamics for ArticulatedShaft {
         let free_acc = self.free.acc[ks].w.z;
         let gain = unit.acc[ks].w.z;
         let outcome = spin_friction::resolve(friction, speed, free_acc, gain, Some(dt));
-        for (q, r) in self.free.qdd.iter_mut().zip(&unit.qdd) {
+        for ((q, l), r) in self
+            .free
+            .qdd
+            .iter_mut()
+            .zip(&mut self.load_qdd)
+            .zip(&unit.qdd)
+        {
             *q += outcome.torque * r;
+            *l += outcome.torque * r;
         }
         self.unit = unit;
         self.prepared = true;
@@ -236,6 +244,7 @@ impl SegmentedDynamics for ArticulatedShaft {
         let top = self.layout.segments - 1;
         let twist0 = self.joint_log[top].z;
         let motor_acc = self.motor_acc(theta_next, dt);
+        self.midpoint_pass(motor_acc, dt);
         self.integrate(theta_next, dt);
         // A prescribed motor's torque in this step: J_M θ̈ against the top joint's torsion as the
         // step took it (the spring and damper on the end rate).
@@ -243,7 +252,8 @@ impl SegmentedDynamics for ArticulatedShaft {
             let lay = &self.layout;
             let (k_t, c_t) = lay.joint_torsion(top);
             let rate1 = self.joint_rate[top].z;
-            let torque = lay.motor_inertia * alpha - k_t * (twist0 + dt * rate1) - c_t * rate1;
+            let torque =
+                lay.motor_inertia * alpha - k_t * twist0 - step_damping(k_t, c_t, dt) * rate1;
             torque * 0.5 * (theta_rate0 + self.theta_rate) * dt
         });
         Ok(())

@@ -7,21 +7,21 @@ use crate::stations::Station;
 
 impl ArticulatedShaft {
     /// The world velocity of link k's point `r` (its frame) for a spatial motion `m` of the link.
-    fn point_motion(&self, k: usize, m: &Motion, r: &V3) -> V3 {
+    pub(super) fn point_motion(&self, k: usize, m: &Motion, r: &V3) -> V3 {
         self.links[k].world_from_body * (m.v + m.w.cross(r))
     }
 
     /// The body's frame turns with it over the step: the world velocity of link k's point `r`
     /// (its frame) changes by ω × v h besides the change of its body-frame components (the
     /// spatial acceleration) [m/s].
-    fn frame_turn(&self, k: usize, r: &V3) -> V3 {
+    pub(super) fn frame_turn(&self, k: usize, r: &V3) -> V3 {
         let l = &self.links[k];
         let now = l.vel.v + l.vel.w.cross(r);
         l.world_from_body * (l.vel.w.cross(&now) * self.h)
     }
 
     /// Link k's point at the world point `point`, in the link's frame \[m\].
-    fn local_point(&self, k: usize, point: &V3) -> V3 {
+    pub(super) fn local_point(&self, k: usize, point: &V3) -> V3 {
         let l = &self.links[k];
         l.world_from_body.tr_mul(&(point - l.origin_in_world))
     }
@@ -43,8 +43,15 @@ impl ArticulatedShaft {
         let held = self.layout.prescribed.then_some(0.0);
         let last = self.links.len() - 1;
         self.solve(&mut pass, Motion::default(), held, false, last);
-        for (q, r) in self.free.qdd.iter_mut().zip(&pass.qdd) {
+        for ((q, l), r) in self
+            .free
+            .qdd
+            .iter_mut()
+            .zip(&mut self.load_qdd)
+            .zip(&pass.qdd)
+        {
             *q += r;
+            *l += r;
         }
         for (a, r) in self.free.acc.iter_mut().zip(&pass.acc) {
             *a = a.add(r);
@@ -73,7 +80,8 @@ impl ArticulatedShaft {
     }
 }
 
-/// The articulated solver's point motion: the step's free accelerations (`begin_step`) and the
+/// The articulated solver's point motion: the step's free accelerations (`begin_step`, the first
+/// pass: velocity-product terms at the step's start) and the
 /// contact forces resolved so far (one pass down to the deepest link they or the point load: exact)
 /// give the predicted velocity, a unit load at the point its response (the articulated inertias of
 /// the step, no velocity terms, base and a prescribed motor at rest; solved down to the point's
@@ -93,7 +101,10 @@ impl PointImpulse for ArticulatedShaft {
             w: l.vel.w + a.w * self.h,
             v: l.vel.v + a.v * self.h,
         };
+        // The passes accelerate the base upward at g in place of gravity: every body's spatial
+        // acceleration carries that uniform g, which the world velocity does not.
         self.point_motion(k, &m, &r) + self.frame_turn(k, &r)
+            - V3::new(0.0, 0.0, self.layout.gravity * self.h)
     }
 
     fn velocity_per_force(&mut self, station: Station, point: &V3, dirs: &[V3; 2]) -> [V3; 2] {
@@ -125,10 +136,20 @@ impl PointImpulse for ArticulatedShaft {
         out
     }
 
-    fn turning(&mut self, station: Station, point: &V3) -> V3 {
+    fn kinematic_part(&mut self, station: Station, point: &V3) -> V3 {
         let k = self.station_link(station);
         let r = self.local_point(k, point);
-        self.frame_turn(k, &r)
+        let c = self.velocity_product[k];
+        let h = self.h;
+        let product = self.point_motion(
+            k,
+            &Motion {
+                w: c.w * h,
+                v: c.v * h,
+            },
+            &r,
+        );
+        self.frame_turn(k, &r) + product
     }
 
     fn add_force(&mut self, station: Station, point: &V3, force: &V3) {
