@@ -148,7 +148,7 @@ fn write_summary(
         };
         writeln!(
             out,
-            "  steady state    {:.2}–{:.2} s at {:.2} rad/s: 1X {:.4e} m at {:.4} rad, backward 1X {:.3e} m ({} whirl)\n                  lines forward {}; backward {}",
+            "  steady state    {:.2}–{:.2} s at {:.2} rad/s: 1X {:.4e} m at {:.4} rad, backward 1X {:.3e} m (the 1X whirls {})\n                  lines forward {}; backward {}",
             st.window_s[0],
             st.window_s[1],
             st.speed_rad_s,

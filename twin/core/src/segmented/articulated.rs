@@ -180,12 +180,15 @@ pub struct ArticulatedShaft {
     /// The responses to unit forces at a point (`PointImpulse::velocity_per_force`, solved down
     /// to the point's link only).
     point_units: [Pass; 2],
-    /// The resolved contact forces of the step, by link (in its frame, about its origin), which
-    /// `apply_contact_forces` takes into the step in one pass, and the deepest link they load
-    /// (the next contacts' predictions solve down to it).
-    contact_load: Vec<Force>,
-    contact_deepest: usize,
+    /// The joint and body accelerations of the contact forces resolved so far in the step (the
+    /// sums of their unit responses), which the next contacts' predictions see and
+    /// `apply_contact_forces` takes into the step; whether there are any.
+    contact_qdd: Vec<V3>,
+    contact_acc: Vec<Motion>,
     contact_pending: bool,
+    /// The link, its point \[m\] (link frame) and the world directions of the last unit
+    /// responses (`point_units`, solved for every link).
+    unit_at: Option<(usize, V3, [V3; 2])>,
     /// The joints' rates at the start of the step, which their dampers act on while the second
     /// pass sees the midpoint rates [rad/s], the axial slide's and the lateral joint's [m/s],
     /// and the motor's [rad/s].
@@ -332,9 +335,10 @@ impl ArticulatedShaft {
             free: Pass::new(n + TOP),
             unit: Pass::new(n + TOP),
             point_units: [Pass::new(n + TOP), Pass::new(n + TOP)],
-            contact_load: vec![Force::default(); n + TOP],
-            contact_deepest: 0,
+            contact_qdd: vec![V3::zeros(); n + TOP],
+            contact_acc: vec![Motion::default(); n + TOP],
             contact_pending: false,
+            unit_at: None,
             step_drive_work: None,
             load_qdd: vec![V3::zeros(); n + TOP],
             velocity_product: vec![Motion::default(); n + TOP],
@@ -659,25 +663,20 @@ impl ArticulatedShaft {
     /// Pass 2, bias forces (bottom to top), then pass 3 (top to bottom): the joint accelerations
     /// for the loads in `pass` (u holding the joints' own forces on entry), the base accelerating
     /// at `base`, the motor at `motor_acc` when prescribed. `velocity`: whether the
-    /// velocity-product terms count (not for the response to a unit load). Only links up to
-    /// `last` are solved: exact for them when the loads below `last` are zero (the chain's links
-    /// below have no load to carry up and no acceleration asked for).
+    /// velocity-product terms count (not for the response to a unit load). The bias pass runs
+    /// from `loaded` up, exact when the links below it carry no load (nothing to carry up: for
+    /// them `pass.u` must hold their joints' own forces, zero without velocity terms); pass 3
+    /// solves the links down to `last` (≥ `loaded`).
     fn solve(
         &self,
         pass: &mut Pass,
         base: Motion,
         motor_acc: Option<f64>,
         velocity: bool,
+        loaded: usize,
         last: usize,
     ) {
-        let c = |l: &Link| {
-            if velocity {
-                l.bias_acc
-            } else {
-                Motion::default()
-            }
-        };
-        for k in (0..=last).rev() {
+        for k in (0..=loaded).rev() {
             let l = &self.links[k];
             let pa = pass.pa[k];
             let (carried, u) = match k {
@@ -723,14 +722,22 @@ impl ArticulatedShaft {
                 }
             };
             pass.u[k] = u;
-            let pa_reduced = pa.add(&l.reduced.mul(&c(l))).add(&carried);
+            let pa_reduced = if velocity {
+                pa.add(&l.reduced.mul(&l.bias_acc)).add(&carried)
+            } else {
+                pa.add(&carried)
+            };
             let up = l.placement.force_to_parent(&pa_reduced);
             pass.pa[k - 1] = pass.pa[k - 1].add(&up);
         }
         let mut parent_acc = base;
         for k in 0..=last {
             let l = &self.links[k];
-            let acc = l.placement.motion_to_child(&parent_acc).add(&c(l));
+            let acc = if velocity {
+                l.placement.motion_to_child(&parent_acc).add(&l.bias_acc)
+            } else {
+                l.placement.motion_to_child(&parent_acc)
+            };
             // The joint acceleration (a one-DoF joint's in z) and the motion it adds, S' q̈.
             let axis = |axis: &Motion, q: f64| Motion {
                 w: axis.w * q,
@@ -836,7 +843,8 @@ impl ArticulatedShaft {
             w: V3::zeros(),
             v: V3::new(0.0, 0.0, self.layout.gravity),
         };
-        self.solve(&mut pass, base, motor_acc, true, self.links.len() - 1);
+        let last = self.links.len() - 1;
+        self.solve(&mut pass, base, motor_acc, true, last, last);
         self.free = pass;
     }
 
@@ -915,13 +923,14 @@ fn reduce_axis(ia: &Inertia, m: &AxisSolve) -> Inertia {
 /// A spherical joint's reduced inertia (pass 2), with U = I^A S' = [U_a; U_d] and Sᵀ I^A = [A B]:
 /// I^a = I^A − U D_j⁻¹ Sᵀ I^A.
 fn reduce_spherical(ia: &Inertia, sv: &SphericalSolve) -> Inertia {
+    // Symmetric (D = Bᵀ, U_d = D = Bᵀ, D_j symmetric): the reduced D is the reduced Bᵀ.
     let ua = sv.ua * sv.d_inv;
-    let ud = sv.ud * sv.d_inv;
+    let b = ia.b - ua * ia.b;
     Inertia {
         a: ia.a - ua * ia.a,
-        b: ia.b - ua * ia.b,
-        d: ia.d - ud * ia.a,
-        c: ia.c - ud * ia.b,
+        b,
+        d: b.transpose(),
+        c: ia.c - sv.ud * sv.d_inv * ia.b,
     }
 }
 

@@ -432,7 +432,7 @@ mod tests {
     /// for it (free motion plus the response to the force added). The material point after the
     /// step is carried by the section's rotation over the step, and its velocity is the station's
     /// plus ω × its arm (the station's whole angular velocity, tilting rate included). Measured:
-    /// 1.65e-5 m/s for the articulated solver at its 6.3 m/s surface speed (1.33e-2 m/s before
+    /// 1.47e-5 m/s for the articulated solver at its 6.3 m/s surface speed (1.33e-2 m/s before
     /// its prediction took the turn of the body's frame over the step, ω × v h; 1.23e-4 m/s = g h
     /// before it took out the upward g its passes give the base in place of gravity); 1.37e-2
     /// m/s for the rapier solver, whose prediction leaves out the step's free motion.

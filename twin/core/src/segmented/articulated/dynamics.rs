@@ -175,9 +175,10 @@ impl SegmentedDynamics for ArticulatedShaft {
 
     fn begin_step(&mut self, theta_next: Option<f64>, dt: f64) -> Result<()> {
         self.free_motion(self.motor_acc(theta_next, dt), dt)?;
-        self.contact_load.fill(Force::default());
-        self.contact_deepest = 0;
+        self.contact_qdd.fill(V3::zeros());
+        self.contact_acc.fill(Motion::default());
         self.contact_pending = false;
+        self.unit_at = None;
         self.h = dt;
         self.prepared = true;
         Ok(())
@@ -213,6 +214,7 @@ impl SegmentedDynamics for ArticulatedShaft {
             Motion::default(),
             motor_acc.map(|_| 0.0),
             false,
+            last,
             last,
         );
         let speed = self.links[ks].vel.w.z;

@@ -26,75 +26,66 @@ impl ArticulatedShaft {
         l.world_from_body.tr_mul(&(point - l.origin_in_world))
     }
 
-    /// Takes the step's resolved contact forces into its joint and body accelerations: one pass
-    /// for all of them (no velocity terms, base and a prescribed motor at rest).
+    /// Takes the step's resolved contact forces into its joint and body accelerations (their
+    /// accumulated responses: no pass).
     pub(super) fn apply_contact_forces(&mut self) {
         if !self.contact_pending {
             return;
         }
-        let mut pass = std::mem::take(&mut self.unit);
-        pass.u.fill(V3::zeros());
-        for (pa, load) in pass.pa.iter_mut().zip(&self.contact_load) {
-            *pa = Force {
-                n: -load.n,
-                f: -load.f,
-            };
-        }
-        let held = self.layout.prescribed.then_some(0.0);
-        let last = self.links.len() - 1;
-        self.solve(&mut pass, Motion::default(), held, false, last);
         for ((q, l), r) in self
             .free
             .qdd
             .iter_mut()
             .zip(&mut self.load_qdd)
-            .zip(&pass.qdd)
+            .zip(&self.contact_qdd)
         {
             *q += r;
             *l += r;
         }
-        for (a, r) in self.free.acc.iter_mut().zip(&pass.acc) {
+        for (a, r) in self.free.acc.iter_mut().zip(&self.contact_acc) {
             *a = a.add(r);
         }
-        self.unit = pass;
         self.contact_pending = false;
     }
 
-    /// The body acceleration of link k from the contact forces resolved so far in the step: one
-    /// pass down to the deepest link that carries one of them or k (exact: no load below it).
-    fn contact_motion(&mut self, k: usize) -> Motion {
-        let last = self.contact_deepest.max(k);
-        let mut pass = std::mem::take(&mut self.unit);
-        pass.u[..=last].fill(V3::zeros());
-        for (pa, load) in pass.pa[..=last].iter_mut().zip(&self.contact_load) {
-            *pa = Force {
-                n: -load.n,
-                f: -load.f,
-            };
-        }
+    /// The response of every link to unit forces along each of the world directions `dirs` at
+    /// link k's point `r` (its frame), into `point_units` (no velocity terms, base and a
+    /// prescribed motor at rest): the bias pass from k up (nothing below k is loaded), pass 3
+    /// down the whole chain.
+    fn unit_responses(&mut self, k: usize, r: &V3, dirs: &[V3; 2]) {
         let held = self.layout.prescribed.then_some(0.0);
-        self.solve(&mut pass, Motion::default(), held, false, last);
-        let a = pass.acc[k];
-        self.unit = pass;
-        a
+        let last = self.links.len() - 1;
+        for (i, d) in dirs.iter().enumerate() {
+            let mut pass = std::mem::take(&mut self.point_units[i]);
+            pass.pa[..=k].fill(Force::default());
+            pass.u.fill(V3::zeros());
+            let f = self.links[k].world_from_body.tr_mul(d);
+            pass.pa[k] = Force {
+                n: -r.cross(&f),
+                f: -f,
+            };
+            self.solve(&mut pass, Motion::default(), held, false, k, last);
+            self.point_units[i] = pass;
+        }
+        self.unit_at = Some((k, *r, *dirs));
     }
 }
 
 /// The articulated solver's point motion: the step's free accelerations (`begin_step`, the first
-/// pass: velocity-product terms at the step's start) and the
-/// contact forces resolved so far (one pass down to the deepest link they or the point load: exact)
-/// give the predicted velocity, a unit load at the point its response (the articulated inertias of
-/// the step, no velocity terms, base and a prescribed motor at rest; solved down to the point's
-/// link only, exact for a load there), and the resolved forces go into the step together
-/// (`apply_contact_forces`). Each contact thus sees the ones before it exactly, and every
-/// friction impulse dissipates.
+/// pass: velocity-product terms at the step's start) and the responses to the contact forces
+/// resolved so far give the predicted velocity; unit loads at the point give its response (the
+/// articulated inertias of the step, no velocity terms, base and a prescribed motor at rest; the
+/// bias pass from the point's link up, pass 3 down the whole chain); the force resolved there is
+/// the unit responses' combination, added to the step's contact responses (linear in the loads:
+/// no further pass), which `apply_contact_forces` takes into the step. Each contact thus sees the
+/// ones before it exactly, and every friction impulse dissipates.
 impl PointImpulse for ArticulatedShaft {
     fn predicted_velocity(&mut self, station: Station, point: &V3) -> V3 {
         let k = self.station_link(station);
         let r = self.local_point(k, point);
         let mut a = self.free.acc[k];
         if self.contact_pending {
-            a = a.add(&self.contact_motion(k));
+            a = a.add(&self.contact_acc[k]);
         }
         let l = &self.links[k];
         let m = Motion {
@@ -110,30 +101,19 @@ impl PointImpulse for ArticulatedShaft {
     fn velocity_per_force(&mut self, station: Station, point: &V3, dirs: &[V3; 2]) -> [V3; 2] {
         let k = self.station_link(station);
         let r = self.local_point(k, point);
-        let held = self.layout.prescribed.then_some(0.0);
-        let mut out = [V3::zeros(); 2];
-        for (i, d) in dirs.iter().enumerate() {
-            let mut pass = std::mem::take(&mut self.point_units[i]);
-            pass.pa[..=k].fill(Force::default());
-            pass.u[..=k].fill(V3::zeros());
-            let f = self.links[k].world_from_body.tr_mul(d);
-            pass.pa[k] = Force {
-                n: -r.cross(&f),
-                f: -f,
-            };
-            self.solve(&mut pass, Motion::default(), held, false, k);
-            let a = pass.acc[k];
-            out[i] = self.point_motion(
+        self.unit_responses(k, &r, dirs);
+        let h = self.h;
+        [0, 1].map(|i| {
+            let a = self.point_units[i].acc[k];
+            self.point_motion(
                 k,
                 &Motion {
-                    w: a.w * self.h,
-                    v: a.v * self.h,
+                    w: a.w * h,
+                    v: a.v * h,
                 },
                 &r,
-            );
-            self.point_units[i] = pass;
-        }
-        out
+            )
+        })
     }
 
     fn kinematic_part(&mut self, station: Station, point: &V3) -> V3 {
@@ -155,10 +135,33 @@ impl PointImpulse for ArticulatedShaft {
     fn add_force(&mut self, station: Station, point: &V3, force: &V3) {
         let k = self.station_link(station);
         let r = self.local_point(k, point);
-        let f = self.links[k].world_from_body.tr_mul(force);
-        let load = &mut self.contact_load[k];
-        *load = load.add(&Force { n: r.cross(&f), f });
-        self.contact_deepest = self.contact_deepest.max(k);
+        // The force lies in the span of the last unit responses' directions when it is at their
+        // point (`PointImpulse`); elsewhere the point's own responses first.
+        let dirs = match self.unit_at {
+            Some((link, at, dirs)) if link == k && (at - r).norm() <= 1e-12 => dirs,
+            _ => {
+                let n = force.try_normalize(0.0).unwrap_or_else(V3::x);
+                let other = n.cross(&V3::z()).try_normalize(1e-9).unwrap_or_else(V3::y);
+                let dirs = [n, other];
+                self.unit_responses(k, &r, &dirs);
+                dirs
+            }
+        };
+        let c = dirs.map(|d| force.dot(&d));
+        let [u0, u1] = &self.point_units;
+        for (((q, a), (q0, a0)), (q1, a1)) in self
+            .contact_qdd
+            .iter_mut()
+            .zip(self.contact_acc.iter_mut())
+            .zip(u0.qdd.iter().zip(&u0.acc))
+            .zip(u1.qdd.iter().zip(&u1.acc))
+        {
+            *q += q0 * c[0] + q1 * c[1];
+            *a = Motion {
+                w: a.w + a0.w * c[0] + a1.w * c[1],
+                v: a.v + a0.v * c[0] + a1.v * c[1],
+            };
+        }
         self.contact_pending = true;
     }
 }

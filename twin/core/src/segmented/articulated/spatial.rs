@@ -66,7 +66,9 @@ impl Force {
 
 /// A (possibly articulated) spatial inertia about a frame's origin, in that frame, by blocks:
 /// [n; f] = [A B; D C] [ω; v] ([kg m²], [kg m], [kg m], \[kg\]). A rigid body's is symmetric
-/// (D = Bᵀ); an articulated one need not be, and every operation here keeps D apart.
+/// (D = Bᵀ, A and C symmetric), and so is every articulated inertia the chain builds from them
+/// (sums, moves to a parent, reductions across a joint with a symmetric joint-space inertia):
+/// the moves and the spherical reduction take D as Bᵀ rather than computing it.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Inertia {
     pub(super) a: M3,
@@ -201,16 +203,23 @@ impl Placement {
     #[inline]
     pub(super) fn inertia_to_parent(&self, i: &Inertia) -> Inertia {
         let rot = |m: &M3| self.e * m * self.e.transpose();
-        let (a, b, d, c) = (rot(&i.a), rot(&i.b), rot(&i.d), rot(&i.c));
+        // Symmetric (D = Bᵀ, as every inertia the chain builds): D' = B'ᵀ.
+        let (a, b, c) = (rot(&i.a), rot(&i.b), rot(&i.c));
         let z = self.rz;
         if z == 0.0 {
-            return Inertia { a, b, d, c };
+            return Inertia {
+                a,
+                b,
+                d: b.transpose(),
+                c,
+            };
         }
         let rc = rx_mul(z, &c);
+        let b_moved = b + rc;
         Inertia {
-            a: a - mul_rx(z, &b) + rx_mul(z, &d) - mul_rx(z, &rc),
-            b: b + rc,
-            d: d - mul_rx(z, &c),
+            a: a - mul_rx(z, &b) + rx_mul(z, &b.transpose()) - mul_rx(z, &rc),
+            b: b_moved,
+            d: b_moved.transpose(),
             c,
         }
     }
