@@ -85,6 +85,7 @@ fn model_at(model: FrictionModel, n: &V3) -> FrictionModel {
 
 /// The friction law's force for a contact of normal `normal` sliding at `slip` [m/s] (tangential):
 /// −μF_N ∇ψ(slip), with `limit` = μF_N \[N\], v_s = `slip_velocity` [m/s] and the law `model`.
+#[inline]
 pub fn law_force(
     limit: f64,
     slip_velocity: f64,
@@ -92,7 +93,7 @@ pub fn law_force(
     normal: &V3,
     slip: &V3,
 ) -> V3 {
-    if model_at(model, normal) == FrictionModel::Coulomb {
+    if model == FrictionModel::Coulomb || model_at(model, normal) == FrictionModel::Coulomb {
         // Isotropic: the slip itself is the direction, no basis needed.
         return -slip * (limit / (slip.norm_squared() + slip_velocity * slip_velocity).sqrt());
     }

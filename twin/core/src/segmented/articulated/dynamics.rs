@@ -1,6 +1,7 @@
 //! The articulated solver as the run loop's `SegmentedDynamics`: state in and out, energy,
 //! dissipation, loads, the bit's exact stop and the step.
 
+use super::passes::add_load;
 use super::*;
 
 impl SegmentedDynamics for ArticulatedShaft {
@@ -221,16 +222,12 @@ impl SegmentedDynamics for ArticulatedShaft {
         let free_acc = self.free.acc[ks].w.z;
         let gain = unit.acc[ks].w.z;
         let outcome = spin_friction::resolve(friction, speed, free_acc, gain, Some(dt));
-        for ((q, l), r) in self
-            .free
-            .qdd
-            .iter_mut()
-            .zip(&mut self.load_qdd)
-            .zip(&unit.qdd)
-        {
-            *q += outcome.torque * r;
-            *l += outcome.torque * r;
-        }
+        add_load(
+            &mut self.free,
+            &mut self.load_qdd,
+            &unit.qdd,
+            outcome.torque,
+        );
         self.unit = unit;
         self.prepared = true;
         Ok(outcome)

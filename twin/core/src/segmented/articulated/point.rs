@@ -1,6 +1,7 @@
 //! The articulated solver's point motion for the velocity-level contact friction
 //! (`forces::slip_friction`).
 
+use super::passes::add_load;
 use super::{ArticulatedShaft, Force, Motion, V3};
 use crate::forces::PointImpulse;
 use crate::stations::Station;
@@ -32,16 +33,7 @@ impl ArticulatedShaft {
         if !self.contact_pending {
             return;
         }
-        for ((q, l), r) in self
-            .free
-            .qdd
-            .iter_mut()
-            .zip(&mut self.load_qdd)
-            .zip(&self.contact_qdd)
-        {
-            *q += r;
-            *l += r;
-        }
+        add_load(&mut self.free, &mut self.load_qdd, &self.contact_qdd, 1.0);
         for (a, r) in self.free.acc.iter_mut().zip(&self.contact_acc) {
             *a = a.add(r);
         }
