@@ -67,6 +67,12 @@ pub struct StationKinematics {
 }
 
 impl StationKinematics {
+    /// Whether the section is tilted (a segmented shaft's bending; the lumped shaft's never is).
+    #[inline]
+    pub fn is_tilted(&self) -> bool {
+        self.tilt[0] != 0.0 || self.tilt[1] != 0.0
+    }
+
     /// The section's unit axis in the world frame.
     pub fn axis(&self) -> Vector3<f64> {
         let [x, y] = self.tilt;

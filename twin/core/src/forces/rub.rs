@@ -385,7 +385,7 @@ impl Rub {
             k.angle,
             k.spin_rate,
         );
-        if k.tilt == [0.0; 2] {
+        if !k.is_tilted() {
             return upright;
         }
         let axis = to_glam(&k.axis());
@@ -401,7 +401,7 @@ impl Rub {
     /// (exact for an upright section); `None` when they may touch, and for a tilted section
     /// (which the full query handles).
     fn gap_if_apart(&self, k: &StationKinematics) -> Option<f64> {
-        if k.tilt != [0.0; 2] {
+        if k.is_tilted() {
             return None;
         }
         // Contact needs the (untilted) reach past `touch` from the reference point `centre`.
@@ -456,7 +456,7 @@ impl Rub {
                 .casing_far_contact(&body)
                 .map(|c| contact_force(&self.law, self.preload, &c))
         } else {
-            self.query(&body, moved.tilt != [0.0; 2], None)
+            self.query(&body, moved.is_tilted(), None)
         }
         .map(|f| (f.normal, f.slip));
         moved.map_or_else(Vector3::zeros, |(moved_normal, m)| {
@@ -486,11 +486,10 @@ impl Rub {
             };
         }
         let body = Self::body(k);
-        self.query(&body, k.tilt != [0.0; 2], loads)
-            .unwrap_or(RubForce {
-                gap: f64::INFINITY,
-                ..RubForce::default()
-            })
+        self.query(&body, k.is_tilted(), loads).unwrap_or(RubForce {
+            gap: f64::INFINITY,
+            ..RubForce::default()
+        })
     }
 
     /// The near contact of the pair's body `body` (`tilted`: a tilted section, whose casing
