@@ -554,8 +554,9 @@ fn articulated_and_rapier_solvers_agree() {
 /// √(k/J) with k = GJ/(L − a) the shaft above the disc and J = J_p plus the shaft's polar inertia
 /// (below the disc rigidly, above it a third: Rayleigh), within 0.1 % (the chain's top joint
 /// carries 2GJ/ℓ, the half segment up to the motor; `ShaftLayout::joint_torsion`). Both solvers.
-/// Implicit Euler damps it by ζ ≈ ω dt/2: the amplitude after 0.1 s within 2 % of
-/// exp(−ζ ω t).
+/// With the rig's torsion damping off, the step's torsion damper hk (`segmented::step_damping`:
+/// what an implicit spring carries) damps it by ζ ≈ ω dt/2: the amplitude after 0.1 s within 2 %
+/// of exp(−ζ ω t).
 #[test]
 fn disc_twist_rings_at_the_torsion_mode() {
     let text = "preset = \"bench\"\n[imbalance]\nmass = 0.0\n[damping]\nlateral_ratio = 0.0\ntorsional_ratio = 0.0\n\
@@ -601,8 +602,9 @@ fn disc_twist_rings_at_the_torsion_mode() {
 /// into the rock (W from the rock, axially damped to a constant), friction dropping at once from
 /// static to kinetic, no torsional damping. At the default step (1.25e-5 s, sampled at every
 /// step: 0.25 % of a stick) period and peak bit speed within 0.5 % (measured −0.12 %, −0.26 %),
-/// the stick time within 1.5 % (−1.0 %: the stop lands on a step, and implicit Euler damps the
-/// torsion by ζ = ω dt/2 = 0.26 %; at half the step the three errors are −0.06, −0.11 and
+/// the stick time within 1.5 % (−1.0 %: the stop lands on a step, and the step's torsion damper
+/// hk, with no rig damping, damps the torsion by ζ = ω dt/2 = 0.26 %; at half the step the three
+/// errors are −0.06, −0.11 and
 /// −0.4 %). While stuck the bit's speed is zero to rounding.
 #[test]
 fn segmented_bit_stick_slip_matches_the_closed_form() {
