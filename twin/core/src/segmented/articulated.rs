@@ -29,7 +29,7 @@
 //! β = c/k ≥ h/2 keeps an explicit spring stable at any ω (the step's characteristic polynomial
 //! (1 + hβω²)z² − (2 + hβω² − h²ω²)z + 1 has both roots inside the unit circle when
 //! h²ω²(1 − 2β/h) < 4). Where the rig's own damper is at least hk (the bench: β_T = C_T/K_T =
-//! 1.2e-4 s against h = 1.25e-5 s) the step carries exactly the rig's damping; below it, the
+//! 5.4e-5 s against h = 1.25e-5 s) the step carries exactly the rig's damping; below it, the
 //! difference is numerical damping, which the energy balance shows (it counts the rig's dampers
 //! only). The implicit spring −k(q + hq̇) taken before added hk to the damper at any c: on the
 //! bench in heavy rub that was 0.5 % (torsion) and 0.8 % (the axial slide, resolved at

@@ -427,6 +427,33 @@ mod tests {
         swing * Rotation3::from_axis_angle(&Unit::new_normalize(V3::z()), k.angle)
     }
 
+    /// The bench's own torsion and axial dampers exceed hk at its step (β = c/k: 5.4e-5 s and
+    /// 6.8e-5 s against h = 1.25e-5 s), so `step_damping` leaves them as they are and the step
+    /// carries exactly the rig's damping; without them it carries hk.
+    #[test]
+    fn the_benchs_step_carries_its_own_torsion_and_axial_damping() {
+        let text = "preset = \"bench\"\n[simulation]\nmodel = \"segmented\"\ndt = 1.25e-5\n";
+        let scenario = Scenario::from_toml(text, "test", "test").unwrap();
+        let spec = RunSpec::new(&scenario, Some(ModelKind::Segmented)).unwrap();
+        let h = spec.sim().dt;
+        let lay = ShaftLayout::new(spec.rig(), spec.drive(), 21).unwrap();
+        let (beta_t, beta_z) = (
+            lay.torsion_damping / lay.torsion,
+            lay.axial_damping / lay.axial,
+        );
+        println!("β_T = {beta_t:.3e} s, β_ZZ = {beta_z:.3e} s, h = {h:e} s");
+        assert!((beta_t - 5.4e-5).abs() < 1e-6 && (beta_z - 6.8e-5).abs() < 1e-6);
+        for s in 0..lay.segments {
+            let (k, c) = lay.joint_torsion(s);
+            assert_eq!(step_damping(k, c, h), c);
+            assert_eq!(step_damping(k, 0.0, h), h * k);
+        }
+        assert_eq!(
+            step_damping(lay.axial, lay.axial_damping, h),
+            lay.axial_damping
+        );
+    }
+
     /// The velocity-level friction's premise: a point of the disc's rim, at the corner of a
     /// tilted, whirling, spinning disc, ends the step with the velocity `PointImpulse` predicted
     /// for it (free motion plus the response to the force added). The material point after the
