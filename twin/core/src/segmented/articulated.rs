@@ -690,44 +690,13 @@ mod tests {
     #[test]
     fn the_work_velocity_is_the_end_rates_through_the_start_kinematics() {
         use crate::forces::PointImpulse;
-        use crate::model::RunSpec;
-        use crate::{ModelKind, Scenario};
-        let text =
-            "preset = \"bench\"\n[casing]\nclearance = 0.03\n[rub_screw]\nclearance = 0.02\n\
-                    [drive]\nprofile = \"constant\"\nspeed_rpm = 1600.0\n\
-                    [simulation]\nmodel = \"segmented\"\nduration = 0.1\ndt = 1.25e-5\n";
-        let scenario = Scenario::from_toml(text, "test", "test").unwrap();
-        let spec = RunSpec::new(&scenario, Some(ModelKind::Segmented)).unwrap();
-        let (h, omega) = (spec.sim().dt, 1600.0 * std::f64::consts::TAU / 60.0);
-        let p = spec.rig().params();
-        let (radius, half) = (p.disc.radius, 0.5 * p.disc.thickness);
+        use crate::segmented::whirl_probe;
+        let spec = whirl_probe::bench();
+        let h = spec.sim().dt;
         let layout = ShaftLayout::new(spec.rig(), spec.drive(), 21).unwrap();
         let mut shaft = ArticulatedShaft::new(layout);
-        shaft
-            .set_state(&LumpedState {
-                disc: V3::new(3e-4, 0.0, 0.0),
-                disc_velocity: V3::new(0.2, 0.0, 0.0),
-                theta_rate: omega,
-                phi_rate: omega,
-                ..LumpedState::default()
-            })
-            .unwrap();
-        let mut stations = StationSet::default();
-        let wrenches = WrenchSet::default();
         let (mut worst, mut worst_turn, mut speed) = (0.0f64, 0.0f64, 0.0f64);
-        for n in 0..2000 {
-            let next = Some(omega * (n + 1) as f64 * h);
-            shaft.kinematics(&mut stations);
-            shaft.apply(&stations, &wrenches);
-            shaft.begin_step(next, h).unwrap();
-            if n % 100 != 99 {
-                shaft.step(next, h).unwrap();
-                continue;
-            }
-            let disc = stations[Station::Disc as usize];
-            let axis = disc.axis();
-            let radial = (V3::x() - axis * axis.x).normalize();
-            let point = disc.position + radial * radius + axis * half;
+        whirl_probe::run(&spec, &mut shaft, |shaft, next, _, point, radial| {
             let k = shaft.station_link(Station::Disc);
             let r = shaft.local_point(k, &point);
             let start = shaft.clone();
@@ -750,7 +719,7 @@ mod tests {
             worst = worst.max((predicted - kinematic - actual).norm());
             worst_turn = worst_turn.max((predicted - turn - actual).norm());
             speed = speed.max(actual.norm());
-        }
+        });
         println!(
             "work velocity: {worst:.3e} m/s ({worst_turn:.3e} with the frame's turn alone) at \
              {speed:.2} m/s"

@@ -409,6 +409,68 @@ pub fn build(
     })
 }
 
+/// Test support shared by the solvers' tests: the bench shaft whirling, tilted and spinning at
+/// 1600 rpm, probed at a rim corner of its disc every 100th of 2000 steps.
+#[cfg(test)]
+pub(crate) mod whirl_probe {
+    #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+    use super::SegmentedDynamics;
+    use crate::model::RunSpec;
+    use crate::stations::{LumpedState, Station, StationKinematics, StationSet, WrenchSet};
+    use crate::{ModelKind, Scenario};
+    use nalgebra::Vector3;
+
+    /// The bench, segmented, at 1600 rpm with the casing and the screw out of reach.
+    pub(crate) fn bench() -> RunSpec {
+        let text =
+            "preset = \"bench\"\n[casing]\nclearance = 0.03\n[rub_screw]\nclearance = 0.02\n\
+                    [drive]\nprofile = \"constant\"\nspeed_rpm = 1600.0\n\
+                    [simulation]\nmodel = \"segmented\"\nduration = 0.1\ndt = 1.25e-5\n";
+        let scenario = Scenario::from_toml(text, "test", "test").unwrap();
+        RunSpec::new(&scenario, Some(ModelKind::Segmented)).unwrap()
+    }
+
+    /// Starts `shaft` (built from `spec`) offset and moving laterally at the drive's speed and
+    /// steps it; at every 100th step, after `begin_step`, calls `probe` with the step's next
+    /// angle, the disc's kinematics, the disc's rim point at the +x corner (world \[m\]) and the
+    /// disc's radial direction to it (world, unit). `probe` takes that step itself.
+    pub(crate) fn run<S: SegmentedDynamics + ?Sized>(
+        spec: &RunSpec,
+        shaft: &mut S,
+        mut probe: impl FnMut(&mut S, Option<f64>, &StationKinematics, Vector3<f64>, Vector3<f64>),
+    ) {
+        let (h, omega) = (spec.sim().dt, 1600.0 * std::f64::consts::TAU / 60.0);
+        let p = spec.rig().params();
+        let (radius, half) = (p.disc.radius, 0.5 * p.disc.thickness);
+        shaft
+            .set_state(&LumpedState {
+                disc: Vector3::new(3e-4, 0.0, 0.0),
+                disc_velocity: Vector3::new(0.2, 0.0, 0.0),
+                theta_rate: omega,
+                phi_rate: omega,
+                ..LumpedState::default()
+            })
+            .unwrap();
+        let mut stations = StationSet::default();
+        let wrenches = WrenchSet::default();
+        for n in 0..2000 {
+            let next = Some(omega * (n + 1) as f64 * h);
+            shaft.kinematics(&mut stations);
+            shaft.apply(&stations, &wrenches);
+            shaft.begin_step(next, h).unwrap();
+            if n % 100 != 99 {
+                shaft.step(next, h).unwrap();
+                continue;
+            }
+            let disc = stations[Station::Disc as usize];
+            let axis = disc.axis();
+            let radial = (Vector3::x() - axis * axis.x).normalize();
+            let point = disc.position + radial * radius + axis * half;
+            probe(shaft, next, &disc, point, radial);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
@@ -465,57 +527,32 @@ mod tests {
     /// m/s for the rapier solver, whose prediction leaves out the step's free motion.
     #[test]
     fn a_rim_point_ends_the_step_at_the_predicted_velocity() {
-        let text =
-            "preset = \"bench\"\n[casing]\nclearance = 0.03\n[rub_screw]\nclearance = 0.02\n\
-                    [drive]\nprofile = \"constant\"\nspeed_rpm = 1600.0\n\
-                    [simulation]\nmodel = \"segmented\"\nduration = 0.1\ndt = 1.25e-5\n\
-                    [simulation.initial]\nx = 3e-4\nvx = 0.2\n";
-        let scenario = Scenario::from_toml(text, "test", "test").unwrap();
-        let spec = RunSpec::new(&scenario, Some(ModelKind::Segmented)).unwrap();
-        let (h, omega) = (spec.sim().dt, 1600.0 * std::f64::consts::TAU / 60.0);
-        let p = spec.rig().params();
-        let (radius, half) = (p.disc.radius, 0.5 * p.disc.thickness);
+        let spec = whirl_probe::bench();
+        let h = spec.sim().dt;
         for solver in [SegmentedSolver::Articulated, SegmentedSolver::Rapier] {
             let mut shaft = build(solver, spec.rig(), spec.drive(), h, 21).unwrap();
-            let q0 = LumpedState {
-                disc: V3::new(3e-4, 0.0, 0.0),
-                disc_velocity: V3::new(0.2, 0.0, 0.0),
-                theta_rate: omega,
-                phi_rate: omega,
-                ..LumpedState::default()
-            };
-            shaft.set_state(&q0).unwrap();
             let mut stations = StationSet::default();
-            let wrenches = WrenchSet::default();
             let mut worst = 0.0f64;
-            for n in 0..2000 {
-                let next = Some(omega * (n + 1) as f64 * h);
-                shaft.kinematics(&mut stations);
-                shaft.apply(&stations, &wrenches);
-                shaft.begin_step(next, h).unwrap();
-                if n % 100 != 99 {
+            whirl_probe::run(
+                &spec,
+                shaft.as_mut(),
+                |shaft, next, before, point, radial| {
+                    let normal = V3::new(radial.x, radial.y, 0.0).normalize();
+                    let dirs = crate::forces::slip_friction::tangent_basis(&normal);
+                    let free = shaft.predicted_velocity(Station::Disc, &point);
+                    let per = shaft.velocity_per_force(Station::Disc, &point, &dirs);
+                    let force = dirs[0] * 40.0 - dirs[1] * 15.0;
+                    shaft.add_force(Station::Disc, &point, &force);
+                    let predicted = free + per[0] * 40.0 - per[1] * 15.0;
                     shaft.step(next, h).unwrap();
-                    continue;
-                }
-                let before = stations[Station::Disc as usize];
-                let axis = before.axis();
-                let radial = (V3::x() - axis * axis.x).normalize();
-                let point = before.position + radial * radius + axis * half;
-                let normal = V3::new(radial.x, radial.y, 0.0).normalize();
-                let dirs = crate::forces::slip_friction::tangent_basis(&normal);
-                let free = shaft.predicted_velocity(Station::Disc, &point);
-                let per = shaft.velocity_per_force(Station::Disc, &point, &dirs);
-                let force = dirs[0] * 40.0 - dirs[1] * 15.0;
-                shaft.add_force(Station::Disc, &point, &force);
-                let predicted = free + per[0] * 40.0 - per[1] * 15.0;
-                shaft.step(next, h).unwrap();
-                shaft.kinematics(&mut stations);
-                let after = stations[Station::Disc as usize];
-                let turn = rotation(&after) * rotation(&before).inverse();
-                let arm = turn * (point - before.position);
-                let actual = after.velocity + after.angular_velocity().cross(&arm);
-                worst = worst.max((actual - predicted).norm());
-            }
+                    shaft.kinematics(&mut stations);
+                    let after = stations[Station::Disc as usize];
+                    let turn = rotation(&after) * rotation(before).inverse();
+                    let arm = turn * (point - before.position);
+                    let actual = after.velocity + after.angular_velocity().cross(&arm);
+                    worst = worst.max((actual - predicted).norm());
+                },
+            );
             println!("{solver:?}: worst prediction error {worst:.3e} m/s");
             // The rapier solver's point motion is the velocity now plus the resolved forces'
             // (its free motion enters the friction one step later): first order in the step.
