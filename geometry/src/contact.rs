@@ -106,7 +106,7 @@ const RIM_GRID: usize = 36;
 
 /// The maximum over horizontal directions u(ψ) = (cos ψ, sin ψ, 0) of the radial reach of the rim
 /// circle at `t` along the axis `a` from the centre `c` (radius `radius`):
-/// f(ψ) = c_t·u + radius·√(1 − k²), c_t = c + t a, k = u·a (smooth). Returns (f, ψ) at the maximum.
+/// f(ψ) = c_t·u + radius·√(1 − k²), c_t = c + t a, k = u·a (smooth). Returns (f, u) at the maximum.
 ///
 /// Write f = ρ cos(ψ − ψ_c) + h(ψ), ρ and ψ_c the rim centre's horizontal offset and direction,
 /// h = radius·√(1 − k²). With τ = |a_xy| the tilt, |h'| ≤ H1 = radius·τ²/(2√(1 − τ²)) and
@@ -116,7 +116,7 @@ const RIM_GRID: usize = 36;
 /// method from ψ_c finds it in a few steps (a step out of the concave region falls back).
 /// Otherwise (a centred, tilted disc: up to two maxima across the tilt) a grid and bisection on
 /// the derivative find it.
-fn maximise_rim_reach(c: Vector, a: Vector, radius: f64, t: f64) -> (f64, f64) {
+fn maximise_rim_reach(c: Vector, a: Vector, radius: f64, t: f64) -> (f64, Vector) {
     let ct = c + t * a;
     let rho = ct.x.hypot(ct.y);
     let tilt2 = a.x * a.x + a.y * a.y;
@@ -125,13 +125,18 @@ fn maximise_rim_reach(c: Vector, a: Vector, radius: f64, t: f64) -> (f64, f64) {
         let h1 = radius * tilt2 / (2.0 * g);
         let h2 = radius * (tilt2 / g + tilt2 * tilt2 / (g * g * g));
         if rho > UNIMODAL_MARGIN * h1.hypot(h2) {
-            if let Some(best) = newton_rim_reach(ct, a, radius, ct.y.atan2(ct.x)) {
+            let start = Vector::new(ct.x / rho, ct.y / rho, 0.0);
+            if let Some(best) = newton_rim_reach(ct, a, radius, start) {
                 return best;
             }
         }
     }
+    let direction = |psi: f64| {
+        let (sin, cos) = psi.sin_cos();
+        Vector::new(cos, sin, 0.0)
+    };
     let value = |psi: f64| {
-        let u = Vector::new(psi.cos(), psi.sin(), 0.0);
+        let u = direction(psi);
         let k = u.dot(a);
         ct.dot(u) + radius * (1.0 - k * k).max(0.0).sqrt()
     };
@@ -172,19 +177,20 @@ fn maximise_rim_reach(c: Vector, a: Vector, radius: f64, t: f64) -> (f64, f64) {
             best = (f, psi);
         }
     }
-    best
+    (best.0, direction(best.1))
 }
 
 /// Safety factor on the single-maximum bound of `maximise_rim_reach` (rounding) \[-\].
 const UNIMODAL_MARGIN: f64 = 1.01;
 
-/// Newton's method on f'(ψ) = 0 for `maximise_rim_reach`'s f, from `psi` near the maximum; `None`
-/// when it leaves the concave region or does not converge in 12 steps.
-fn newton_rim_reach(ct: Vector, a: Vector, radius: f64, mut psi: f64) -> Option<(f64, f64)> {
+/// Newton's method on f'(ψ) = 0 for `maximise_rim_reach`'s f, from the direction `u` near the
+/// maximum; `None` when it leaves the concave region or does not converge in 12 steps. It works
+/// on the direction itself, u ← (u + s u')/√(1 + s²) for the Newton step s (a turn by atan s,
+/// which is s to third order: the convergence stays quadratic), so no step takes a sine,
+/// cosine or arctangent.
+fn newton_rim_reach(ct: Vector, a: Vector, radius: f64, mut u: Vector) -> Option<(f64, Vector)> {
     for _ in 0..12 {
-        let (sin, cos) = psi.sin_cos();
-        let u = Vector::new(cos, sin, 0.0);
-        let du = Vector::new(-sin, cos, 0.0);
+        let du = Vector::new(-u.y, u.x, 0.0);
         let (k, dk) = (u.dot(a), du.dot(a));
         let g = (1.0 - k * k).max(f64::MIN_POSITIVE).sqrt();
         // g = √(1 − k²), k'' = −k: g' = −k k'/g, g'' = (k² − k'²)/g − k² k'²/g³.
@@ -194,12 +200,11 @@ fn newton_rim_reach(ct: Vector, a: Vector, radius: f64, mut psi: f64) -> Option<
             return None;
         }
         let step = -d1 / d2;
-        psi += step;
-        if step.abs() <= 1e-15 * (1.0 + psi.abs()) {
-            let (sin, cos) = psi.sin_cos();
-            let k = cos * a.x + sin * a.y;
-            let f = ct.x * cos + ct.y * sin + radius * (1.0 - k * k).max(0.0).sqrt();
-            return Some((f, psi));
+        u = (u + du * step) / (1.0 + step * step).sqrt();
+        if step.abs() <= 4e-15 {
+            let k = u.dot(a);
+            let f = ct.x * u.x + ct.y * u.y + radius * (1.0 - k * k).max(0.0).sqrt();
+            return Some((f, u));
         }
     }
     None
@@ -238,8 +243,7 @@ impl RigGeometry {
         }
         let (radius, half) = (self.disc.radius, self.disc.half_height);
         let rim = |side: f64| {
-            let (_, psi) = maximise_rim_reach(centre, axis, radius, side * half);
-            let u = Vector::new(psi.cos(), psi.sin(), 0.0);
+            let (_, u) = maximise_rim_reach(centre, axis, radius, side * half);
             let radial = u - axis * u.dot(axis);
             let point = centre + radial.normalize() * radius + axis * (side * half);
             ((point.z - d.disc_height).abs() <= 0.5 * d.casing_length)
@@ -259,15 +263,14 @@ impl RigGeometry {
             return centre + radial.normalize() * radius;
         }
         let half = self.disc.half_height;
-        let mut best = (f64::NEG_INFINITY, 0.0, 1.0);
+        let mut best = (f64::NEG_INFINITY, Vector::X, 1.0);
         for side in [1.0, -1.0] {
-            let (value, psi) = maximise_rim_reach(centre, axis, radius, side * half);
+            let (value, u) = maximise_rim_reach(centre, axis, radius, side * half);
             if value > best.0 {
-                best = (value, psi, side);
+                best = (value, u, side);
             }
         }
-        let (_, psi, side) = best;
-        let u = Vector::new(psi.cos(), psi.sin(), 0.0);
+        let (_, u, side) = best;
         let radial = u - axis * u.dot(axis);
         centre + radial.normalize() * radius + axis * (side * half)
     }
@@ -497,9 +500,14 @@ mod tests {
                 (1.0 - tilt * tilt).sqrt(),
             );
             let (radius, t) = (0.0375, side * 0.0175);
-            let (f, psi) = maximise_rim_reach(c, a, radius, t);
+            let (f, u) = maximise_rim_reach(c, a, radius, t);
             let reference = scan(c, a, radius, t);
-            prop_assert!((f - reference).abs() <= 1e-15, "{f} vs {reference} (ψ = {psi})");
+            prop_assert!((f - reference).abs() <= 1e-15, "{f} vs {reference} (u = {u})");
+            // The direction is unit and horizontal, and gives the reach it reports.
+            let k = u.dot(a);
+            let at_u = (c + t * a).dot(u) + radius * (1.0 - k * k).max(0.0).sqrt();
+            prop_assert!((u.length() - 1.0).abs() <= 1e-15 && u.z == 0.0, "{u}");
+            prop_assert!((at_u - f).abs() <= 1e-15, "{at_u} vs {f}");
         }
     }
 }
