@@ -2,6 +2,7 @@
 
 use crate::forces::{RubForce, RubPair};
 use crate::stations::LumpedState;
+use nalgebra::Vector3;
 
 /// A sample in contact: where, and the force on the moving body.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -65,17 +66,18 @@ impl RubSignals {
         self.events.len() as f64 / self.normal_force.len() as f64
     }
 
-    fn push(&mut self, f: &RubForce) {
+    /// One sample of the contact `f` with the friction `friction` the dynamics applied to it \[N\].
+    fn push(&mut self, f: &RubForce, friction: &Vector3<f64>) {
         let sample = self.gap.len();
         self.gap.push(f.gap);
         self.normal_force.push(f.normal_force);
         self.penetration.push(f.penetration);
         if f.in_contact() {
-            self.friction_force.push(f.friction.norm());
+            self.friction_force.push(friction.norm());
             self.events.push(ContactEvent {
                 sample,
                 point: f.point.into(),
-                force: f.force.into(),
+                force: (f.normal_load + friction).into(),
             });
         } else {
             self.friction_force.push(0.0);
@@ -319,12 +321,13 @@ impl Signals {
         (span(&self.drive_work), span(&self.dissipated))
     }
 
-    /// Appends the rub pairs' contact forces of the latest sample.
-    pub fn push_rubs(&mut self, rubs: impl IntoIterator<Item = (RubPair, RubForce)>) {
-        for (pair, f) in rubs {
+    /// Appends the rub pairs' contacts of the latest sample, each with the friction the dynamics
+    /// applied to it \[N\].
+    pub fn push_rubs(&mut self, rubs: impl IntoIterator<Item = (RubPair, RubForce, Vector3<f64>)>) {
+        for (pair, f, friction) in rubs {
             match pair {
-                RubPair::Casing => self.casing.push(&f),
-                RubPair::RubScrew => self.rub_screw.push(&f),
+                RubPair::Casing => self.casing.push(&f, &friction),
+                RubPair::RubScrew => self.rub_screw.push(&f, &friction),
             }
         }
     }

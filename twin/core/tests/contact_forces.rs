@@ -87,20 +87,17 @@ fn contact_force_matches_the_golden_vectors() {
         let scale = 1.0 + fn_expected.abs();
         let tol = 1e-12 * scale;
         let df = (f.normal_force - fn_expected).abs();
-        let dfr = (Vector::new(f.friction.x, f.friction.y, f.friction.z) - friction).length();
+        let fr = f.law_friction(&law);
+        let dfr = (Vector::new(fr.x, fr.y, fr.z) - friction).length();
         worst = worst.max(df / scale).max(dfr / scale);
         assert!(df <= tol, "{id}: F_N {} vs {fn_expected}", f.normal_force);
+        assert!(dfr <= tol, "{id}: friction {fr:?} vs {friction:?}");
+        // The normal force's vector and the penetration follow.
+        let expected_load = -c.normal * fn_expected;
+        let load = Vector::new(f.normal_load.x, f.normal_load.y, f.normal_load.z);
         assert!(
-            dfr <= tol,
-            "{id}: friction {:?} vs {friction:?}",
-            f.friction
-        );
-        // The total force and the penetration follow.
-        let total = -c.normal * fn_expected + friction;
-        let ft = Vector::new(f.force.x, f.force.y, f.force.z);
-        assert!(
-            (ft - total).length() <= 2.0 * tol,
-            "{id}: force {ft:?} vs {total:?}"
+            (load - expected_load).length() <= 2.0 * tol,
+            "{id}: normal load {load:?} vs {expected_load:?}"
         );
         assert_eq!(f.penetration, (preload - c.gap).max(0.0), "{id}");
         assert_eq!(f.gap, c.gap);
@@ -171,10 +168,11 @@ proptest! {
         paper in any::<bool>(), preload in 0.0..1e-5f64, beyond in 1e-15..1e-2f64,
         phi in 0.0..std::f64::consts::TAU, el in -1.5..1.5f64, v in velocity(),
     ) {
-        let f = contact_force(&law(k, mu, c, vs, paper), preload, &contact(preload + beyond, normal(false, phi, el), v));
+        let law = law(k, mu, c, vs, paper);
+        let f = contact_force(&law, preload, &contact(preload + beyond, normal(false, phi, el), v));
         prop_assert_eq!(f.normal_force, 0.0);
-        prop_assert_eq!(f.friction.norm(), 0.0);
-        prop_assert_eq!(f.force.norm(), 0.0);
+        prop_assert_eq!(f.law_friction(&law).norm(), 0.0);
+        prop_assert_eq!(f.normal_load.norm(), 0.0);
         prop_assert!(!f.in_contact());
     }
 
@@ -188,12 +186,14 @@ proptest! {
         phi in 0.0..std::f64::consts::TAU, el in -1.5..1.5f64, v in velocity(),
     ) {
         let n = normal(false, phi, el);
-        let undamped = contact_force(&law(k, mu, 0.0, vs, paper), preload, &contact(preload - eps, n, v));
+        let (bare, rough) = (law(k, mu, 0.0, vs, paper), law(k, mu, c, vs, paper));
+        let undamped = contact_force(&bare, preload, &contact(preload - eps, n, v));
+        let total = |f: &twin::forces::RubForce, law| (f.normal_load + f.law_friction(law)).norm();
         let bound = (1.0 + 2f64.sqrt() * mu) * k * eps * (1.0 + 1e-12);
-        prop_assert!(undamped.force.norm() <= bound, "{} > {bound}", undamped.force.norm());
+        prop_assert!(total(&undamped, &bare) <= bound, "{} > {bound}", total(&undamped, &bare));
         prop_assert!((undamped.normal_force - k * (preload - (preload - eps))).abs() <= 1e-9 * k * eps + 1e-300);
-        let damped = contact_force(&law(k, mu, c, vs, paper), preload, &contact(preload - eps, n, v));
-        prop_assert!(damped.force.norm() <= 2.0 * bound, "{} > {}", damped.force.norm(), 2.0 * bound);
+        let damped = contact_force(&rough, preload, &contact(preload - eps, n, v));
+        prop_assert!(total(&damped, &rough) <= 2.0 * bound, "{} > {}", total(&damped, &rough), 2.0 * bound);
         prop_assert!(damped.normal_force >= 0.0);
     }
 
@@ -206,8 +206,10 @@ proptest! {
         phi in 0.0..std::f64::consts::TAU, el in -1.5..1.5f64, v in velocity(),
     ) {
         let n = normal(horizontal, phi, el);
-        let f = contact_force(&law(k, mu, c, vs, paper), 0.0, &contact(-pen, n, v));
-        let fr = Vector::new(f.friction.x, f.friction.y, f.friction.z);
+        let law = law(k, mu, c, vs, paper);
+        let f = contact_force(&law, 0.0, &contact(-pen, n, v));
+        let fr = f.law_friction(&law);
+        let fr = Vector::new(fr.x, fr.y, fr.z);
         let vel = Vector::new(v[0], v[1], v[2]);
         let scale = fr.length() * vel.length();
         prop_assert!(fr.dot(vel) <= 1e-12 * scale, "friction {fr:?} · v {vel:?} = {}", fr.dot(vel));
@@ -220,11 +222,13 @@ proptest! {
         paper in any::<bool>(), pen in 0.0..1e-3f64,
         phi in 0.0..std::f64::consts::TAU, el in -1.5..1.5f64, v in velocity(),
     ) {
-        let f = contact_force(&law(k, mu, c, vs, paper), 0.0, &contact(-pen, normal(false, phi, el), v));
+        let law = law(k, mu, c, vs, paper);
+        let f = contact_force(&law, 0.0, &contact(-pen, normal(false, phi, el), v));
+        let friction = f.law_friction(&law).norm();
         let limit = if paper { 2f64.sqrt() } else { 1.0 } * mu * f.normal_force;
-        prop_assert!(f.friction.norm() <= limit * (1.0 + 1e-12), "{} > {limit}", f.friction.norm());
+        prop_assert!(friction <= limit * (1.0 + 1e-12), "{} > {limit}", friction);
         if !paper && f.slip.norm() > 1e3 * vs {
-            prop_assert!(f.friction.norm() >= mu * f.normal_force * (1.0 - 1e-6));
+            prop_assert!(friction >= mu * f.normal_force * (1.0 - 1e-6));
         }
     }
 }

@@ -88,7 +88,7 @@ impl BitRock {
                 ((p.weight + w1).max(0.0), 0.0, Vector3::zeros())
             }
             WeightModel::Rock => match self.rock_force(bit) {
-                Some(f) => (f.normal_force, f.penetration, f.force),
+                Some(f) => (f.normal_force, f.penetration, f.normal_load),
                 None => (0.0, 0.0, Vector3::zeros()),
             },
         };
@@ -159,9 +159,7 @@ impl ForceElement for BitRock {
         let c = self.contact(t, stations);
         let bit = &stations[Station::Bit as usize];
         let rock = match self.params.weight_model {
-            WeightModel::Rock => self
-                .rock_force(bit)
-                .map_or(0.0, |f| f.damping_dissipation()),
+            WeightModel::Rock => self.rock_force(bit).map_or(0.0, |f| f.damping_power),
             _ => 0.0,
         };
         rock - c.viscous_torque * bit.spin_rate

@@ -69,7 +69,8 @@ impl RubPair {
     }
 }
 
-/// One contact's forces, in the world frame.
+/// One contact's normal force and kinematics, in the world frame. Its friction is resolved by
+/// the dynamics (`RubForce::slip_friction`, `slip_friction::resolve`), not part of it.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RubForce {
     /// Signed gap \[m\].
@@ -78,20 +79,19 @@ pub struct RubForce {
     pub penetration: f64,
     /// F_N ≥ 0 \[N\].
     pub normal_force: f64,
-    /// Friction force vector on the moving body \[N\].
-    pub friction: Vector3<f64>,
-    /// Total force on the moving body (−F_N n + friction) \[N\].
-    pub force: Vector3<f64>,
+    /// The normal force on the moving body \[N\]: −F_N n at a point contact; a tilted disc's
+    /// line contact puts its share on each rim, along each rim's normal (`RimLoads`), and this
+    /// is their sum.
+    pub normal_load: Vector3<f64>,
     /// Contact point \[m\].
     pub point: Vector3<f64>,
     /// Sliding velocity at the contact point [m/s].
     pub slip: Vector3<f64>,
     /// Contact normal, unit, from the moving body towards the obstacle \[-\].
     pub normal: Vector3<f64>,
-    /// Approach speed along the normal, v·n [m/s].
-    pub approach: f64,
-    /// The elastic part of F_N \[N\] (the rest is the contact's damping).
-    pub elastic: f64,
+    /// Power the contact's normal damping dissipates \[W\] (≥ 0): the part of F_N above the
+    /// elastic one times the approach speed v·n.
+    pub damping_power: f64,
     /// Elastic energy stored in the contact \[J\].
     pub stored: f64,
 }
@@ -112,13 +112,19 @@ impl RubForce {
         self.normal_force > 0.0
     }
 
-    /// Power the contact's normal damping dissipates \[W\] (≥ 0): the part of F_N above the
-    /// elastic one times the approach speed.
-    pub fn damping_dissipation(&self) -> f64 {
-        if self.in_contact() {
-            (self.normal_force - self.elastic) * self.approach
+    /// The law's friction at the present slip, on the moving body \[N\] (what continuous time
+    /// applies; zero apart or frictionless): −μF_N ∇ψ(slip) (`slip_friction::law_force`).
+    pub fn law_friction(&self, law: &ContactParams) -> Vector3<f64> {
+        if self.in_contact() && law.friction > 0.0 {
+            law_force(
+                law.friction * self.normal_force,
+                law.slip_velocity,
+                law.friction_model,
+                &self.normal,
+                &self.slip,
+            )
         } else {
-            0.0
+            Vector3::zeros()
         }
     }
 
@@ -170,41 +176,21 @@ pub fn contact_force(law: &ContactParams, preload: f64, c: &Contact) -> RubForce
     } else {
         0.0
     };
-    let slip = v - n * approach;
-    let friction = friction_now(law, normal_force, &n, &slip);
+    let elastic = law.stiffness * penetration;
     RubForce {
         gap: c.gap,
         penetration,
         normal_force,
-        friction,
-        force: -n * normal_force + friction,
+        normal_load: -n * normal_force,
         point,
-        slip,
+        slip: v - n * approach,
         normal: n,
-        approach,
-        elastic: law.stiffness * penetration,
-        stored: 0.5 * law.stiffness * penetration * penetration,
-    }
-}
-
-/// The law's friction at the present slip `slip` \[m/s\] (what continuous time applies) for a
-/// normal force `normal_force` \[N\] along `n` \[N\].
-fn friction_now(
-    law: &ContactParams,
-    normal_force: f64,
-    n: &Vector3<f64>,
-    slip: &Vector3<f64>,
-) -> Vector3<f64> {
-    if normal_force > 0.0 && law.friction > 0.0 {
-        law_force(
-            law.friction * normal_force,
-            law.slip_velocity,
-            law.friction_model,
-            n,
-            slip,
-        )
-    } else {
-        Vector3::zeros()
+        damping_power: if normal_force > 0.0 {
+            (normal_force - elastic) * approach
+        } else {
+            0.0
+        },
+        stored: 0.5 * elastic * penetration,
     }
 }
 
@@ -267,7 +253,6 @@ pub fn line_contact_force(
             point: points[deeper],
             normal: n,
             slip: v - n * v.dot(&n),
-            approach: v.dot(&n),
             ..RubForce::default()
         };
         return (
@@ -295,19 +280,15 @@ pub fn line_contact_force(
     let normal_force = elastic + (law.damping * approach).clamp(-elastic, elastic);
     let scale = normal_force / elastic;
     let forces = [0, 1].map(|i| -normals[i] * (law.stiffness * shares[i] * scale));
-    let slip = v - n * approach;
-    let friction = friction_now(law, normal_force, &n, &slip);
     let f = RubForce {
         gap,
         penetration: p[0].max(p[1]).max(0.0),
         normal_force,
-        friction,
-        force: forces[0] + forces[1] + friction,
+        normal_load: forces[0] + forces[1],
         point,
-        slip,
+        slip: v - n * approach,
         normal: n,
-        approach,
-        elastic,
+        damping_power: (normal_force - elastic) * approach,
         stored: law.stiffness * stored,
     };
     (f, RimLoads { points, forces })
@@ -374,24 +355,24 @@ impl Rub {
         self.pair
     }
 
-    /// The station's body: spinning about z, tilted onto the section's axis when it is tilted
-    /// (the segmented shaft), with the section's whole angular velocity (its spin about that
-    /// axis and its tilting rate: the rim of a rocking disc slides axially at the tilting rate
-    /// times its radius).
+    /// The station's body: upright, or tilted onto the section's axis when it is tilted (the
+    /// segmented shaft), with the section's whole angular velocity (its spin about that axis and
+    /// its tilting rate: the rim of a rocking disc slides axially at the tilting rate times its
+    /// radius). Both pairs' shapes (the disc, the shaft's section) are round about the body's
+    /// axis, so its orientation leaves out the spin angle: the contact is the same at any.
     fn body(k: &StationKinematics) -> BodyState {
-        let upright = BodyState::spinning(
-            to_glam(&k.position),
-            to_glam(&k.velocity),
-            k.angle,
-            k.spin_rate,
-        );
+        let upright = BodyState {
+            position: to_glam(&k.position),
+            rotation: parry3d_f64::math::Rotation::IDENTITY,
+            velocity: to_glam(&k.velocity),
+            angular_velocity: GVector::new(0.0, 0.0, k.spin_rate),
+        };
         if !k.is_tilted() {
             return upright;
         }
         let axis = to_glam(&k.axis());
         BodyState {
-            rotation: parry3d_f64::math::Rotation::from_rotation_arc(GVector::Z, axis)
-                * upright.rotation,
+            rotation: parry3d_f64::math::Rotation::from_rotation_arc(GVector::Z, axis),
             angular_velocity: to_glam(&k.angular_velocity()),
             ..upright
         }
@@ -485,6 +466,13 @@ impl Rub {
                 ..RubForce::default()
             };
         }
+        self.reachable(k, loads)
+    }
+
+    /// [`Rub::contact`] once the quick test could not rule the contact out: apart from it (not
+    /// inlined) the quick test stays a few instructions.
+    #[inline(never)]
+    fn reachable(&self, k: &StationKinematics, loads: Option<&mut Option<RimLoads>>) -> RubForce {
         let body = Self::body(k);
         self.query(&body, k.is_tilted(), loads).unwrap_or(RubForce {
             gap: f64::INFINITY,
@@ -495,7 +483,6 @@ impl Rub {
     /// The near contact of the pair's body `body` (`tilted`: a tilted section, whose casing
     /// contact is a face line, which also says in `loads` where it puts its normal force);
     /// `None` out of reach.
-    #[inline(always)]
     fn query(
         &self,
         body: &BodyState,
@@ -571,7 +558,7 @@ impl ForceElement for Rub {
         }
         std::iter::once(self.evaluate(stations))
             .chain(self.evaluate_far(stations))
-            .map(|f| f.damping_dissipation())
+            .map(|f| f.damping_power)
             .sum()
     }
 
@@ -582,14 +569,13 @@ impl ForceElement for Rub {
             .sum()
     }
 
-    /// The pair's contact for the recording: the near contact, with the far one's normal force,
-    /// friction and force added when a prestressed ring touches on both sides.
+    /// The pair's contact for the recording: the near contact, with the far one's normal force
+    /// added when a prestressed ring touches on both sides.
     fn observe(&self, _t: f64, stations: &StationSet, _: &[f64], out: &mut Observation) {
         let mut f = self.evaluate(stations);
         if let Some(far) = self.evaluate_far(stations) {
             f.normal_force += far.normal_force;
-            f.friction += far.friction;
-            f.force += far.force;
+            f.normal_load += far.normal_load;
         }
         out.rubs.push((self.pair, f));
     }
@@ -637,7 +623,7 @@ mod tests {
         println!("slip circumferential {along:.5} m/s, axial {axial:.5} m/s");
         assert!((along / (spin * radius) - 1.0).abs() < 0.02, "{along}");
         assert!((axial / (-rock * radius) - 1.0).abs() < 0.02, "{axial}");
-        assert!(f.friction.dot(&f.slip) < 0.0);
+        assert!(f.law_friction(&p.casing.contact).dot(&f.slip) < 0.0);
     }
 
     /// The line contact's shares and energy against a fine midpoint quadrature of

@@ -148,18 +148,15 @@ pub(crate) fn push_sample(signals: &mut Signals, rig: &RigModel, buffers: &LoopS
     let mut rub_torque = 0.0;
     let observed = &buffers.observation;
     for &(pair, f) in &observed.rubs {
-        let mut f = f;
         // The friction the dynamics applied, each contact's force at its own point.
         let origin = stations[pair.station() as usize].position;
-        let normal = f.force - f.friction;
-        f.friction = Vector3::zeros();
-        rub_torque -= (f.point - origin).cross(&normal).z;
+        rub_torque -= (f.point - origin).cross(&f.normal_load).z;
+        let mut friction = Vector3::zeros();
         for o in slips.iter().filter(|o| o.contact.pair == pair) {
-            f.friction += o.force;
+            friction += o.force;
             rub_torque -= (o.contact.point - origin).cross(&o.force).z;
         }
-        f.force = normal + f.friction;
-        signals.push_rubs([(pair, f)]);
+        signals.push_rubs([(pair, f, friction)]);
     }
     if let Some(modes) = &observed.slosh {
         signals.push_slosh(modes);
