@@ -67,6 +67,7 @@ mod dynamics;
 mod passes;
 mod point;
 mod spatial;
+mod units;
 
 use super::{step_damping, JointStart, SegmentedDynamics, ShaftLayout};
 use crate::error::{AssemblyError, Result};
@@ -78,7 +79,10 @@ type V3 = Vector3<f64>;
 type M3 = Matrix3<f64>;
 
 use passes::Pass;
-use spatial::{right_jacobian_inverse_t_mul, Force, Inertia, Motion, Placement};
+use spatial::{
+    quaternion_from_rotation_vector, right_jacobian_inverse_t_mul, rotation_vector_from_quaternion,
+    Force, Inertia, Motion, Placement,
+};
 
 /// One body of the chain and its per-step quantities.
 #[derive(Clone, Copy, Debug)]
@@ -181,7 +185,7 @@ pub struct ArticulatedShaft {
     unit: Pass,
     /// The responses to unit forces at a point (`PointImpulse::velocity_per_force`, solved down
     /// to the point's link only).
-    point_units: [Pass; 2],
+    point_units: units::UnitPair,
     /// The joint and body accelerations of the contact forces resolved so far in the step (the
     /// sums of their unit responses), which the next contacts' predictions see and
     /// `apply_contact_forces` takes into the step; whether there are any.
@@ -207,6 +211,10 @@ pub struct ArticulatedShaft {
     /// start, body frame: the part of the first pass's spatial accelerations that the joint
     /// accelerations do not give.
     velocity_product: Vec<Motion>,
+    /// Each joint's own force in the step (springs at the start's positions, dampers on the
+    /// start's rates), by link: \[N m\] for the segments' and the motor's, \[N\] for the slide's
+    /// and the lateral joint's (`joint_forces`).
+    joint_force: Vec<V3>,
     /// The prepared step \[s\].
     h: f64,
     /// Whether `free` already holds this step's accelerations (`begin_step`).
@@ -336,7 +344,7 @@ impl ArticulatedShaft {
             slide_solve: AxisSolve::default(),
             free: Pass::new(n + TOP),
             unit: Pass::new(n + TOP),
-            point_units: [Pass::new(n + TOP), Pass::new(n + TOP)],
+            point_units: units::UnitPair::new(n + TOP),
             contact_qdd: vec![V3::zeros(); n + TOP],
             contact_acc: vec![Motion::default(); n + TOP],
             contact_pending: false,
@@ -344,6 +352,7 @@ impl ArticulatedShaft {
             step_drive_work: None,
             load_qdd: vec![V3::zeros(); n + TOP],
             velocity_product: vec![Motion::default(); n + TOP],
+            joint_force: vec![V3::zeros(); n + TOP],
             h: 0.0,
             prepared: false,
             layout,
@@ -372,7 +381,7 @@ impl ArticulatedShaft {
         let mut parent_vel = Motion::default();
         let mut twist = 0.0;
         for s in (0..self.layout.segments).rev() {
-            let log = self.joint_rotation[s].scaled_axis();
+            let log = rotation_vector_from_quaternion(&self.joint_rotation[s]);
             twist += log.z;
             self.joint_log[s] = log;
             self.twist_above[s] = twist;
@@ -489,12 +498,14 @@ impl ArticulatedShaft {
     /// `mass` \[kg\] centred there, and the upward m_a g that holds a weightless added mass `added`
     /// \[kg\] there.
     fn hold(&mut self, k: usize, local: V3, mass: f64, added: f64) {
-        let l = &self.links[k];
-        let point = l.origin_in_world + l.world_from_body * local;
+        let (alpha, g) = (self.layout.lateral_alpha, self.layout.gravity);
+        let l = &mut self.links[k];
         let v = l.world_from_body * (l.vel.v + l.vel.w.cross(&local));
-        let force = -self.layout.lateral_alpha * mass * V3::new(v.x, v.y, 0.0)
-            + V3::new(0.0, 0.0, added * self.layout.gravity);
-        self.push_world(k, &point, &force, &V3::zeros());
+        let force = V3::new(-alpha * mass * v.x, -alpha * mass * v.y, added * g);
+        // In the link's frame, about its origin: the force at `local`.
+        let f = l.world_from_body.tr_mul(&force);
+        l.ext.n += local.cross(&f);
+        l.ext.f += f;
     }
 
     /// Where the disc's centre of mass (with its imbalance) is on its link \[m\].
@@ -540,7 +551,7 @@ impl ArticulatedShaft {
             self.joint_rate[s] += h * self.free.qdd[k];
             let w = self.joint_rate[s];
             let q = &mut self.joint_rotation[s];
-            *q *= UnitQuaternion::from_scaled_axis(h * w);
+            *q *= quaternion_from_rotation_vector(&(h * w));
             q.renormalize_fast();
         }
         self.forward();
@@ -628,20 +639,28 @@ mod tests {
         assert!((mc.dot(&f) - m.dot(&fp)).abs() <= 1e-15 * m.dot(&fp).abs().max(1.0));
     }
 
-    /// A spherical joint's reduction leaves no angular stiffness (a spherical joint transmits only
-    /// force): without implicit terms, I^a maps any pure rotation about the joint to zero force.
+    /// A spherical joint's reduction against its 6×6 definition I^A − U D_j⁻¹ Uᵀ (U = I^A S,
+    /// S = [1; 0], D_j = Sᵀ I^A S + Δ) with implicit dampers Δ: measured 1.0e-17 of |I^A|.
+    /// Without them it leaves no angular stiffness (a spherical joint transmits only force): I^a
+    /// maps any pure rotation about the joint to zero force.
     #[test]
-    fn spherical_reduction_transmits_force_only() {
+    fn spherical_reduction_is_its_definition_and_transmits_force_only() {
         let (body, _) = sample();
-        let d_inv = body.a.try_inverse().unwrap_or_else(M3::zeros);
-        let reduced = reduce_spherical(
-            &body,
-            &SphericalSolve {
-                d_inv,
-                ua: body.a,
-                ud: body.d,
-            },
-        );
+        let full = inertia6(&body);
+        let mut s6 = nalgebra::Matrix6x3::zeros();
+        s6.fixed_view_mut::<3, 3>(0, 0).copy_from(&M3::identity());
+        for implicit in [V3::new(2e-5, 2e-5, 5e-5), V3::zeros()] {
+            let d = body.a + M3::from_diagonal(&implicit);
+            let d_inv = d.try_inverse().unwrap();
+            let u = full * s6;
+            let expected = full - u * d_inv * u.transpose();
+            let got = inertia6(&reduce_spherical(&body, &d_inv, &implicit));
+            let error = (got - expected).norm() / full.norm();
+            println!("Δ = {implicit:?}: {error:.2e}");
+            assert!(error < 1e-16, "{error}");
+        }
+        let d_inv = body.a.try_inverse().unwrap();
+        let reduced = reduce_spherical(&body, &d_inv, &V3::zeros());
         let f = reduced.mul(&Motion {
             w: V3::new(1.0, -2.0, 0.5),
             v: V3::zeros(),
@@ -653,6 +672,33 @@ mod tests {
             v: V3::new(1.0, 0.0, 0.0),
         });
         assert!(f.f.x > 0.0 && f.f.x < 1.3);
+    }
+
+    /// The series exponential and logarithm of SO(3) against nalgebra's closed forms, on both
+    /// sides of their switch (|θ| = 1e-3) and at a step's turn (2e-3 rad) and a bending
+    /// rotation (1e-5 rad): measured within 3.1e-20 (quaternion) and 2.5e-16 relative (rotation
+    /// vector, also from −q).
+    #[test]
+    fn the_small_angle_exponential_and_logarithm_are_the_closed_forms() {
+        let (mut worst_q, mut worst_log) = (0.0f64, 0.0f64);
+        for scale in [1e-9, 1e-5, 4e-4, 9.9e-4, 1.01e-3, 2e-3, 0.3] {
+            for dir in [V3::new(0.3, -0.8, 0.5), V3::new(-0.1, 0.05, -0.99), V3::z()] {
+                let theta = dir.normalize() * scale;
+                let q = super::spatial::quaternion_from_rotation_vector(&theta);
+                let exact = UnitQuaternion::from_scaled_axis(theta);
+                worst_q = worst_q.max((q.coords - exact.coords).norm());
+                let back = super::spatial::rotation_vector_from_quaternion(&exact);
+                worst_log = worst_log.max((back - theta).norm() / scale);
+                let flipped = UnitQuaternion::new_unchecked(-exact.into_inner());
+                let back = super::spatial::rotation_vector_from_quaternion(&flipped);
+                worst_log = worst_log.max((back - theta).norm() / scale);
+            }
+        }
+        println!("exp {worst_q:.2e}, log {worst_log:.2e} relative");
+        assert!(
+            worst_q < 3e-19 && worst_log < 2.5e-15,
+            "{worst_q} {worst_log}"
+        );
     }
 
     /// J_r⁻ᵀ(θ): for a joint at the rotation vector θ turning at the body rate ω,

@@ -209,15 +209,7 @@ impl SegmentedDynamics for ArticulatedShaft {
         unit.pa.fill(Force::default());
         unit.u.fill(V3::zeros());
         unit.pa[ks].n = -V3::z();
-        let last = self.links.len() - 1;
-        self.solve(
-            &mut unit,
-            Motion::default(),
-            motor_acc.map(|_| 0.0),
-            false,
-            last,
-            last,
-        );
+        self.solve(&mut unit, Motion::default(), motor_acc.map(|_| 0.0), false);
         let speed = self.links[ks].vel.w.z;
         let free_acc = self.free.acc[ks].w.z;
         let gain = unit.acc[ks].w.z;

@@ -77,15 +77,13 @@ impl ArticulatedShaft {
                     };
                     let (k_t, c_t) = lay.joint_torsion(s);
                     let (ua, ud) = (l.ia.a, l.ia.d);
-                    let mut d = ua;
-                    d[(0, 0)] += h * c_b;
-                    d[(1, 1)] += h * c_b;
-                    d[(2, 2)] += h * step_damping(k_t, c_t, h);
+                    let implicit = V3::new(h * c_b, h * c_b, h * step_damping(k_t, c_t, h));
+                    let d = ua + M3::from_diagonal(&implicit);
                     let d_inv = d
                         .try_inverse()
                         .ok_or(AssemblyError::SingularSegment { segment: s })?;
                     self.spherical[k] = SphericalSolve { d_inv, ua, ud };
-                    reduce_spherical(&l.ia, &self.spherical[k])
+                    reduce_spherical(&l.ia, &d_inv, &implicit)
                 }
             };
             l.reduced = reduced;
@@ -96,16 +94,13 @@ impl ArticulatedShaft {
         Ok(())
     }
 
-    /// The joints' own forces (springs and dampers; the implicit dampers as −c q̇ on the start's rate) into `pass.u`,
-    /// the bodies' bias forces v ×* I v − f_ext into `pass.pa`.
-    fn load_free(&self, pass: &mut Pass, h: f64) {
+    /// The joints' own forces of the step into `joint_force`: the springs at the start's
+    /// positions and the dampers on the start's rates (the implicit ones as −c q̇), which both
+    /// velocity passes take.
+    fn joint_forces(&mut self, h: f64) {
         let lay = &self.layout;
-        for (k, l) in self.links.iter().enumerate() {
-            pass.pa[k] = l.vel.cross_force(&l.inertia.mul(&l.vel)).add(&Force {
-                n: -l.ext.n,
-                f: -l.ext.f,
-            });
-            pass.u[k] = match k {
+        for k in 0..self.links.len() {
+            self.joint_force[k] = match k {
                 LATERAL => match &lay.top_bearing {
                     Some(b) => {
                         let ([kx, ky], [cx, cy]) = (b.stiffness, b.damping);
@@ -151,20 +146,17 @@ impl ArticulatedShaft {
     /// Pass 2, bias forces (bottom to top), then pass 3 (top to bottom): the joint accelerations
     /// for the loads in `pass` (u holding the joints' own forces on entry), the base accelerating
     /// at `base`, the motor at `motor_acc` when prescribed. `velocity`: whether the
-    /// velocity-product terms count (not for the response to a unit load). The bias pass runs
-    /// from `loaded` up, exact when the links below it carry no load (nothing to carry up: for
-    /// them `pass.u` must hold their joints' own forces, zero without velocity terms); pass 3
-    /// solves the links down to `last` (≥ `loaded`).
+    /// velocity-product terms count (not for the response to a unit load; a pair of unit loads
+    /// at a point: `solve_units`).
     pub(super) fn solve(
         &self,
         pass: &mut Pass,
         base: Motion,
         motor_acc: Option<f64>,
         velocity: bool,
-        loaded: usize,
-        last: usize,
     ) {
-        for k in (0..=loaded).rev() {
+        let last = self.links.len() - 1;
+        for k in (0..=last).rev() {
             let l = &self.links[k];
             let pa = pass.pa[k];
             let (carried, u) = match k {
@@ -284,7 +276,8 @@ impl ArticulatedShaft {
         self.step_axial_rate = self.axial_rate;
         self.step_lateral_rate = self.lateral_rate;
         self.step_theta_rate = self.theta_rate;
-        self.velocity_pass(motor_acc, h);
+        self.joint_forces(h);
+        self.velocity_pass(motor_acc);
         self.load_qdd.fill(V3::zeros());
         let mut parent = Motion::default();
         for (l, c) in self.links.iter().zip(self.velocity_product.iter_mut()) {
@@ -296,7 +289,8 @@ impl ArticulatedShaft {
 
     /// The second pass: the step's joint accelerations with the velocity-product terms at the
     /// midpoint rates q̇ + h q̈/2, q̈ the first pass's with the resolved loads (module docs), into
-    /// `self.free`, the loads' accelerations added back.
+    /// `self.free`, the loads' accelerations added back. The joints' rates are the start's again
+    /// after it, the bodies' velocities the midpoint's: only `integrate` may follow.
     pub(super) fn midpoint_pass(&mut self, motor_acc: Option<f64>, h: f64) {
         let half = 0.5 * h;
         for s in 0..self.layout.segments {
@@ -311,28 +305,35 @@ impl ArticulatedShaft {
         ];
         self.theta_rate = self.step_theta_rate + half * self.free.qdd[MOTOR].z;
         self.refresh_velocities();
-        self.velocity_pass(motor_acc, h);
+        self.velocity_pass(motor_acc);
         for (q, r) in self.free.qdd.iter_mut().zip(&self.load_qdd) {
             *q += r;
         }
+        // The start's rates back for the integration, whose `forward` refreshes the bodies'
+        // velocities: until then `links[..].vel` hold the midpoint's.
         self.joint_rate.copy_from_slice(&self.step_joint_rate);
         self.axial_rate = self.step_axial_rate;
         self.lateral_rate = self.step_lateral_rate;
         self.theta_rate = self.step_theta_rate;
-        self.refresh_velocities();
     }
 
     /// The free motion's loads and joint accelerations for the bodies' current velocities, into
     /// `self.free` (the articulated inertias of `articulate`).
-    pub(super) fn velocity_pass(&mut self, motor_acc: Option<f64>, h: f64) {
+    pub(super) fn velocity_pass(&mut self, motor_acc: Option<f64>) {
         let mut pass = std::mem::take(&mut self.free);
-        self.load_free(&mut pass, h);
+        // The bodies' bias forces v ×* I v − f_ext; the joints' own forces of the step.
+        for (k, l) in self.links.iter().enumerate() {
+            pass.pa[k] = l.vel.cross_force(&l.inertia.mul(&l.vel)).add(&Force {
+                n: -l.ext.n,
+                f: -l.ext.f,
+            });
+        }
+        pass.u.copy_from_slice(&self.joint_force);
         let base = Motion {
             w: V3::zeros(),
             v: V3::new(0.0, 0.0, self.layout.gravity),
         };
-        let last = self.links.len() - 1;
-        self.solve(&mut pass, base, motor_acc, true, last, last);
+        self.solve(&mut pass, base, motor_acc, true);
         self.free = pass;
     }
 }
@@ -371,17 +372,25 @@ pub(super) fn reduce_axis(ia: &Inertia, m: &AxisSolve) -> Inertia {
     }
 }
 
-/// A spherical joint's reduced inertia (pass 2), with U = I^A S' = [U_a; U_d] and Sᵀ I^A = [A B]:
-/// I^a = I^A − U D_j⁻¹ Sᵀ I^A.
-pub(super) fn reduce_spherical(ia: &Inertia, sv: &SphericalSolve) -> Inertia {
-    // Symmetric (D = Bᵀ, U_d = D = Bᵀ, D_j symmetric): the reduced D is the reduced Bᵀ.
-    let ua = sv.ua * sv.d_inv;
-    let b = ia.b - ua * ia.b;
+/// A spherical joint's reduced inertia (pass 2), with U = I^A S' = [A; D] and Sᵀ I^A = [A B]
+/// (S = [1; 0]): I^a = I^A − U D_j⁻¹ Sᵀ I^A, D_j = A + Δ with Δ = `implicit` the diagonal of the
+/// joint's implicit dampers (hc) \[kg m²\]. By D_j − A = Δ the blocks are A − A D_j⁻¹ A =
+/// A D_j⁻¹ Δ and B − A D_j⁻¹ B = Δ D_j⁻¹ B, which takes fewer products than the differences and
+/// leaves no cancellation (both vanish as Δ does: a spherical joint transmits no moment).
+pub(super) fn reduce_spherical(ia: &Inertia, d_inv: &M3, implicit: &V3) -> Inertia {
+    let mut a = ia.a * d_inv;
+    let mut b = d_inv * ia.b;
+    // Symmetric (D = Bᵀ): C − D D_j⁻¹ B = C − Bᵀ (D_j⁻¹ B), and the reduced D is the reduced Bᵀ.
+    let c = ia.c - ia.b.tr_mul(&b);
+    for j in 0..3 {
+        a.column_mut(j).scale_mut(implicit[j]);
+        b.row_mut(j).scale_mut(implicit[j]);
+    }
     Inertia {
-        a: ia.a - ua * ia.a,
+        a,
         b,
         d: b.transpose(),
-        c: ia.c - sv.ud * sv.d_inv * ia.b,
+        c,
     }
 }
 

@@ -2,7 +2,8 @@
 //! (`forces::slip_friction`).
 
 use super::passes::add_load;
-use super::{ArticulatedShaft, Force, Motion, V3};
+use super::units::Lanes;
+use super::{ArticulatedShaft, Motion, V3};
 use crate::forces::PointImpulse;
 use crate::stations::Station;
 
@@ -43,22 +44,19 @@ impl ArticulatedShaft {
     /// The response of every link to unit forces along each of the world directions `dirs` at
     /// link k's point `r` (its frame), into `point_units` (no velocity terms, base and a
     /// prescribed motor at rest): the bias pass from k up (nothing below k is loaded), pass 3
-    /// down the whole chain.
+    /// down the whole chain, both directions in one traversal (`units`).
     fn unit_responses(&mut self, k: usize, r: &V3, dirs: &[V3; 2]) {
-        let held = self.layout.prescribed.then_some(0.0);
-        let last = self.links.len() - 1;
+        let mut pair = std::mem::take(&mut self.point_units);
+        pair.pa_n[..k].fill(Lanes::zeros());
+        pair.pa_f[..k].fill(Lanes::zeros());
+        let e = &self.links[k].world_from_body;
         for (i, d) in dirs.iter().enumerate() {
-            let mut pass = std::mem::take(&mut self.point_units[i]);
-            pass.pa[..=k].fill(Force::default());
-            pass.u.fill(V3::zeros());
-            let f = self.links[k].world_from_body.tr_mul(d);
-            pass.pa[k] = Force {
-                n: -r.cross(&f),
-                f: -f,
-            };
-            self.solve(&mut pass, Motion::default(), held, false, k, last);
-            self.point_units[i] = pass;
+            let f = e.tr_mul(d);
+            pair.pa_n[k].set_row(i, &(-r.cross(&f)).transpose());
+            pair.pa_f[k].set_row(i, &(-f).transpose());
         }
+        self.solve_units(&mut pair, k);
+        self.point_units = pair;
         self.unit_at = Some((k, *r, *dirs));
     }
 }
@@ -95,16 +93,13 @@ impl PointImpulse for ArticulatedShaft {
         let r = self.local_point(k, point);
         self.unit_responses(k, &r, dirs);
         let h = self.h;
+        let units = &self.point_units;
         [0, 1].map(|i| {
-            let a = self.point_units[i].acc[k];
-            self.point_motion(
-                k,
-                &Motion {
-                    w: a.w * h,
-                    v: a.v * h,
-                },
-                &r,
-            )
+            let (w, v) = (
+                units.acc_w[k].row(i).transpose(),
+                units.acc_v[k].row(i).transpose(),
+            );
+            self.point_motion(k, &Motion { w: w * h, v: v * h }, &r)
         })
     }
 
@@ -139,20 +134,18 @@ impl PointImpulse for ArticulatedShaft {
                 dirs
             }
         };
-        let c = dirs.map(|d| force.dot(&d));
-        let [u0, u1] = &self.point_units;
-        for (((q, a), (q0, a0)), (q1, a1)) in self
+        let c = nalgebra::Vector2::new(force.dot(&dirs[0]), force.dot(&dirs[1]));
+        let units = &self.point_units;
+        for (((q, a), q_unit), (w_unit, v_unit)) in self
             .contact_qdd
             .iter_mut()
             .zip(self.contact_acc.iter_mut())
-            .zip(u0.qdd.iter().zip(&u0.acc))
-            .zip(u1.qdd.iter().zip(&u1.acc))
+            .zip(&units.qdd)
+            .zip(units.acc_w.iter().zip(&units.acc_v))
         {
-            *q += q0 * c[0] + q1 * c[1];
-            *a = Motion {
-                w: a.w + a0.w * c[0] + a1.w * c[1],
-                v: a.v + a0.v * c[0] + a1.v * c[1],
-            };
+            *q += q_unit.tr_mul(&c);
+            a.w += w_unit.tr_mul(&c);
+            a.v += v_unit.tr_mul(&c);
         }
         self.contact_pending = true;
     }

@@ -3,6 +3,7 @@
 //! frame in its parent's with the transforms it induces.
 
 use super::{M3, V3};
+use nalgebra::{Quaternion, UnitQuaternion};
 
 /// A spatial motion vector in a body's frame: angular velocity ω [rad/s] and the velocity of the
 /// frame's origin v [m/s] (or their rates).
@@ -111,7 +112,7 @@ impl Inertia {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     pub(super) fn mul(&self, m: &Motion) -> Force {
         Force {
             n: self.a * m.w + self.b * m.v,
@@ -240,4 +241,40 @@ pub(super) fn right_jacobian_inverse_t_mul(theta: &V3, g: &V3) -> V3 {
     };
     let tg = theta.cross(g);
     g - tg * 0.5 + theta.cross(&tg) * c
+}
+
+/// Below this |θ|² \[rad²\] the exponential and logarithm of SO(3) take their series: the first
+/// term left out is below 1e-27 of the result there (a joint's turn in a step, h|ω|, is ~2e-3
+/// rad on the bench at 1600 rpm; its rotation ~1e-3 rad).
+const SMALL_ANGLE2: f64 = 1e-6;
+
+/// exp(θ) as a unit quaternion, the rotation by |θ| about θ (`UnitQuaternion::from_scaled_axis`
+/// without the sine and cosine for a small turn): [cos(φ/2), sin(φ/2)/φ θ], φ = |θ|.
+pub(super) fn quaternion_from_rotation_vector(theta: &V3) -> UnitQuaternion<f64> {
+    let x2 = theta.norm_squared();
+    if x2 >= SMALL_ANGLE2 {
+        return UnitQuaternion::from_scaled_axis(*theta);
+    }
+    // cos(φ/2) and sin(φ/2)/φ by their Taylor series in φ² to φ⁶.
+    let w = 1.0 - x2 / 8.0 * (1.0 - x2 / 48.0 * (1.0 - x2 / 120.0));
+    let s = 0.5 * (1.0 - x2 / 24.0 * (1.0 - x2 / 80.0 * (1.0 - x2 / 168.0)));
+    UnitQuaternion::new_unchecked(Quaternion::from_parts(w, theta * s))
+}
+
+/// log(q), the rotation vector θ of a unit quaternion q = [w, v] (`scaled_axis` without the
+/// arctangent for a small rotation): θ = 2 atan2(|v|, w) v/|v| with w ≥ 0 (the shorter way).
+pub(super) fn rotation_vector_from_quaternion(q: &UnitQuaternion<f64>) -> V3 {
+    let (mut w, mut v) = (q.scalar(), q.vector().into_owned());
+    if w < 0.0 {
+        (w, v) = (-w, -v);
+    }
+    let v2 = v.norm_squared();
+    // |θ|² = 4 atan²(|v|/w) ≈ 4 v²/w²: the series while that is small.
+    if v2 >= 0.25 * SMALL_ANGLE2 * w * w {
+        return q.scaled_axis();
+    }
+    // atan(x)/x = 1 − x²/3 + x⁴/5 − x⁶/7 with x = |v|/w.
+    let x2 = v2 / (w * w);
+    let ratio = 1.0 - x2 * (1.0 / 3.0 - x2 * (1.0 / 5.0 - x2 / 7.0));
+    v * (2.0 * ratio / w)
 }
