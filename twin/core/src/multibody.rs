@@ -51,6 +51,9 @@ pub struct RigMultibody {
     prescribed: bool,
     /// Scratch for the joint-space solves (the free DoFs' generalized forces).
     scratch: DVector<f64>,
+    /// The size of the engine's factorisation of the joint-space inertia once it matched the
+    /// free DoFs (reading it copies the L factor: once, not per solve).
+    factor_size: Option<usize>,
 }
 
 /// A dynamic link body of the rig's multibodies: its mass properties, never asleep, fast spin allowed.
@@ -199,6 +202,7 @@ impl RigMultibody {
             ],
             prescribed: drive.is_prescribed(),
             scratch: DVector::zeros(5),
+            factor_size: None,
         })
     }
 
@@ -222,13 +226,21 @@ impl RigMultibody {
         // The engine factorises the free DoFs only, in their order (a kinematic motor removed).
         let kept = |i: usize| !(self.prescribed && i == md);
         let n = (0..5).filter(|&i| kept(i)).count();
-        self.scratch.resize_vertically_mut(n, 0.0);
+        if self.scratch.nrows() != n {
+            self.scratch.resize_vertically_mut(n, 0.0);
+        }
         for (row, i) in (0..5).filter(|&i| kept(i)).enumerate() {
             self.scratch[row] = full[i];
         }
         let mb = &self.world.multibody_joints[self.multibody];
         let lu = mb.inv_augmented_mass();
-        if lu.l().nrows() != n || !lu.solve_mut(&mut self.scratch) {
+        if self.factor_size != Some(n) {
+            if lu.l().nrows() != n {
+                return None;
+            }
+            self.factor_size = Some(n);
+        }
+        if !lu.solve_mut(&mut self.scratch) {
             return None;
         }
         let mut dv = [0.0; 5];
