@@ -157,11 +157,15 @@ impl MapBuilder {
             .map(|k| k as f64 * step)
             .take_while(|&f| f <= w.freq_hz[bins - 1])
             .collect();
+        // Each tick a short mark across the left edge at its frequency: the viewer draws a label
+        // below its anchor, where a point's label read as the line beneath it (a 625 Hz whirl
+        // under the "700 Hz" of a dot at 700 Hz); the mark shows the height the label means.
+        let mark = 0.14 * cols as f32;
         rec.log_static(
             "/tf/map/ticks",
-            &rerun::Points2D::new(ticks.iter().map(|&f| [0.06 * cols as f32, y_of(f)]))
+            &rerun::LineStrips2D::new(ticks.iter().map(|&f| [[0.0, y_of(f)], [mark, y_of(f)]]))
                 .with_labels(ticks.iter().map(|f| format!("{f:.0} Hz")))
-                .with_radii([rerun::Radius::new_ui_points(2.0)])
+                .with_radii([rerun::Radius::new_ui_points(1.0)])
                 .with_colors([rgb(255, 255, 255)]),
         )?;
         rec.log_static(
@@ -171,7 +175,8 @@ impl MapBuilder {
              - horizontal: time {t0:.3} s (left) to {t1:.3} s (right), segment centres, {cols} \
              columns\n\
              - vertical: frequency 0 (bottom) to {f1:.1} Hz (top), linear, {df:.3} Hz bins (Hann \
-             segments of {seg} samples, {segs:.3} s)\n\
+             segments of {seg} samples, {segs:.3} s); each white mark at the left edge is at the \
+             frequency of the label just below it\n\
              - colour: amplitude in dB re the map's maximum, −{db} dB (black) to 0 dB (pale \
              yellow)\n\
              - lines: the orders ½X, 1X … 5X of the disc speed\n",
