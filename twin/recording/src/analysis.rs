@@ -335,7 +335,8 @@ fn log_all(rec: &RecordingStream, a: &AnalysisView, summary_md: &str, ext: [f64;
             top,
         )?;
     }
-    // Frequency ticks every octave, as labelled points at the left edge.
+    // Frequency ticks every octave: white marks across the left edge, each labelled under it
+    // (the viewer draws a label below its anchor; a dot's label read as the row beneath it).
     let nv = a.tf.voices_per_octave.max(1);
     let ticks: Vec<(usize, f64)> =
         a.tf.freqs_hz
@@ -344,16 +345,16 @@ fn log_all(rec: &RecordingStream, a: &AnalysisView, summary_md: &str, ext: [f64;
             .enumerate()
             .step_by(nv)
             .collect();
+    // Long enough that the label, centred on the mark, is not clipped at the edge.
+    let mark = 0.14 * img.width as f32;
     rec.log_static(
         "/tf/map/ticks",
-        &rerun::Points2D::new(
-            ticks
-                .iter()
-                // Inside the left edge, so that the centred labels are not clipped.
-                .map(|(k, _)| [0.06 * img.width as f32, img.y_of_row(*k)]),
-        )
+        &rerun::LineStrips2D::new(ticks.iter().map(|(k, _)| {
+            let y = img.y_of_row(*k);
+            [[0.0, y], [mark, y]]
+        }))
         .with_labels(ticks.iter().map(|(_, f)| format!("{f:.1} Hz")))
-        .with_radii([rerun::Radius::new_ui_points(2.0)])
+        .with_radii([rerun::Radius::new_ui_points(1.0)])
         .with_colors([rgb(255, 255, 255)]),
     )?;
     rec.log_static(
@@ -363,8 +364,8 @@ fn log_all(rec: &RecordingStream, a: &AnalysisView, summary_md: &str, ext: [f64;
              - horizontal: time {t0:.4} s (left) to {t1:.4} s (right), {cs} samples per pixel \
              ({w} px)\n\
              - vertical: frequency {f0:.3} Hz (bottom) to {f1:.2} Hz (top), logarithmic, \
-             {nv} voices per octave, {rs} rows per pixel, each drawn {rr} px tall ({h} px); labelled \
-             ticks every octave\n\
+             {nv} voices per octave, {rs} rows per pixel, each drawn {rr} px tall ({h} px); a white \
+             mark at the left edge every octave, at the frequency of the label just below it\n\
              - colour: |T| in dB re its maximum, −{db} dB (black) to 0 dB (pale yellow), \
              max-pooled over each pixel\n\
              - lines: the ridges (cyan = strongest, then green, white)\n",
