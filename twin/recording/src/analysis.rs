@@ -335,8 +335,7 @@ fn log_all(rec: &RecordingStream, a: &AnalysisView, summary_md: &str, ext: [f64;
             top,
         )?;
     }
-    // Frequency ticks every octave: white marks across the left edge, each labelled under it
-    // (the viewer draws a label below its anchor; a dot's label read as the row beneath it).
+    // Frequency ticks every octave (`log_frequency_ticks`).
     let nv = a.tf.voices_per_octave.max(1);
     let ticks: Vec<(usize, f64)> =
         a.tf.freqs_hz
@@ -345,17 +344,13 @@ fn log_all(rec: &RecordingStream, a: &AnalysisView, summary_md: &str, ext: [f64;
             .enumerate()
             .step_by(nv)
             .collect();
-    // Long enough that the label, centred on the mark, is not clipped at the edge.
-    let mark = 0.14 * img.width as f32;
-    rec.log_static(
+    crate::common::log_frequency_ticks(
+        rec,
         "/tf/map/ticks",
-        &rerun::LineStrips2D::new(ticks.iter().map(|(k, _)| {
-            let y = img.y_of_row(*k);
-            [[0.0, y], [mark, y]]
-        }))
-        .with_labels(ticks.iter().map(|(_, f)| format!("{f:.1} Hz")))
-        .with_radii([rerun::Radius::new_ui_points(1.0)])
-        .with_colors([rgb(255, 255, 255)]),
+        img.width as f32,
+        ticks
+            .iter()
+            .map(|(k, f)| (img.y_of_row(*k), format!("{f:.1} Hz"))),
     )?;
     rec.log_static(
         "/tf/axes",

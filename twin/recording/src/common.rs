@@ -62,6 +62,28 @@ pub(crate) fn f32x3(v: [f64; 3]) -> [f32; 3] {
     [v[0] as f32, v[1] as f32, v[2] as f32]
 }
 
+/// A time–frequency map's frequency ticks at `path`: each a white mark across the left edge of
+/// an image `width` pixels wide at the pixel row `y`, with its `label` (the viewer draws a label
+/// below its anchor, where a dot's label reads as the row beneath it; the mark shows the height
+/// it means), long enough that the label centred on it is not clipped.
+pub(crate) fn log_frequency_ticks(
+    rec: &RecordingStream,
+    path: &str,
+    width: f32,
+    ticks: impl IntoIterator<Item = (f32, String)>,
+) -> RecResult {
+    let mark = 0.14 * width;
+    let (rows, labels): (Vec<f32>, Vec<String>) = ticks.into_iter().unzip();
+    rec.log_static(
+        path,
+        &rerun::LineStrips2D::new(rows.iter().map(|&y| [[0.0, y], [mark, y]]))
+            .with_labels(labels)
+            .with_radii([rerun::Radius::new_ui_points(1.0)])
+            .with_colors([rgb(255, 255, 255)]),
+    )?;
+    Ok(())
+}
+
 /// The orbit view's origin (the rest position or the probes' zero), for scale.
 pub(crate) fn log_orbit_origin(rec: &RecordingStream, label: &str) -> RecResult {
     rec.log_static(

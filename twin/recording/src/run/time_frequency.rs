@@ -157,16 +157,11 @@ impl MapBuilder {
             .map(|k| k as f64 * step)
             .take_while(|&f| f <= w.freq_hz[bins - 1])
             .collect();
-        // Each tick a short mark across the left edge at its frequency: the viewer draws a label
-        // below its anchor, where a point's label read as the line beneath it (a 625 Hz whirl
-        // under the "700 Hz" of a dot at 700 Hz); the mark shows the height the label means.
-        let mark = 0.14 * cols as f32;
-        rec.log_static(
+        crate::common::log_frequency_ticks(
+            rec,
             "/tf/map/ticks",
-            &rerun::LineStrips2D::new(ticks.iter().map(|&f| [[0.0, y_of(f)], [mark, y_of(f)]]))
-                .with_labels(ticks.iter().map(|f| format!("{f:.0} Hz")))
-                .with_radii([rerun::Radius::new_ui_points(1.0)])
-                .with_colors([rgb(255, 255, 255)]),
+            cols as f32,
+            ticks.iter().map(|&f| (y_of(f), format!("{f:.0} Hz"))),
         )?;
         rec.log_static(
             "/tf/axes",
