@@ -1,6 +1,6 @@
 //! Finite-element model of the shaft with a rigid disc at a node: Timoshenko beam elements by
 //! default (shear deformation and rotary inertia), Euler–Bernoulli ones as an option
-//! ([`FeOptions::shear`]).
+//! ([`ShaftSpec::beam`], [`BeamTheory`]).
 //!
 //! Two-node elements in the two lateral planes, 4 DOF per node in the order `[x, θ_y, y, θ_x]`:
 //!
@@ -34,8 +34,8 @@
 //! end node (exact pin, rotation free); `Some(k_b)` adds `k_b` to those diagonal terms instead.
 
 use super::{
-    add_gyroscopic, add_outer, select_columns, select_square, LateralMap, LinearRotor, ModalError,
-    ModalResult, RotorMatrices, ShaftSpec,
+    add_gyroscopic, add_outer, select_columns, select_square, BeamTheory, LateralMap, LinearRotor,
+    ModalError, ModalResult, RotorMatrices, ShaftSpec,
 };
 use nalgebra::DMatrix;
 
@@ -87,27 +87,12 @@ pub struct FeOptions {
     /// Include the rotary inertia `ρI` and the gyroscopic (polar) inertia `2ρI` of the shaft
     /// sections (the disc's inertias are always included). Default `true`.
     pub shaft_rotary_inertia: bool,
-    /// Timoshenko elements: the shear deformation of the sections, κGA with Cowper's κ for a
-    /// solid circle ([`ShaftSpec::shear_coefficient`]). Default `true`; `false` gives
-    /// Euler–Bernoulli elements.
-    pub shear: bool,
 }
 
 impl Default for FeOptions {
     fn default() -> Self {
         Self {
             shaft_rotary_inertia: true,
-            shear: true,
-        }
-    }
-}
-
-impl FeOptions {
-    /// Euler–Bernoulli elements with the shaft's rotary inertia.
-    pub fn euler_bernoulli() -> Self {
-        Self {
-            shear: false,
-            ..Self::default()
         }
     }
 }
@@ -183,6 +168,7 @@ impl FeBeam {
         let ea = spec.mass_per_length();
         let ei = spec.bending_stiffness();
         let rho_i = spec.density * spec.second_moment();
+        let shear = spec.beam == BeamTheory::Timoshenko;
         let kga = spec.shear_coefficient() * spec.shear_modulus * spec.area();
         let mut m = DMatrix::zeros(full, full);
         let mut g = DMatrix::zeros(full, full);
@@ -192,7 +178,7 @@ impl FeBeam {
             let h = node_z[e + 1] - node_z[e];
             let base = NODE_DOFS * e;
             // Φ = 12 EI/(κGA h²): the element's bending-to-shear flexibility ratio.
-            let phi = if options.shear {
+            let phi = if shear {
                 12.0 * ei / (kga * h * h)
             } else {
                 0.0
@@ -205,7 +191,7 @@ impl FeBeam {
                 add_outer(&mut m, &r.y, &r.y, ea * dz);
                 add_outer(&mut k, &r.curv_x, &r.curv_x, ei * dz);
                 add_outer(&mut k, &r.curv_y, &r.curv_y, ei * dz);
-                if options.shear {
+                if shear {
                     add_outer(&mut k, &r.shear_x, &r.shear_x, kga * dz);
                     add_outer(&mut k, &r.shear_y, &r.shear_y, kga * dz);
                 }
@@ -472,12 +458,12 @@ mod tests {
         s.disc.diametral_inertia = 0.0;
         s.disc.station = 0.0;
         s.bearings = [Some(Bearing::isotropic(1.0)); 2];
+        s.beam = BeamTheory::EulerBernoulli;
         let fe = FeBeam::with_options(
             &s,
             1,
             FeOptions {
                 shaft_rotary_inertia: false,
-                shear: false,
             },
         )
         .unwrap();
@@ -504,11 +490,10 @@ mod tests {
         let fe = FeBeam::new(&spec, 32).unwrap();
         let f = rest_pairs(&fe, 4);
         let fe_no_rot = FeBeam::with_options(
-            &spec,
+            &spec.with_beam(BeamTheory::EulerBernoulli),
             32,
             FeOptions {
                 shaft_rotary_inertia: false,
-                shear: false,
             },
         )
         .unwrap();
@@ -736,15 +721,15 @@ mod timoshenko_tests {
         const ELEMENTS: usize = 40;
         for (length, diameter) in [(0.56, 0.01), (0.5, 0.1)] {
             let spec = bare(length, diameter);
-            let rest = |options: FeOptions| -> Vec<f64> {
-                let fe = FeBeam::with_options(&spec, ELEMENTS, options).unwrap();
+            let rest = |beam: BeamTheory| -> Vec<f64> {
+                let fe = FeBeam::new(&spec.with_beam(beam), ELEMENTS).unwrap();
                 let mut f: Vec<f64> = modes(&fe, 0.0).unwrap().iter().map(|m| m.omega).collect();
                 f.sort_by(f64::total_cmp);
                 f.chunks(2).map(|p| 0.5 * (p[0] + p[1])).take(3).collect()
             };
             let (timoshenko, euler) = (
-                rest(FeOptions::default()),
-                rest(FeOptions::euler_bernoulli()),
+                rest(BeamTheory::Timoshenko),
+                rest(BeamTheory::EulerBernoulli),
             );
             for n in 1..=3 {
                 let exact = pinned_timoshenko(&spec, n);

@@ -61,55 +61,59 @@
 //!
 //! | model                                        | mode 1 | mode 2 (disc rocking) | mode 3 | mode 4 |
 //! |----------------------------------------------|-------:|------:|------:|------:|
-//! | FE 32 el., shaft rotary inertia on (default) | 22.178 | 207.206 | 408.259 | 559.558 |
-//! | FE 32 el., shaft rotary inertia off          | 22.179 | 207.258 | 408.455 | 559.793 |
+//! | FE 32 el., Timoshenko, shaft rotary inertia on (default) | 22.171 | 207.094 | 406.996 | 558.099 |
+//! | FE 32 el., Euler–Bernoulli, shaft rotary inertia off | 22.179 | 207.258 | 408.455 | 559.793 |
 //! | exact EB transcendental roots (rotary off)   | 22.179 | 207.258 | 408.454 | 559.792 |
 //! | Rayleigh, 48EI/L³ with m_d + 17/35 m_shaft   | 22.181 |   |   |   |
 //! | Dunkerley (lower bound)                      | 22.162 |   |   |   |
 //!
-//! FE mesh convergence (modes 1–3): 8 el. 22.1784 / 207.2289 / 408.5165; 16 el. 22.1784 /
-//! 207.2076 / 408.2746; 32 el. 22.1784 / 207.2062 / 408.2592 (16 → 32: < 0.004 %).
-//! Modes 2 and 3 sit at the low end of the expected 207–213 / 408–419 Hz bands: this is the
-//! point-disc Euler–Bernoulli value; a model that also stiffened the 35 mm of shaft inside
-//! the disc would come out higher.
+//! Euler–Bernoulli FE mesh convergence (modes 1–3): 8 el. 22.1784 / 207.2289 / 408.5165; 16 el.
+//! 22.1784 / 207.2076 / 408.2746; 32 el. 22.1784 / 207.2062 / 408.2592 (16 → 32: < 0.004 %).
+//! Shear lowers them by 0.03 / 0.05 / 0.31 %. Modes 2 and 3 sit at the low end of the expected
+//! 207–213 / 408–419 Hz bands: this is the point-disc value; a model that also stiffened the
+//! 35 mm of shaft inside the disc would come out higher.
 //!
-//! Segmented model vs FE (32 el.) at rest, error of modes 1 / 2 / 3 in %:
+//! Segmented model (shear-corrected, [`ShearCompliance`]) vs the Timoshenko FE (32 el.) at rest,
+//! error of modes 1 / 2 / 3 in %:
 //!
 //! | N  | disc on joint | f1 | f2 | f3 | err1 | err2 | err3 |
 //! |---:|:---:|---:|---:|---:|---:|---:|---:|
-//! |  4 | yes | 21.043 | 218.236 | 297.378 | −5.12 | +5.32 | −27.16 |
-//! |  5 | no  | 22.570 | 204.553 | 449.032 | +1.77 | −1.28 |  +9.99 |
-//! |  8 | yes | 21.879 | 210.050 | 353.873 | −1.35 | +1.37 | −13.32 |
-//! |  9 | no  | 22.297 | 206.487 | 420.776 | +0.53 | −0.35 |  +3.07 |
-//! | 15 | no  | 22.221 | 206.956 | 412.707 | +0.19 | −0.12 |  +1.09 |
-//! | 16 | yes | 22.102 | 207.916 | 388.156 | −0.34 | +0.34 |  −4.92 |
-//! | 17 | no  | 22.211 | 207.013 | 411.716 | +0.15 | −0.09 |  +0.85 |
-//! | 19 | no  | 22.205 | 207.052 | 411.023 | +0.12 | −0.07 |  +0.68 |
-//! | **21** | no | 22.200 | 207.080 | 410.519 | +0.10 | −0.06 | +0.55 |
-//! | 31 | no  | 22.188 | 207.149 | 409.293 | +0.04 | −0.03 |  +0.25 |
-//! | 32 | yes | 22.159 | 207.383 | 402.344 | −0.09 | +0.09 |  −1.45 |
-//! | 63 | no  | 22.181 | 207.192 | 408.508 | +0.01 | −0.01 |  +0.06 |
-//! | 64 | yes | 22.174 | 207.250 | 406.703 | −0.02 | +0.02 |  −0.38 |
+//! |  4 | yes | 21.038 | 218.132 | 297.033 | −5.11 | +5.33 | −27.02 |
+//! |  5 | no  | 22.564 | 204.476 | 448.179 | +1.77 | −1.26 | +10.12 |
+//! |  8 | yes | 21.872 | 209.951 | 353.205 | −1.35 | +1.38 | −13.22 |
+//! |  9 | no  | 22.290 | 206.393 | 419.754 | +0.54 | −0.34 |  +3.13 |
+//! | 15 | no  | 22.214 | 206.853 | 411.595 | +0.19 | −0.12 |  +1.13 |
+//! | 16 | yes | 22.095 | 207.811 | 387.195 | −0.34 | +0.35 |  −4.87 |
+//! | 17 | no  | 22.204 | 206.908 | 410.587 | +0.15 | −0.09 |  +0.88 |
+//! | 19 | no  | 22.198 | 206.946 | 409.880 | +0.12 | −0.07 |  +0.71 |
+//! | **21** | no | 22.193 | 206.974 | 409.365 | +0.10 | −0.06 | +0.58 |
+//! | 31 | no  | 22.181 | 207.040 | 408.104 | +0.05 | −0.03 |  +0.27 |
+//! | 32 | yes | 22.152 | 207.275 | 401.207 | −0.09 | +0.09 |  −1.42 |
+//! | 63 | no  | 22.173 | 207.082 | 407.280 | +0.01 | −0.01 |  +0.07 |
+//! | 64 | yes | 22.166 | 207.140 | 405.489 | −0.02 | +0.02 |  −0.37 |
 //!
 //! Odd N (disc at a segment centre) converges as ~1/N², from above for modes 1 and 3 (the
 //! disc's segment is rigid); even N (disc on a joint, attached to one side) is much worse for
-//! mode 3. Default [`segmented::DEFAULT_SEGMENTS`] = 21: worst error 0.55 % (mode 3), close to a
-//! 2× margin on the 1 % target; 17 (0.85 %) and 19 (0.68 %) pass with less margin, 15 (1.09 %)
-//! fails. The cost of [`modes`] grows as N³, that of a rapier chain as N.
+//! mode 3. Default [`segmented::DEFAULT_SEGMENTS`] = 21: worst error 0.58 % (mode 3), close to a
+//! 2× margin on the 1 % target; 17 (0.88 %) and 19 (0.71 %) pass with less margin, 15 (1.13 %)
+//! fails. The cost of [`modes`] grows as N³, that of a rapier chain as N. The Euler–Bernoulli
+//! chain (`BeamTheory::EulerBernoulli`) converges to the Euler–Bernoulli FE alike (N = 21:
+//! 22.200 / 207.080 / 410.519 Hz, +0.10 / −0.06 / +0.55 %).
 //!
 //! Gyroscopic split of the disc-rocking pair (tracked by [`campbell`]), Hz:
 //!
 //! | speed | FE 16 el. backward | FE 16 el. forward | segmented N = 21 backward | forward |
 //! |---|---:|---:|---:|---:|
-//! | 0 rpm      | 207.21 | 207.21 | 207.08 | 207.08 |
-//! | 1600 rpm   | 199.54 | 214.91 | 199.41 | 214.78 |
-//! | 10 000 rpm | 161.60 | 253.77 | 161.55 | 253.77 |
+//! | 0 rpm      | 207.10 | 207.10 | 206.97 | 206.97 |
+//! | 1600 rpm   | 199.44 | 214.78 | 199.32 | 214.66 |
+//! | 10 000 rpm | 161.54 | 253.53 | 161.49 | 253.55 |
 //!
-//! Mode 1 hardly moves (10 000 rpm: 22.174 B / 22.182 F in FE) because at a midspan disc it is
+//! Mode 1 hardly moves (10 000 rpm: 22.167 B / 22.175 F in FE) because at a midspan disc it is
 //! pure translation; mode 3 splits by only ±0.16 Hz at 10 000 rpm. 1X critical speed of mode 1
-//! from the Campbell table (0–3000 rpm in 100 rpm steps): 1330.7 rpm (FE), 1332.0 rpm
-//! (segmented N = 21), vs 22.18 × 60 = 1330.8 rpm. The lumped Jeffcott rotor (K0 = 48EI/L³,
-//! m_d + 17/35 m_shaft) gives 22.181 Hz against 22.200 Hz for the segmented model (0.09 %).
+//! from the Campbell table (0–3000 rpm in 100 rpm steps): 1330.2 rpm (FE), 1331.5 rpm
+//! (segmented N = 21), vs 22.171 × 60 = 1330.3 rpm. The lumped Jeffcott rotor (K0 = 48EI/L³ and
+//! the shear's L/(4κGA), m_d + 17/35 m_shaft) gives 22.173 Hz against 22.193 Hz for the
+//! segmented model (0.09 %).
 
 pub mod eigen;
 pub mod fe_beam;
@@ -120,6 +124,7 @@ pub use eigen::{
     CriticalSpeed, Mode, Whirl, C64,
 };
 pub use fe_beam::{FeBeam, FeOptions, NodeDof};
+pub use segmented::ShearCompliance;
 pub use segmented::{SegmentInertia, Segmented, DEFAULT_SEGMENTS};
 
 use nalgebra::DMatrix;
@@ -251,9 +256,12 @@ pub struct ShaftSpec {
     pub diameter: f64,
     /// Young's modulus `E` \[Pa\].
     pub youngs_modulus: f64,
-    /// Shear modulus `G` \[Pa\]: the sections' shear stiffness κGA in the FE model's Timoshenko
-    /// elements (`FeOptions::shear`).
+    /// Shear modulus `G` \[Pa\]: the sections' shear stiffness κGA where `beam` is
+    /// [`BeamTheory::Timoshenko`].
     pub shear_modulus: f64,
+    /// Whether the sections shear (Timoshenko) or not (Euler–Bernoulli), in the FE model and
+    /// the chain alike.
+    pub beam: BeamTheory,
     /// Density `ρ` [kg/m³] of the shaft.
     pub density: f64,
     /// The rigid disc.
@@ -261,6 +269,17 @@ pub struct ShaftSpec {
     /// The bearing at the bottom (z = 0) and at the top (z = L); `None` = exactly pinned
     /// (lateral displacement constrained to zero, rotation free).
     pub bearings: [Option<Bearing>; 2],
+}
+
+/// The beam theory of the shaft's sections.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BeamTheory {
+    /// Sections shear: w′ = ψ + V/(κGA), κ Cowper's coefficient of the solid circle
+    /// ([`ShaftSpec::shear_coefficient`]). The default: the sound model.
+    #[default]
+    Timoshenko,
+    /// Sections stay normal to the centreline (w′ = ψ): infinite shear stiffness.
+    EulerBernoulli,
 }
 
 /// A bearing's lateral springs and dampers on the shaft's end node, along the fixed axes x and
@@ -313,6 +332,20 @@ impl ShaftSpec {
             density,
             disc: DiscSpec::solid(0.280, 0.0375, 0.035, density),
             bearings: [None, None],
+            beam: BeamTheory::Timoshenko,
+        }
+    }
+
+    /// The same shaft under the beam theory `beam`.
+    pub fn with_beam(self, beam: BeamTheory) -> Self {
+        Self { beam, ..self }
+    }
+
+    /// The sections' shear stiffness κGA \[N\]; infinite for [`BeamTheory::EulerBernoulli`].
+    pub fn shear_stiffness(&self) -> f64 {
+        match self.beam {
+            BeamTheory::Timoshenko => self.shear_coefficient() * self.shear_modulus * self.area(),
+            BeamTheory::EulerBernoulli => f64::INFINITY,
         }
     }
 

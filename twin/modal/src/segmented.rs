@@ -142,16 +142,18 @@ impl Segmented {
             add_gyroscopic(&mut g, &alpha, &beta, d.polar_inertia);
         }
 
-        // Joint springs k = EI/ℓ on Δβ = (q_{j+1} − 2 q_j + q_{j−1})/ℓ.
-        let kj = spec.bending_stiffness() / ell;
-        for j in 1..n_seg {
+        // Joint springs on the kinks φ_j = Δβ_j = (q_{j+1} − 2 q_j + q_{j−1})/ℓ: the energy
+        // ½ φᵀ K_φ φ with K_φ = C⁻¹ (`ShearCompliance`; k = EI/ℓ on each kink without shear).
+        if n_seg > 1 {
+            let kphi = ShearCompliance::of(spec, n_seg, disc_segment).stiffness();
             for plane in [ix, iy] {
-                let row = [
-                    (plane(j - 1), 1.0 / ell),
-                    (plane(j), -2.0 / ell),
-                    (plane(j + 1), 1.0 / ell),
-                ];
-                add_outer(&mut k, &row, &row, kj);
+                let mut d = DMatrix::zeros(n_seg - 1, full);
+                for j in 1..n_seg {
+                    d[(j - 1, plane(j - 1))] = 1.0 / ell;
+                    d[(j - 1, plane(j))] = -2.0 / ell;
+                    d[(j - 1, plane(j + 1))] = 1.0 / ell;
+                }
+                k += d.transpose() * &kphi * d;
             }
         }
 
@@ -268,6 +270,114 @@ impl Segmented {
     }
 }
 
+/// The chain's joint compliance with shear: the kinks φ_j (the relative tilt of the segments
+/// either side of interior joint j, 1 ≤ j ≤ N − 1) under the joints' bending moments M_j.
+///
+/// A kink is the change of the centreline's slope w′ = ψ + γ across the joint: the sections'
+/// part Δψ_j = M_j ℓ/EI (the bending spring k = EI/ℓ) and the shear angles' part
+/// γ_j − γ_{j−1}, where segment s carries the shear force V_s = −(M_{s+1} − M_s)/ℓ (M′ = −V,
+/// the segment's own inertia aside) and shears by γ_s = V_s/(κGA) = −g_s (M_{s+1} − M_s),
+/// g_s = 1/(κGAℓ). The ends carry no moment (M_0 = M_N = 0: pins and bearings). So
+///
+/// ```text
+/// φ = C M,   C_jj = 1/k + g_{j−1} + g_j,   C_j,j+1 = C_j+1,j = −g_j,
+/// ```
+///
+/// symmetric, positive definite and tridiagonal: the joints' moments for given kinks are one
+/// O(N) solve, M = C⁻¹ φ, and the springs' energy is ½ φᵀ C⁻¹ φ = ½ Σ M_j²/k + ½ Σ κGAℓ γ_s²,
+/// the bending and the shear energies. C⁻¹ ≤ k I (shear only adds compliance): no mode of the
+/// shear-corrected chain is stiffer than the bending chain's, so the explicit step that holds
+/// for one holds for the other. Without shear (Euler–Bernoulli, κGA = ∞) C = I/k.
+///
+/// The disc's segment does not shear (g = 0 there): the joints either side of it differ in
+/// moment by the disc's inertia couple J_d ψ̈ (its rocking), which is no shear force, and the
+/// disc's hub holds the shaft's sections there. Left out elsewhere: the shear force's part from
+/// the sections' rotary inertia (−ρIω²ψ in M′ = −V − ρIω²ψ) and the distinction between the
+/// section's rotation ψ and the centreline's slope for the segments' rotary inertia (they turn
+/// with the centreline): products of two small terms. The exact Timoshenko beam checks what is
+/// left (`tests/timoshenko_modes.rs`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShearCompliance {
+    /// C's off-diagonal −g_j between joints j and j + 1 (0-based from the bottom joint)
+    /// [rad/(N m)]; all zero without shear.
+    off_diagonal: Vec<f64>,
+    /// The Thomas algorithm's pivots' inverses of C (its forward elimination, done once)
+    /// [N m/rad].
+    inverse_pivot: Vec<f64>,
+}
+
+impl ShearCompliance {
+    /// The compliance of `spec`'s chain of `segments` equal segments, the disc's segment
+    /// `disc_segment` rigid in shear.
+    pub fn of(spec: &ShaftSpec, segments: usize, disc_segment: usize) -> Self {
+        let ell = spec.length / segments as f64;
+        let k = spec.bending_stiffness() / ell;
+        let shear = 1.0 / (spec.shear_stiffness() * ell); // 0 for Euler–Bernoulli
+        let g = |s: usize| if s == disc_segment { 0.0 } else { shear };
+        let joints = segments.saturating_sub(1);
+        // Joint j (0-based) sits between segments j (below) and j + 1 (above).
+        let off_diagonal: Vec<f64> = (0..joints.saturating_sub(1)).map(|j| -g(j + 1)).collect();
+        let mut inverse_pivot = Vec::with_capacity(joints);
+        for j in 0..joints {
+            let diagonal = 1.0 / k + g(j) + g(j + 1);
+            let pivot = match j {
+                0 => diagonal,
+                _ => diagonal - off_diagonal[j - 1].powi(2) * inverse_pivot[j - 1],
+            };
+            inverse_pivot.push(1.0 / pivot);
+        }
+        Self {
+            off_diagonal,
+            inverse_pivot,
+        }
+    }
+
+    /// Interior joints, N − 1.
+    pub fn joints(&self) -> usize {
+        self.inverse_pivot.len()
+    }
+
+    /// The joints' moments M = C⁻¹ φ for the kinks in `values` (one joint after another,
+    /// bottom first; any number of independent components per joint, each solved alone),
+    /// in place: O(N). Without shear, M_j = k φ_j.
+    pub fn moments_in_place<const D: usize>(&self, values: &mut [[f64; D]]) {
+        let n = values.len().min(self.joints());
+        // Forward: y_j = (φ_j − e_{j−1} y_{j−1}) / pivot_j.
+        for j in 0..n {
+            let carried = match j {
+                0 => [0.0; D],
+                _ => values[j - 1].map(|v| self.off_diagonal[j - 1] * v),
+            };
+            for (v, c) in values[j].iter_mut().zip(carried) {
+                *v = (*v - c) * self.inverse_pivot[j];
+            }
+        }
+        // Back: M_j = y_j − (e_j / pivot_j) M_{j+1}.
+        for j in (0..n.saturating_sub(1)).rev() {
+            let ratio = self.off_diagonal[j] * self.inverse_pivot[j];
+            let above = values[j + 1];
+            for (v, a) in values[j].iter_mut().zip(above) {
+                *v -= ratio * a;
+            }
+        }
+    }
+
+    /// C⁻¹ as a dense (N − 1)² matrix [N m/rad], for the modal chain.
+    pub fn stiffness(&self) -> DMatrix<f64> {
+        let n = self.joints();
+        let mut out = DMatrix::zeros(n, n);
+        for col in 0..n {
+            let mut unit: Vec<[f64; 1]> = (0..n).map(|j| [f64::from(u8::from(j == col))]).collect();
+            self.moments_in_place(&mut unit);
+            for (row, v) in unit.iter().enumerate() {
+                out[(row, col)] = v[0];
+            }
+        }
+        // C is symmetric, so is its inverse; the solve's round-off aside.
+        (&out + out.transpose()) * 0.5
+    }
+}
+
 impl LinearRotor for Segmented {
     fn matrices(&self) -> &RotorMatrices {
         &self.matrices
@@ -280,8 +390,9 @@ impl LinearRotor for Segmented {
 #[cfg(test)]
 mod tests {
     use super::super::eigen::{campbell, modes, rpm_to_rad_per_s, Whirl};
-    use super::super::fe_beam::{FeBeam, FeOptions};
+    use super::super::fe_beam::FeBeam;
     use super::*;
+    use crate::BeamTheory;
     use crate::Bearing;
     use std::time::Instant;
 
@@ -293,11 +404,7 @@ mod tests {
     }
 
     fn fe_reference() -> Vec<f64> {
-        rest_pairs(
-            &FeBeam::with_options(&ShaftSpec::bench_rig(), 32, FeOptions::euler_bernoulli())
-                .unwrap(),
-            3,
-        )
+        rest_pairs(&FeBeam::new(&ShaftSpec::bench_rig(), 32).unwrap(), 3)
     }
 
     #[test]
@@ -363,7 +470,7 @@ mod tests {
                 1e3 * t.elapsed().as_secs_f64() / reps as f64
             );
         }
-        let fe32 = FeBeam::with_options(&spec, 32, FeOptions::euler_bernoulli()).unwrap();
+        let fe32 = FeBeam::new(&spec, 32).unwrap();
         let t = Instant::now();
         let _ = modes(&fe32, 100.0).unwrap();
         println!(
@@ -389,7 +496,7 @@ mod tests {
     #[test]
     fn gyroscopic_split_of_disc_rocking_pair() {
         let spec = ShaftSpec::bench_rig();
-        let fe = FeBeam::with_options(&spec, 16, FeOptions::euler_bernoulli()).unwrap();
+        let fe = FeBeam::new(&spec, 16).unwrap();
         let seg = Segmented::new(&spec, DEFAULT_SEGMENTS).unwrap();
         let rpm: Vec<f64> = (0..=50).map(|i| 200.0 * i as f64).collect();
         let speeds: Vec<f64> = rpm.iter().map(|&r| rpm_to_rad_per_s(r)).collect();
@@ -422,7 +529,7 @@ mod tests {
     fn first_critical_speed_from_campbell() {
         let spec = ShaftSpec::bench_rig();
         let seg = Segmented::new(&spec, DEFAULT_SEGMENTS).unwrap();
-        let fe = FeBeam::with_options(&spec, 16, FeOptions::euler_bernoulli()).unwrap();
+        let fe = FeBeam::new(&spec, 16).unwrap();
         let speeds: Vec<f64> = (0..=30)
             .map(|i| rpm_to_rad_per_s(100.0 * i as f64))
             .collect();
@@ -514,5 +621,82 @@ mod tests {
             }
         ));
         println!("{e}");
+    }
+
+    /// The moments `ShearCompliance` solves for satisfy the kinks' definition joint by joint
+    /// (φ_j = M_j/k + γ_j − γ_{j−1}, γ_s = −(M_{s+1} − M_s)/(κGAℓ), M_0 = M_N = 0, the disc's
+    /// segment rigid in shear; residual measured 4.4e-16 of the kinks), their energy ½ φ·M is
+    /// the bending plus the shear energy (2.2e-16), and the dense C⁻¹ the modal chain takes is
+    /// positive definite with every eigenvalue at most k (shear only adds compliance).
+    #[test]
+    fn shear_compliance_solves_the_kinks_definition() {
+        let spec = ShaftSpec::bench_rig();
+        for (n, disc) in [(21, 10), (8, 4), (2, 1)] {
+            let c = ShearCompliance::of(&spec, n, disc);
+            let ell = spec.length / n as f64;
+            let k = spec.bending_stiffness() / ell;
+            let kga_ell = spec.shear_stiffness() * ell;
+            let kinks: Vec<[f64; 2]> = (0..n - 1)
+                .map(|j| {
+                    [
+                        1e-3 * (0.7 * j as f64 + 0.3).sin(),
+                        -2e-4 * (2.0 + j as f64).ln(),
+                    ]
+                })
+                .collect();
+            let mut m = kinks.clone();
+            c.moments_in_place(&mut m);
+            let moment = |j: isize, comp: usize| -> f64 {
+                if j < 0 || j as usize >= n - 1 {
+                    0.0
+                } else {
+                    m[j as usize][comp]
+                }
+            };
+            // Segment s lies between joints s − 1 and s (0-based joints: joint j tops segment j).
+            let gamma = |s: usize, comp: usize| -> f64 {
+                if s == disc {
+                    0.0
+                } else {
+                    -(moment(s as isize, comp) - moment(s as isize - 1, comp)) / kga_ell
+                }
+            };
+            let scale = kinks.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+            let (mut worst, mut energy, mut parts) = (0.0f64, 0.0, 0.0);
+            for j in 0..n - 1 {
+                for comp in 0..2 {
+                    let phi = m[j][comp] / k + gamma(j + 1, comp) - gamma(j, comp);
+                    worst = worst.max((phi - kinks[j][comp]).abs() / scale);
+                    energy += 0.5 * kinks[j][comp] * m[j][comp];
+                    parts += 0.5 * m[j][comp].powi(2) / k;
+                }
+            }
+            for s in 0..n {
+                for comp in 0..2 {
+                    parts += 0.5 * kga_ell * gamma(s, comp).powi(2);
+                }
+            }
+            println!(
+                "N = {n}: kinks' residual {worst:e}, energy {:e}",
+                energy / parts - 1.0
+            );
+            assert!(worst < 1e-14, "N = {n}: {worst:e}");
+            assert!((energy / parts - 1.0).abs() < 1e-14, "N = {n}");
+            let dense = c.stiffness();
+            let eigen = dense.symmetric_eigenvalues();
+            let (low, top) = (eigen.min(), eigen.max());
+            assert!(
+                low > 0.0 && top <= k * (1.0 + 1e-12),
+                "N = {n}: {low} … {top}, k = {k}"
+            );
+        }
+        // Without shear: k on each kink, uncoupled.
+        let eb = ShearCompliance::of(&spec.with_beam(BeamTheory::EulerBernoulli), 21, 10);
+        let k = spec.bending_stiffness() / (spec.length / 21.0);
+        let mut m = vec![[1.0, -2.0]; 20];
+        eb.moments_in_place(&mut m);
+        assert!(m
+            .iter()
+            .all(|v| (v[0] - k).abs() < 1e-12 * k && (v[1] + 2.0 * k).abs() < 2e-12 * k));
     }
 }
