@@ -10,9 +10,12 @@
 //! - K0: the static stiffness at the load, the shaft's 3 E I L / (a² b²) (48 E I / L³ at
 //!   midspan) in series with the bottom bearing's `shaft.bearing_stiffness` k_b (the segmented
 //!   chain's) and a top bearing's `shaft.top_bearing_stiffness` k_t (none: the motor coupling
-//!   pins the top): 1/K0 = a² b²/(3 E I L) + (b/L)²/k_b + (a/L)²/k_t, each bearing yielding by
-//!   its reaction (b/L, a/L) and the disc following by as much of that; a bearing that differs
-//!   along x and y enters with its mean compliance (the lumped shaft is isotropic);
+//!   pins the top): 1/K0 = a² b²/(3 E I L) + a b/(κ G A L) + (b/L)²/k_b + (a/L)²/k_t, each
+//!   bearing yielding by its reaction (b/L, a/L) and the disc following by as much of that; a
+//!   bearing that differs along x and y enters with its mean compliance (the lumped shaft is
+//!   isotropic); the shear term a b/(κGAL) (the spans' shear forces b/L and a/L over their
+//!   lengths a and b, Cowper's κ) only under `shaft.beam = "timoshenko"`, the default
+//!   (7.0e-4 of the bench's compliance);
 //! - K_ZZ = E A / b in series with the motor coupling's `shaft.coupling_axial_stiffness` (the
 //!   bottom journal bearing does not hold the shaft axially);
 //! - K_T = G J / b, the span between the motor and the disc;
@@ -111,13 +114,21 @@ impl Lumped {
         let disc_mass = disc.mass;
         let k_span = s.youngs_modulus * area / b;
         let bending = 3.0 * s.youngs_modulus * second_moment * length / (a * a * b * b);
+        let shear = match s.beam {
+            crate::params::BeamTheory::Timoshenko => {
+                let nu = s.youngs_modulus / (2.0 * s.shear_modulus) - 1.0;
+                let kappa = 6.0 * (1.0 + nu) / (7.0 + 6.0 * nu);
+                a * b / (kappa * s.shear_modulus * area * length)
+            }
+            crate::params::BeamTheory::EulerBernoulli => 0.0,
+        };
         // Each bearing yields by its share of the load at the disc (b/L at the bottom, a/L at the
         // top) over its stiffness; x and y compliances averaged for the isotropic lumped shaft.
         let top = s.top_bearing().map_or(0.0, |t| 1.0 / t.mean_stiffness());
         let bearing =
             (b / length).powi(2) / s.bottom_bearing().mean_stiffness() + (a / length).powi(2) * top;
         Lumped {
-            lateral_stiffness: 1.0 / (1.0 / bending + bearing),
+            lateral_stiffness: 1.0 / (1.0 / bending + shear + bearing),
             axial_stiffness: 1.0 / (1.0 / k_span + 1.0 / s.coupling_axial_stiffness),
             torsional_stiffness: s.shear_modulus * polar_moment / b,
             mass: disc_mass + shaft_participating_mass(s.density * area, a, length),

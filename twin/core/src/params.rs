@@ -93,6 +93,32 @@ pub struct ShaftParams {
     /// that what a sharp blow puts into it dies away.
     #[serde(default = "default_material_damping")]
     pub material_damping: f64,
+    /// The sections' beam theory, in the modal models and the segmented shaft:
+    /// `"timoshenko"` (the default: sections shear, κGA with Cowper's κ) or
+    /// `"euler_bernoulli"`.
+    #[serde(default)]
+    pub beam: BeamTheory,
+}
+
+/// The shaft sections' beam theory (`shaft.beam`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BeamTheory {
+    /// Sections shear (w′ = ψ + V/(κGA)): the default.
+    #[default]
+    Timoshenko,
+    /// Sections stay normal to the centreline.
+    EulerBernoulli,
+}
+
+impl BeamTheory {
+    /// The modal crate's name for it.
+    pub fn modal(self) -> twin_modal::BeamTheory {
+        match self {
+            BeamTheory::Timoshenko => twin_modal::BeamTheory::Timoshenko,
+            BeamTheory::EulerBernoulli => twin_modal::BeamTheory::EulerBernoulli,
+        }
+    }
 }
 
 /// A bearing's lateral springs and dampers along the fixed axes x and y (no moment).
@@ -497,6 +523,10 @@ pub const FIELD_UNITS: &[(&str, &str)] = &[
     (
         "shaft.material_damping",
         "s — β, segmented shaft's stiffness-proportional bending damping (default 1e-6)",
+    ),
+    (
+        "shaft.beam",
+        "\"timoshenko\" (default: the sections shear, κGA) or \"euler_bernoulli\"",
     ),
     (
         "shaft.coupling_axial_stiffness",

@@ -61,6 +61,7 @@ pub fn paper() -> RigParams {
             top_bearing_damping: None,
             top_bearing_damping_y: None,
             material_damping: 1.0e-6,
+            beam: BeamTheory::Timoshenko,
         },
         disc: DiscParams {
             mass: 16.845,
@@ -244,6 +245,7 @@ pub fn bench() -> RigParams {
             top_bearing_damping: None,
             top_bearing_damping_y: None,
             material_damping: 1.0e-6,
+            beam: BeamTheory::Timoshenko,
         },
         disc: DiscParams {
             // derived below
@@ -341,12 +343,14 @@ mod tests {
         );
     }
 
-    /// Closed forms: a 20 % thicker shaft is 1.2⁴ as stiff in torsion, and laterally before the
-    /// bottom bearing in series; the disc at midspan gives 48 E I / L³ (with the bearing) and
-    /// 17/35 of the shaft's mass.
+    /// Closed forms: a 20 % thicker shaft is 1.2⁴ as stiff in torsion, and laterally (of
+    /// Euler–Bernoulli sections) before the bottom bearing in series; the disc at midspan gives
+    /// 48 E I / L³ (with the bearing; and the shear L/(4κGA) of Timoshenko sections) and 17/35 of
+    /// the shaft's mass.
     #[test]
     fn closed_forms() {
         let mut rig = crate::presets::bench();
+        rig.shaft.beam = BeamTheory::EulerBernoulli;
         let base = crate::derived::Lumped::from_geometry(&rig);
         rig.shaft.diameter *= 1.2;
         let thick = crate::derived::Lumped::from_geometry(&rig);
@@ -373,6 +377,20 @@ mod tests {
             (mid.lateral_stiffness / k - 1.0).abs() < 1e-14,
             "{}",
             mid.lateral_stiffness
+        );
+        // Timoshenko: each half span's shear force P/2 over L/2 adds L/(4κGA), κ = 6(1 + ν)/(7 +
+        // 6ν) with ν = E/(2G) − 1 (Cowper's, solid circle; 0.886 for steel).
+        rig.shaft.beam = BeamTheory::Timoshenko;
+        let sheared = crate::derived::Lumped::from_geometry(&rig);
+        let s = &rig.shaft;
+        let nu = s.youngs_modulus / (2.0 * s.shear_modulus) - 1.0;
+        let kga =
+            6.0 * (1.0 + nu) / (7.0 + 6.0 * nu) * s.shear_modulus * PI * s.diameter.powi(2) / 4.0;
+        let k = 1.0 / (1.0 / k + l / (4.0 * kga));
+        assert!(
+            (sheared.lateral_stiffness / k - 1.0).abs() < 1e-14,
+            "{}",
+            sheared.lateral_stiffness
         );
         let d = &rig.disc;
         let disc = d.density * PI * d.radius * d.radius * d.thickness;

@@ -620,11 +620,19 @@ mod tests {
     #[test]
     fn scenarios_derive_what_they_do_not_set() {
         use crate::derived::{Source, WARN_ABOVE};
-        let base = crate::presets::bench();
-        let text = "preset = \"bench\"\n[shaft]\ndiameter = 0.012\ntorsional_stiffness = 50.0\n";
+        let base = Scenario::from_toml(
+            "preset = \"bench\"\n[shaft]\nbeam = \"euler_bernoulli\"\n",
+            "b.toml",
+            "b",
+        )
+        .unwrap()
+        .rig;
+        let text = "preset = \"bench\"\n[shaft]\ndiameter = 0.012\ntorsional_stiffness = 50.0\n\
+                    beam = \"euler_bernoulli\"\n";
         let s = Scenario::from_toml(text, "t.toml", "t").unwrap();
         let scale = 1.2f64.powi(4);
-        // the shaft's bending 1.2⁴ as stiff, the bottom bearing in series unchanged
+        // the shaft's bending 1.2⁴ as stiff (Euler–Bernoulli sections: no shear, which scales
+        // as 1.2²), the bottom bearing in series unchanged
         let (a, l) = (base.disc.height, base.shaft.length);
         let bearing = ((l - a) / l).powi(2) / base.shaft.bearing_stiffness;
         let bending = |k0: f64| 1.0 / (1.0 / k0 - bearing);

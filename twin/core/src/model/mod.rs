@@ -590,6 +590,7 @@ pub fn shaft_spec(rig: &RigModel) -> twin_modal::ShaftSpec {
         diameter: p.shaft.diameter,
         youngs_modulus: p.shaft.youngs_modulus,
         shear_modulus: p.shaft.shear_modulus,
+        beam: p.shaft.beam.modal(),
         density: p.shaft.density,
         disc: twin_modal::DiscSpec::bored(
             p.disc.height,
