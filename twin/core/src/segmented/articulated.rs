@@ -176,6 +176,10 @@ pub struct ArticulatedShaft {
     joint_log: Vec<V3>,
     /// Twist of the joints from the top down to each joint, inclusive \[rad\], from `forward`.
     twist_above: Vec<f64>,
+    /// The bending joints' kinks (x, y of `joint_log`) \[rad\] and their moments [N m] at the
+    /// step's start (`ShaftLayout::bending_moments`), s = 0 … N − 2.
+    bend_kink: Vec<[f64; 2]>,
+    bend_moment: Vec<[f64; 2]>,
     /// Pass-2 results of the spherical joints, by link.
     spherical: Vec<SphericalSolve>,
     motor_solve: AxisSolve,
@@ -339,6 +343,8 @@ impl ArticulatedShaft {
             step_theta_rate: 0.0,
             joint_log: vec![V3::zeros(); n],
             twist_above: vec![0.0; n],
+            bend_kink: vec![[0.0; 2]; n.saturating_sub(1)],
+            bend_moment: vec![[0.0; 2]; n.saturating_sub(1)],
             spherical: vec![SphericalSolve::zero(); n + TOP],
             motor_solve: AxisSolve::default(),
             slide_solve: AxisSolve::default(),

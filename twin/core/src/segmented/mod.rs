@@ -22,8 +22,12 @@
 //!   - at the top, pinned to the motor: lateral translation locked (the top bearing), the axial
 //!     slide Z free with the axial spring K_ZZ and damper C_ZZ, tilt free (zero end moment), the
 //!     twist with the torsion spring GJ/ℓ;
-//!   - between segments, spherical: bending springs EI/ℓ on the relative tilt (the bending energy
-//!     ½EIκ²ℓ of a length ℓ, as `modal::segmented`), torsion springs GJ/ℓ on the relative twist.
+//!   - between segments, spherical: bending springs on the relative tilts (the kinks), torsion
+//!     springs GJ/ℓ on the relative twist. The bending springs are EI/ℓ on each kink for
+//!     Euler–Bernoulli sections (the bending energy ½EIκ²ℓ of a length ℓ); with shear
+//!     (`shaft.beam = "timoshenko"`, the default) the joints' moments are C⁻¹ of the kinks, C
+//!     the chain's tridiagonal bending-and-shear compliance (`twin_modal::ShearCompliance`),
+//!     one O(N) solve a step, as `modal::segmented` builds the linear chain.
 //! - The disc is rigidly fixed to its segment at its station, a rigid body with its full inertia
 //!   (ρπR²t, J_d = m(3R² + t²)/12 diametral, J_p = mR²/2 polar) and the imbalance m_u at e as part
 //!   of its mass properties, so spin, gyroscopics and imbalance forces come from the inertia.
@@ -70,7 +74,7 @@ use crate::forces::PointImpulse;
 use crate::model::{shaft_spec, Drive, RigModel};
 use crate::stations::{LumpedState, Station, StationSet, WrenchSet};
 use nalgebra::Vector3;
-use twin_modal::{SegmentInertia, Segmented};
+use twin_modal::{SegmentInertia, Segmented, ShearCompliance};
 
 /// Speed scale of the bit's regularised dry friction (solvers without `hold_spin`) [rad/s]: the
 /// torque is the sliding torque times ω/√(ω² + ω_s²).
@@ -178,8 +182,10 @@ pub(crate) struct ShaftLayout {
     pub segments: usize,
     /// One segment's length \[m\], mass \[kg\] and inertias [kg m²].
     pub inertia: SegmentInertia,
-    /// EI/ℓ [N m/rad].
-    pub bending: f64,
+    /// The bending joints' compliance with the segments' shear (`shaft.beam`): their moments
+    /// are C⁻¹ of their kinks, coupled along the chain (`twin_modal::ShearCompliance`); EI/ℓ
+    /// joint by joint for Euler–Bernoulli sections.
+    pub bending_compliance: ShearCompliance,
     /// β EI/ℓ: material damping on an interior joint's tilt rate [N m s/rad].
     pub bending_damping: f64,
     /// GJ/ℓ: an interior joint's torsion spring [N m/rad] (see `joint_torsion`).
@@ -257,7 +263,7 @@ impl ShaftLayout {
         Ok(ShaftLayout {
             segments,
             inertia,
-            bending: chain.joint_stiffness(),
+            bending_compliance: ShearCompliance::of(&spec, segments, disc_segment),
             bending_damping: p.shaft.material_damping * chain.joint_stiffness(),
             torsion,
             torsion_damping: torsion_ratio * torsion,
@@ -302,6 +308,20 @@ impl ShaftLayout {
     /// The liquid's total added mass \[kg\].
     pub fn added_total(&self) -> f64 {
         self.added.iter().map(|a| a.0).sum()
+    }
+
+    /// The bending joints' moments [N m] into `moments` for their kinks `kinks` \[rad\] (joint
+    /// s's relative tilt about x and y, s = 0 … N − 2, bottom first), and the springs' energy
+    /// ½ Σ φ·M \[J\]: the bending and the shear energy (`twin_modal::ShearCompliance`). O(N),
+    /// no allocation.
+    pub fn bending_moments(&self, kinks: &[[f64; 2]], moments: &mut [[f64; 2]]) -> f64 {
+        moments.copy_from_slice(kinks);
+        self.bending_compliance.moments_in_place(moments);
+        kinks
+            .iter()
+            .zip(moments.iter())
+            .map(|(phi, m)| 0.5 * (phi[0] * m[0] + phi[1] * m[1]))
+            .sum()
     }
 
     /// Whether joint s (at the top of segment s) carries a bending spring and its damper: every

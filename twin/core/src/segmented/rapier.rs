@@ -65,6 +65,11 @@ pub struct SegmentedMultibody {
     /// `PointImpulse`: the joint-velocity change the resolved forces add over the step, the
     /// changes per unit force along the last directions, and those directions.
     added_rates: DVector<f64>,
+    /// The bending joints' kinks \[rad\], their moments [N m] and each upper segment's rotation,
+    /// s = 0 … N − 2, refilled each step (`ShaftLayout::bending_moments`).
+    bend_kink: Vec<[f64; 2]>,
+    bend_moment: Vec<[f64; 2]>,
+    bend_frame: Vec<Option<Rotation>>,
     unit_rates: [DVector<f64>; 2],
     dirs: [Vector3<f64>; 2],
     /// The DoFs the engine factorises (all but a kinematic motor), in order, and a scratch
@@ -340,6 +345,9 @@ impl SegmentedMultibody {
             disc_link: disc_link.id,
             h: dt,
             added_rates: DVector::zeros(expected),
+            bend_kink: Vec::new(),
+            bend_moment: Vec::new(),
+            bend_frame: Vec::new(),
             unit_rates: [DVector::zeros(expected), DVector::zeros(expected)],
             dirs: [Vector3::zeros(); 2],
             free_dofs,
@@ -549,11 +557,12 @@ impl SegmentedDynamics for SegmentedMultibody {
                 }
             }
         }
-        for s in 0..self.segments.len().saturating_sub(1) {
-            if let Some(([bx, by], _)) = self.bend(s) {
-                energy += 0.5 * self.layout.bending * (bx * bx + by * by);
-            }
-        }
+        let kinks: Vec<[f64; 2]> = (0..self.segments.len().saturating_sub(1))
+            .map(|s| self.bend(s).map_or([0.0; 2], |(b, _)| b))
+            .collect();
+        energy += self
+            .layout
+            .bending_moments(&kinks, &mut vec![[0.0; 2]; kinks.len()]);
         let mb = self.mb();
         for (s, &id) in self.segment_links.iter().enumerate() {
             if let Some(l) = mb.link(id) {
@@ -665,12 +674,23 @@ impl SegmentedDynamics for SegmentedMultibody {
                 );
             }
         }
-        for s in 0..self.segments.len().saturating_sub(1) {
-            let Some(([bx, by], upper)) = self.bend(s) else {
+        let joints = self.segments.len().saturating_sub(1);
+        self.bend_kink.clear();
+        self.bend_frame.clear();
+        for s in 0..joints {
+            let bend = self.bend(s);
+            self.bend_kink.push(bend.map_or([0.0; 2], |b| b.0));
+            self.bend_frame.push(bend.map(|b| b.1));
+        }
+        self.bend_moment.resize(joints, [0.0; 2]);
+        self.layout
+            .bending_moments(&self.bend_kink, &mut self.bend_moment);
+        for s in 0..joints {
+            let Some(upper) = self.bend_frame[s] else {
                 continue;
             };
-            let on_lower =
-                upper * Vector::new(-self.layout.bending * bx, -self.layout.bending * by, 0.0);
+            let [mx, my] = self.bend_moment[s];
+            let on_lower = upper * Vector::new(-mx, -my, 0.0);
             let bodies = &mut self.world.bodies;
             if let Some(rb) = bodies.get_mut(self.segments[s]) {
                 rb.add_torque(on_lower, false);

@@ -85,11 +85,13 @@ impl SegmentedDynamics for ArticulatedShaft {
             let com = l.origin_in_world + l.world_from_body * V3::new(0.0, 0.0, -0.5 * ell);
             energy += lay.inertia.mass * g * com.z;
             let theta = self.joint_log[s];
-            if lay.bends(s) {
-                energy += 0.5 * lay.bending * (theta.x * theta.x + theta.y * theta.y);
-            }
             energy += 0.5 * lay.joint_torsion(s).0 * theta.z * theta.z;
         }
+        let kinks: Vec<[f64; 2]> = self.joint_log[..self.bend_kink.len()]
+            .iter()
+            .map(|t| [t.x, t.y])
+            .collect();
+        energy += lay.bending_moments(&kinks, &mut vec![[0.0; 2]; kinks.len()]);
         let l = &self.links[self.link_of(lay.disc_point.segment)];
         let com = l.origin_in_world + l.world_from_body * self.disc_com_local();
         energy + lay.disc_mass() * g * com.z

@@ -99,6 +99,10 @@ impl ArticulatedShaft {
     /// velocity passes take.
     fn joint_forces(&mut self, h: f64) {
         let lay = &self.layout;
+        for (kink, log) in self.bend_kink.iter_mut().zip(&self.joint_log) {
+            *kink = [log.x, log.y];
+        }
+        lay.bending_moments(&self.bend_kink, &mut self.bend_moment);
         for k in 0..self.links.len() {
             self.joint_force[k] = match k {
                 LATERAL => match &lay.top_bearing {
@@ -120,18 +124,18 @@ impl ArticulatedShaft {
                     let s = self.segment_of(k);
                     let theta = self.joint_log[s];
                     let rate = self.step_joint_rate[s];
-                    let (k_b, c_b) = if lay.bends(s) {
-                        (lay.bending, lay.bending_damping)
+                    let ([mx, my], c_b) = if lay.bends(s) {
+                        (self.bend_moment[s], lay.bending_damping)
                     } else {
-                        (0.0, 0.0)
+                        ([0.0; 2], 0.0)
                     };
                     let (k_t, c_t) = lay.joint_torsion(s);
-                    // The springs' torque is the gradient of their energy ½k_b(θx² + θy²) +
-                    // ½k_t θz² through the joint's rotation vector θ (conservative).
-                    let spring = -right_jacobian_inverse_t_mul(
-                        &theta,
-                        &V3::new(k_b * theta.x, k_b * theta.y, k_t * theta.z),
-                    );
+                    // The springs' torque is the gradient of their energy (the bending and
+                    // shear energy ½ φᵀC⁻¹φ of the kinks φ = (θx, θy), whose gradient is the
+                    // moments M; ½k_t θz²) through the joint's rotation vector θ
+                    // (conservative).
+                    let spring =
+                        -right_jacobian_inverse_t_mul(&theta, &V3::new(mx, my, k_t * theta.z));
                     spring
                         - V3::new(
                             c_b * rate.x,
