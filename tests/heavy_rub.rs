@@ -6,8 +6,8 @@
 //! The disc falls into a dry-friction backward whirl, rolling on the bore with some slip. A
 //! rolling whirl runs at the natural frequency of the rotor with the contact's stiffness at the
 //! disc: √(1 + β) f_n for the lumped rotor (β = K_s/K0 ≈ 740, 605.3 Hz) and, for the flexible
-//! shaft, its disc mode with K_s added at the disc (637.8 Hz for the chain of 21 segments; the
-//! finite-element beam gives 637.76 Hz). The two oracles differ by 5.4 %: the lumped rotor moves
+//! shaft, its disc mode with K_s added at the disc (637.7 Hz for the chain of 21 segments with
+//! shear; 637.8 Hz without). The two oracles differ by 5.4 %: the lumped rotor moves
 //! a mass M (the disc and the shaft's share at its first mode) on one spring, while at 640 Hz,
 //! above the shaft's second bending mode (388 Hz), the flexible shaft takes part with other
 //! shapes. So the lumped and the flexible models are not expected to agree on this whirl's
@@ -196,7 +196,7 @@ fn heavy_rub(clearance: f64) {
     assert!(dr < 0.02, "mean orbit radii differ by {dr}");
 
     // The flexible shaft falls below its rolling frequency as the lumped rotor falls below its
-    // own: measured within 2.01 % of each other (segmented at dt/4 against the reference).
+    // own: measured within 2.06 % of each other (segmented at dt/4 against the reference).
     let across = off(&fine, flexible_roll) - off(&reference, lumped_roll);
     rig_tests::figures::figure(
         &format!("heavy_rub.{um:03.0}um.segmented_vs_lumped"),

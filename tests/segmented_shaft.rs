@@ -1,5 +1,5 @@
 //! The segmented shaft in the time domain (`simulation.model = "segmented"`) against independent
-//! models: the modal analysis of the same chain and the Euler–Bernoulli FE beam (`twin_modal`),
+//! models: the modal analysis of the same chain and the Timoshenko FE beam (`twin_modal`),
 //! the lumped rig, and beam statics.
 
 use rig_tests::figures::figure;
@@ -7,7 +7,7 @@ use rig_tests::*;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 use twin::ModelKind;
-use twin_modal::{modes, FeBeam, FeOptions, Segmented, DEFAULT_SEGMENTS};
+use twin_modal::{modes, FeBeam, Segmented, DEFAULT_SEGMENTS};
 
 /// Hann-windowed DTFT magnitude of `v` (sampled at `dt`) at `f` \[Hz\], by direct summation.
 fn dtft(v: &[f64], dt: f64, f: f64) -> f64 {
@@ -75,7 +75,7 @@ fn tap_run() -> &'static (twin::RunSpec, twin::sim::RunOutput) {
 /// moves in all three modes. The peaks of its spectrum sit on the modal analysis of the same chain
 /// within 0.2 % (the shaft hangs from the motor: its weight's tension stiffens the first mode by
 /// about 0.1 %, which the linear chain leaves out; the bottom bearing's 5e7 N/m is in all three)
-/// and on the Euler–Bernoulli FE reference within 1 % (measured 5.7e-3, the chain's own error on
+/// and on the Timoshenko FE reference within 1 % (measured 6.0e-3, the chain's own error on
 /// the third mode at N = 21).
 #[test]
 fn hammer_tap_spectrum_shows_the_modal_frequencies() {
@@ -87,8 +87,7 @@ fn hammer_tap_spectrum_shows_the_modal_frequencies() {
     let x: Vec<f64> = nodes.iter().map(|n| n[quarter][0]).collect();
     let shaft = twin::model::shaft_spec(spec.rig());
     let chain = rest_frequencies(&Segmented::new(&shaft, DEFAULT_SEGMENTS).unwrap());
-    let fe =
-        rest_frequencies(&FeBeam::with_options(&shaft, 32, FeOptions::euler_bernoulli()).unwrap());
+    let fe = rest_frequencies(&FeBeam::new(&shaft, 32).unwrap());
     let (mut worst_chain, mut worst_fe) = (0.0f64, 0.0f64);
     for i in 0..3 {
         let f = peak(&x, 1e-4, (0.9 * chain[i], 1.1 * chain[i]));
@@ -113,7 +112,7 @@ fn hammer_tap_spectrum_shows_the_modal_frequencies() {
     );
     figure(
         "segmented.tap.fe_beam",
-        "segmented shaft, hammer tap: the first three bending peaks against an Euler–Bernoulli FE beam (32 elements), largest relative error",
+        "segmented shaft, hammer tap: the first three bending peaks against the Timoshenko FE beam (32 elements), largest relative error",
         format!("{worst_fe:.1e}"),
     );
     println!(

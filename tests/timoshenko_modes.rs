@@ -19,7 +19,7 @@
 
 use rig_tests::figures::figure;
 use twin::{ModelKind, RunSpec, Scenario};
-use twin_modal::{modes, FeBeam, FeOptions, Segmented, ShaftSpec, DEFAULT_SEGMENTS};
+use twin_modal::{modes, BeamTheory, FeBeam, Segmented, ShaftSpec, DEFAULT_SEGMENTS};
 
 /// The bench with a 1e8 N/m bearing at each end, as a scenario sets it.
 fn bench_on_bearings() -> ShaftSpec {
@@ -156,7 +156,7 @@ fn the_modal_models_match_the_exact_timoshenko_beam_on_two_bearings() {
     let exact_eb = Beam::new(&spec, false).frequencies(3);
     let fe = rest_frequencies(&FeBeam::new(&spec, 64).expect("FE"));
     let fe_eb = rest_frequencies(
-        &FeBeam::with_options(&spec, 64, FeOptions::euler_bernoulli()).expect("FE"),
+        &FeBeam::new(&spec.with_beam(BeamTheory::EulerBernoulli), 64).expect("FE"),
     );
     let fe_err = [0, 1, 2].map(|i| relative(fe[i], exact[i]));
     let fe_eb_err = [0, 1, 2].map(|i| relative(fe_eb[i], exact_eb[i]));
@@ -178,46 +178,73 @@ fn the_modal_models_match_the_exact_timoshenko_beam_on_two_bearings() {
             fe_eb_err[i]
         );
     }
-    // Shear's share, exact: what the chain (no shear) cannot have.
+    // Shear's share, exact.
     let shear = [0, 1, 2].map(|i| relative(exact[i], exact_eb[i]));
     eprintln!("shear lowers modes 1–3 by {shear:?}");
 
-    // The chain at N = 21 and at 3N: its error falls as 1/N² (odd N), so its own convergence
-    // error at 21 is (f₂₁ − f₆₃)·9/8 (Richardson), against which the exact beam is the check.
-    let chain = |n| rest_frequencies(&Segmented::new(&spec, n).expect("chain"));
-    let (c21, c63) = (chain(DEFAULT_SEGMENTS), chain(3 * DEFAULT_SEGMENTS));
+    // The shear-corrected chain at N = 21 and at 3N: its error falls as 1/N² (odd N), so its
+    // own convergence error at 21 is (f₂₁ − f₆₃)·9/8 (Richardson), against which the exact
+    // Timoshenko beam is the check; and the Euler–Bernoulli chain against the exact
+    // Euler–Bernoulli beam alike.
+    let chain = |spec: &ShaftSpec, n| rest_frequencies(&Segmented::new(spec, n).expect("chain"));
+    let spec_eb = spec.with_beam(BeamTheory::EulerBernoulli);
     let mut rows = Vec::new();
-    for i in 0..3 {
-        let own = (c21[i] - c63[i]) * 9.0 / 8.0 / exact_eb[i];
-        let err = relative(c21[i], exact_eb[i]);
-        let limit = (c63[i] - (c21[i] - c63[i]) / 8.0 - exact_eb[i]) / exact_eb[i];
-        eprintln!(
-            "chain mode {}: {:.3} Hz, {:+.3e} from the exact Euler–Bernoulli beam, its own \
-             convergence error {:+.3e}, extrapolated to N → ∞ {:+.2e}; {:+.3e} from the exact \
-             Timoshenko beam",
-            i + 1,
-            c21[i],
-            err,
-            own,
-            limit,
-            relative(c21[i], exact[i])
+    for (beam, reference) in [(&spec, &exact), (&spec_eb, &exact_eb)] {
+        let (c21, c63) = (
+            chain(beam, DEFAULT_SEGMENTS),
+            chain(beam, 3 * DEFAULT_SEGMENTS),
         );
-        // The chain's error is its convergence error: what is left after extrapolating to an
-        // infinite chain is 1.0e-4 / 1.0e-3 / 5.4e-4 of it (measured).
-        assert!((err - own).abs() < 1e-2 * own.abs(), "chain mode {}", i + 1);
-        rows.push(format!(
-            "{:.3} Hz: FE {:+.1e}, chain {:+.2} % (its convergence {:+.2} %)",
-            exact[i],
-            fe_err[i],
-            100.0 * relative(c21[i], exact[i]),
-            100.0 * own
-        ));
+        for i in 0..3 {
+            let own = (c21[i] - c63[i]) * 9.0 / 8.0 / reference[i];
+            let err = relative(c21[i], reference[i]);
+            let limit = (c63[i] - (c21[i] - c63[i]) / 8.0 - reference[i]) / reference[i];
+            eprintln!(
+                "{:?} chain mode {}: {:.3} Hz, {:+.3e} from the exact beam, its own convergence \
+                 error {:+.3e}, extrapolated to N → ∞ {:+.2e}",
+                beam.beam,
+                i + 1,
+                c21[i],
+                err,
+                own,
+                limit,
+            );
+            // The chain's error is its convergence error: what is left after extrapolating to
+            // an infinite chain is 3.1e-3 / 1.2e-2 / 1.2e-2 of it with shear (measured; the
+            // terms `ShearCompliance` leaves out), 1.7e-4 / 1.1e-3 / 4.8e-4 without.
+            let (bound, timoshenko) = match beam.beam {
+                BeamTheory::Timoshenko => (2.5e-2, true),
+                BeamTheory::EulerBernoulli => (1e-2, false),
+            };
+            assert!(
+                (err - own).abs() < bound * own.abs(),
+                "{:?} chain mode {}",
+                beam.beam,
+                i + 1
+            );
+            // And with shear that residual is a small part of what shear does: 0.9 / 1.3 /
+            // 2.2 % of it (measured).
+            assert!(
+                !timoshenko || limit.abs() < 5e-2 * shear[i].abs(),
+                "chain mode {}: {limit:e} after extrapolation, shear {:e}",
+                i + 1,
+                shear[i]
+            );
+            if timoshenko {
+                rows.push(format!(
+                    "{:.3} Hz: FE {:+.1e}, chain {:+.3} % (its convergence {:+.3} %)",
+                    exact[i],
+                    fe_err[i],
+                    100.0 * err,
+                    100.0 * own
+                ));
+            }
+        }
     }
     figure(
         "modal.timoshenko.two_bearings",
         "bench rotor on 1e8 N/m bearings at both ends, modes 1–3 at rest: the exact Timoshenko \
-         beam (transfer matrices), the Timoshenko FE (64 el.) and the chain (N = 21, no shear) \
-         relative to it",
+         beam (transfer matrices), the Timoshenko FE (64 el.) and the shear-corrected chain \
+         (N = 21) relative to it",
         rows.join("; "),
     );
 }
@@ -233,12 +260,7 @@ fn the_derived_k0_is_the_fe_shafts_static_stiffness_on_its_bearings() {
     let scenario = Scenario::from_toml(text, "test scenario", "test").expect("scenario parses");
     let spec = RunSpec::new(&scenario, Some(ModelKind::Multibody)).expect("scenario validates");
     let k0 = spec.rig().params().shaft.lateral_stiffness;
-    let fe = FeBeam::with_options(
-        &twin::model::shaft_spec(spec.rig()),
-        28,
-        FeOptions::euler_bernoulli(),
-    )
-    .expect("FE");
+    let fe = FeBeam::new(&twin::model::shaft_spec(spec.rig()), 28).expect("FE");
     let rotor: &dyn twin_modal::LinearRotor = &fe;
     let (k, map) = (&rotor.matrices().stiffness, rotor.lateral_map());
     assert!((map.z[map.disc] - 0.2).abs() < 1e-12, "the disc on a node");

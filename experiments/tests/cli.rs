@@ -2,6 +2,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // a test may fail loudly
 
+use std::f64::consts::PI;
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -293,13 +294,17 @@ fn check_shows_the_lumped_quantities_and_warns_of_mistakes() {
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8(o.stdout).unwrap();
     println!("{out}");
-    // the shaft's bending 1.2⁴ as stiff, in series with the unchanged bottom bearing
+    // the shaft's bending 1.2⁴ as stiff and its shear 1.2² (a b/(κGAL), Cowper's κ = 0.886 for
+    // steel), in series with the unchanged bottom bearing
     let bench = twin::presets::bench();
-    let (a, l) = (bench.disc.height, bench.shaft.length);
-    let bearing = ((l - a) / l).powi(2) / bench.shaft.bearing_stiffness;
-    let k0 = 1.0
-        / (1.0 / ((1.0 / (1.0 / bench.shaft.lateral_stiffness - bearing)) * 1.2f64.powi(4))
-            + bearing);
+    let s = &bench.shaft;
+    let (a, l) = (bench.disc.height, s.length);
+    let bearing = ((l - a) / l).powi(2) / s.bearing_stiffness;
+    let nu = s.youngs_modulus / (2.0 * s.shear_modulus) - 1.0;
+    let kappa = 6.0 * (1.0 + nu) / (7.0 + 6.0 * nu);
+    let shear = |d: f64| a * (l - a) / (kappa * s.shear_modulus * 0.25 * PI * d * d * l);
+    let bending = 1.0 / s.lateral_stiffness - bearing - shear(s.diameter);
+    let k0 = 1.0 / (bending / 1.2f64.powi(4) + shear(1.2 * s.diameter) + bearing);
     let line = out
         .lines()
         .find(|l| l.contains("shaft.lateral_stiffness"))
@@ -763,9 +768,10 @@ fn modes_prints_frequencies_and_writes_the_campbell_diagram() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let text = String::from_utf8_lossy(&o.stdout).into_owned();
-    // the chain on the bottom bearing's 5e7 N/m (pinned: 22.200 Hz, 1332.0 rpm)
-    assert!(text.contains("mode 1:     22.198 Hz"), "{text}");
-    assert!(text.contains("1X × mode 1 (B): 1331.9 rpm"), "{text}");
+    // the shear-corrected chain on the bottom bearing's 5e7 N/m (pinned: 22.193 Hz; without
+    // shear 22.198 Hz on the bearing)
+    assert!(text.contains("mode 1:     22.191 Hz"), "{text}");
+    assert!(text.contains("1X × mode 1 (B): 1331.4 rpm"), "{text}");
     assert_eq!(
         files_in(&dir.path().join("m")),
         [
@@ -792,7 +798,7 @@ fn modes_prints_frequencies_and_writes_the_campbell_diagram() {
         "{text}"
     );
     assert!(
-        text.contains("mode 2:    191.922 Hz (an x/y pair, ζ = 0.02617, log. decrement 0.16450)"),
+        text.contains("mode 2:    191.831 Hz (an x/y pair, ζ = 0.02614, log. decrement 0.16432)"),
         "{text}"
     );
     // ... the Campbell table and CSV with each branch's ζ, and the damping plot
@@ -923,14 +929,14 @@ fn solver_flag_overrides_the_scenario() {
 /// The summary screen warns when the integration leaves more than 1 % of the drive work
 /// unaccounted, and names the step: the segmented shaft in heavy rub at the bench step, with the
 /// rig's torsion and axial dampers off, keeps the numerical damping hk of its unresolved torsion
-/// springs (`segmented::step_damping`), which dissipates +1.87 % of the drive work over 1 s at
-/// 100 µm, and warns; the same run of the lumped multibody does not. With the bench's dampers
-/// the segmented run leaves −0.17 %. The JSON's `residual_fraction` is `residual_j` over
+/// springs (`segmented::step_damping`), which dissipates +1.94 % of the drive work over 1 s at
+/// 150 µm, and warns; the same run of the lumped multibody (+0.10 %) does not. With the
+/// bench's dampers the segmented run leaves −0.13 %. The JSON's `residual_fraction` is `residual_j` over
 /// `drive_work_j`.
 #[test]
 fn the_summary_warns_of_an_unresolved_energy_balance() {
     let dir = tempfile::tempdir().unwrap();
-    let scenario = "preset = \"bench\"\n[casing]\nclearance = 1e-4\n\
+    let scenario = "preset = \"bench\"\n[casing]\nclearance = 1.5e-4\n\
                     [damping]\naxial_ratio = 0.0\ntorsional_ratio = 0.0\n\
                     [drive]\nprofile = \"constant\"\nspeed_rpm = 1600.0\n\
                     [simulation]\nduration = 1.0\ndt = 1.25e-5\nsample_dt = 1e-4\n";
