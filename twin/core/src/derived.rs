@@ -116,8 +116,7 @@ impl Lumped {
         let bending = 3.0 * s.youngs_modulus * second_moment * length / (a * a * b * b);
         let shear = match s.beam {
             crate::params::BeamTheory::Timoshenko => {
-                let nu = s.youngs_modulus / (2.0 * s.shear_modulus) - 1.0;
-                let kappa = 6.0 * (1.0 + nu) / (7.0 + 6.0 * nu);
+                let kappa = twin_modal::cowper_shear_coefficient(s.youngs_modulus, s.shear_modulus);
                 a * b / (kappa * s.shear_modulus * area * length)
             }
             crate::params::BeamTheory::EulerBernoulli => 0.0,

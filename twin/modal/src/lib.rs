@@ -271,6 +271,13 @@ pub struct ShaftSpec {
     pub bearings: [Option<Bearing>; 2],
 }
 
+/// Cowper's shear coefficient κ = 6(1 + ν)/(7 + 6ν) of a solid circular section \[-\], with
+/// ν = E/(2G) − 1 from Young's modulus `e` and the shear modulus `g` \[Pa\] (0.886 for steel).
+pub fn cowper_shear_coefficient(e: f64, g: f64) -> f64 {
+    let nu = e / (2.0 * g) - 1.0;
+    6.0 * (1.0 + nu) / (7.0 + 6.0 * nu)
+}
+
 /// The beam theory of the shaft's sections.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum BeamTheory {
@@ -372,8 +379,7 @@ impl ShaftSpec {
     /// Shear coefficient κ of the solid circular section, Cowper's 6(1 + ν)/(7 + 6ν) \[-\]
     /// (0.886 for steel).
     pub fn shear_coefficient(&self) -> f64 {
-        let nu = self.poisson_ratio();
-        6.0 * (1.0 + nu) / (7.0 + 6.0 * nu)
+        cowper_shear_coefficient(self.youngs_modulus, self.shear_modulus)
     }
 
     /// Mass per unit length `ρA` [kg/m].
